@@ -1,0 +1,32 @@
+# Two commands do everything on a fresh machine:  make run   and   make test
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+# torch first and exactly as pinned: an open range would pull a multi-GB CUDA build.
+TORCH  := $(shell grep -E '^torch==' constraints.txt)
+
+.PHONY: run test bench lint setup clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt "$(TORCH)"
+	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e ".[dev,bench]"
+	touch $(STAMP)
+
+run: $(STAMP)
+	$(PY) -m embedrl
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+bench: $(STAMP)
+	$(PY) -m embedrl.bench sim
+
+lint: $(STAMP)
+	$(PY) -m ruff check src tests plugins
+
+clean:
+	rm -rf $(VENV) .cache outputs multirun

@@ -1,0 +1,1 @@
+"""Benchmarks that print numbers: ``python -m embedrl.bench {sim,embed,evolve}``."""

@@ -1,0 +1,34 @@
+"""Where embedrl finds its configs and keeps its caches."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def conf_dir() -> Path:
+    """The Hydra config folder: inside the package when installed from a wheel,
+    else the repository's top-level ``conf/`` (editable installs, a checkout)."""
+    for candidate in (_PACKAGE / "conf", _PACKAGE.parent.parent / "conf"):
+        if (candidate / "config.yaml").is_file() or (candidate / "arena").is_dir():
+            return candidate
+    raise FileNotFoundError(f"embedrl's conf folder was not found next to {_PACKAGE}")
+
+
+def repo_root() -> Path | None:
+    """The checkout that holds ``src/embedrl``, or None for an installed wheel."""
+    root = _PACKAGE.parent.parent
+    return root if (root / "pyproject.toml").is_file() else None
+
+
+def cache_dir() -> Path:
+    """Shared on-disk cache (collected readings, fitted embeddings).
+
+    ``EMBEDRL_CACHE`` overrides it; every job of a sweep must see the same folder."""
+    env = os.environ.get("EMBEDRL_CACHE")
+    if env:
+        return Path(env)
+    root = repo_root()
+    return (root / ".cache") if root else Path.home() / ".cache" / "embedrl"

@@ -1,0 +1,151 @@
+"""Arenas: axis-aligned rectangles, a goal line and five start poses, read from YAML."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import torch
+import yaml
+
+from embedrl.paths import conf_dir
+
+ROBOT_RADIUS = 0.3
+
+
+class ArenaError(ValueError):
+    """An arena file that cannot be used; the message names the file and the problem."""
+
+
+@dataclass(frozen=True)
+class Arena:
+    """A 2D world of axis-aligned rectangles (metres).
+
+    Attributes
+    ----------
+    name : str
+    rects : torch.Tensor, float32 [R, 4]
+        ``x_min, y_min, x_max, y_max`` of every obstacle, outer walls included.
+    goal_x : float
+        A robot whose centre reaches ``x <= goal_x`` has reached the goal.
+    starts : torch.Tensor, float32 [S, 3]
+        ``x, y, heading`` (radians) of the start poses (five in the task arenas).
+    """
+
+    name: str
+    rects: torch.Tensor
+    goal_x: float
+    starts: torch.Tensor
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``x_min, y_min, x_max, y_max`` over every rectangle."""
+        r = self.rects
+        return (r[:, 0].min().item(), r[:, 1].min().item(),
+                r[:, 2].max().item(), r[:, 3].max().item())
+
+    @property
+    def device(self) -> torch.device:
+        return self.rects.device
+
+    def to(self, device: torch.device | str) -> Arena:
+        device = torch.device(device)
+        if self.rects.device == device:
+            return self
+        return replace(self, rects=self.rects.to(device), starts=self.starts.to(device))
+
+    @staticmethod
+    def names() -> list[str]:
+        """Arenas shipped in ``conf/arena/``."""
+        return sorted(p.stem for p in (conf_dir() / "arena").glob("*.yaml"))
+
+    @classmethod
+    def load(cls, name_or_path: str | Path, device: torch.device | str = "cpu") -> Arena:
+        """Read and validate an arena.
+
+        Parameters
+        ----------
+        name_or_path : str or Path
+            A name from ``conf/arena/`` (``"empty"``) or a path to a YAML file.
+        """
+        path = Path(name_or_path)
+        if path.suffix not in (".yaml", ".yml"):
+            path = conf_dir() / "arena" / f"{name_or_path}.yaml"
+            if not path.is_file():
+                raise ArenaError(f"unknown arena {str(name_or_path)!r}: expected one of "
+                                 f"{', '.join(cls.names())} or a path to a .yaml file")
+        if not path.is_file():
+            raise ArenaError(f"arena file {str(path)!r} does not exist")
+        try:
+            data = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as exc:
+            raise ArenaError(f"arena file {path}: not valid YAML ({exc})") from None
+        return cls.from_dict(data, source=str(path)).to(device)
+
+    @classmethod
+    def from_config(cls, node, device: torch.device | str = "cpu") -> Arena:
+        """From the Hydra group ``arena`` (an OmegaConf node holding the YAML's keys)."""
+        from omegaconf import OmegaConf
+        data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
+        name = data.get("name", "?") if isinstance(data, dict) else "?"
+        return cls.from_dict(data, source=f"'{name}'").to(device)
+
+    @classmethod
+    def from_dict(cls, data: object, source: str = "<dict>") -> Arena:
+        """Build an arena from the YAML's mapping, checking every rule of SPEC."""
+        def fail(msg: str) -> ArenaError:
+            return ArenaError(f"arena {source}: {msg}")
+
+        if not isinstance(data, dict):
+            raise fail("expected a mapping with keys rects, goal_x, starts")
+        for key in ("rects", "goal_x", "starts"):
+            if key not in data:
+                raise fail(f"missing key {key!r} (needed: rects, goal_x, starts)")
+        rects = _float_rows(data["rects"], 4, "rects", "[x_min, y_min, x_max, y_max]", fail)
+        starts = _float_rows(data["starts"], 3, "starts", "[x, y, heading]", fail)
+        try:
+            goal_x = float(data["goal_x"])
+        except (TypeError, ValueError):
+            raise fail(f"goal_x must be a number, got {data['goal_x']!r}") from None
+        for i, (x0, y0, x1, y1) in enumerate(rects):
+            if x0 > x1 or y0 > y1:
+                raise fail(f"rects[{i}] = {[x0, y0, x1, y1]} has min > max "
+                           "(expected x_min <= x_max and y_min <= y_max)")
+        xmin = min(r[0] for r in rects)
+        xmax = max(r[2] for r in rects)
+        if not xmin < goal_x < xmax:
+            raise fail(f"goal_x = {goal_x} lies outside the arena (x from {xmin} to {xmax})")
+        for i, (x, y, _h) in enumerate(starts):
+            for j, r in enumerate(rects):
+                if _point_rect_distance(x, y, r) <= ROBOT_RADIUS:
+                    raise fail(f"starts[{i}] = {starts[i]} is inside or touching rects[{j}] = "
+                               f"{r} (the robot's centre must be more than {ROBOT_RADIUS} m "
+                               "from every rectangle)")
+            if x <= goal_x:
+                raise fail(f"starts[{i}] = {starts[i]} is already at the goal (x <= {goal_x})")
+        name = str(data.get("name", Path(source).stem))
+        return cls(name=name, rects=torch.tensor(rects, dtype=torch.float32),
+                   goal_x=goal_x, starts=torch.tensor(starts, dtype=torch.float32))
+
+
+def _float_rows(value, width, key, shape, fail) -> list[list[float]]:
+    if not isinstance(value, list) or not value:
+        raise fail(f"{key} must be a non-empty list of {shape}")
+    rows = []
+    for i, row in enumerate(value):
+        if not isinstance(row, list | tuple) or len(row) != width:
+            raise fail(f"{key}[{i}] = {row!r}: expected {width} numbers {shape}")
+        try:
+            rows.append([float(v) for v in row])
+        except (TypeError, ValueError):
+            raise fail(f"{key}[{i}] = {row!r}: expected {width} numbers {shape}") from None
+        if not all(math.isfinite(v) for v in rows[-1]):
+            raise fail(f"{key}[{i}] = {row!r}: numbers must be finite")
+    return rows
+
+
+def _point_rect_distance(x: float, y: float, rect: list[float]) -> float:
+    dx = max(rect[0] - x, 0.0, x - rect[2])
+    dy = max(rect[1] - y, 0.0, y - rect[3])
+    return math.hypot(dx, dy)

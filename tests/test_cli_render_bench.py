@@ -1,0 +1,35 @@
+"""The render and bench commands, as a user types them."""
+
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)
+
+
+@pytest.mark.parametrize("arena", ["collect", "two_obstacles"])
+def test_render_arena_writes_png(tmp_path, arena):
+    out = tmp_path / "a.png"
+    r = run("embedrl.render", f"arena={arena}", f"out={out}")
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
+
+
+def test_render_unknown_arena_is_one_line():
+    r = run("embedrl.render", "arena=mars")
+    assert r.returncode == 2
+    assert r.stderr.strip().count("\n") == 0 and "Traceback" not in r.stderr
+    assert "arena/mars" in r.stderr and "two_obstacles" in r.stderr
+
+
+def test_bench_sim_prints_table():
+    r = run("embedrl.bench", "sim", "--batches", "16")
+    assert r.returncode == 0, r.stderr
+    assert "| 16 |" in r.stdout and "cast robots/s" in r.stdout
+    if "VMAS" in r.stdout:  # the bench extra: our rays agree with VMAS's Lidar
+        err = float(r.stdout.strip().splitlines()[-1].split("|")[-2])
+        assert err < 1e-3
