@@ -21,22 +21,20 @@ def compose(overrides: Sequence[str] = ()) -> DictConfig:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    search_path = _plugin_search_path()
-    overrides = list(overrides) + ([f"hydra.searchpath=[{','.join(search_path)}]"]
-                                   if search_path else [])
+    from hydra.core.hydra_config import HydraConfig
+    from omegaconf import open_dict
+
     try:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-            return hydra_compose(config_name="config", overrides=overrides)
+            cfg = hydra_compose(config_name="config", overrides=list(overrides),
+                                return_hydra_config=True)
     except (HydraException, OmegaConfBaseException) as exc:
         raise UserError(_first_line(exc)) from None
-
-
-def _plugin_search_path() -> list[str]:
-    try:
-        from embedrl.embedding.plugins import config_search_path
-    except ImportError:  # the embedding package is optional for the simulator alone
-        return []
-    return [f"file://{p}" for p in config_search_path()]
+    # as inside the app: HydraConfig.get() answers (the chosen options), cfg has no 'hydra'
+    HydraConfig.instance().set_config(cfg)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return cfg
 
 
 def _first_line(exc: BaseException) -> str:
@@ -55,13 +53,49 @@ def _first_line(exc: BaseException) -> str:
     return lines[0]
 
 
+def validate(cfg: DictConfig) -> None:
+    """Check the top-level keys before any work starts; a UserError names the bad value."""
+    from embedrl.sim.sonar import N_SENSORS_FULL, divisors
+
+    def integer(key, low=1):
+        value = cfg.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise UserError(f"{key} = {value!r}: expected an integer >= {low}")
+        return value
+
+    sensors = cfg.get("sensors")
+    if isinstance(sensors, bool) or not isinstance(sensors, int) or sensors < 1 \
+            or N_SENSORS_FULL % sensors:
+        raise UserError(f"sensors = {sensors!r}: expected a divisor of {N_SENSORS_FULL} "
+                        f"({', '.join(map(str, divisors(N_SENSORS_FULL)))})")
+    dim = cfg.get("dim")
+    if isinstance(dim, bool) or not isinstance(dim, int) or not 1 <= dim <= sensors:
+        raise UserError(f"dim = {dim!r}: expected an integer from 1 to sensors = {sensors}")
+    for key in ("runs", "max_evals"):
+        if key in cfg:
+            integer(key)
+    if "seed" in cfg:
+        integer("seed", low=0)
+    device = str(cfg.get("device", "cpu"))
+    import torch
+    try:
+        dev = torch.device(device)
+    except RuntimeError:
+        raise UserError(f"device = {device!r}: expected cpu or cuda (cuda:N)") from None
+    if dev.type == "cuda" and not torch.cuda.is_available():
+        raise UserError(f"device = {device!r}: CUDA is not available here; use device=cpu")
+    if dev.type not in ("cpu", "cuda"):
+        raise UserError(f"device = {device!r}: expected cpu or cuda (cuda:N)")
+
+
 def run_cli(main, argv: Sequence[str] | None = None) -> int:
     """Run ``main(argv)`` turning a ``UserError`` or ``ValueError`` into one line on stderr."""
     from embedrl.sim.arena import ArenaError
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         main(argv)
-    except (UserError, ArenaError) as exc:
+    except (UserError, ArenaError, ValueError) as exc:
+        # ValueError: our own checks (Physics, Embedding params, plugins) name the bad value
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from embedrl.config import UserError, compose, run_cli
+from embedrl.config import UserError, compose, run_cli, validate
 
 
 def main(argv: list[str]) -> None:
@@ -27,10 +27,11 @@ def main(argv: list[str]) -> None:
         else:
             rest.append(a)
     cfg = compose(rest)
+    validate(cfg)
     from embedrl.report.draw import arena_figure, save
     from embedrl.sim import Arena
 
-    if any(a.split("=")[0].lstrip("+") == "embedding" for a in rest):
+    if any(a.split("=")[0].lstrip("+") in ("embedding", "dim") for a in rest):
         from embedrl.report.embedding_plot import render_embedding
         path = render_embedding(cfg, out)
     else:

@@ -1,0 +1,3 @@
+_target_: laplacian_embedding.LaplacianEigenmaps
+dim: ${dim}
+n_neighbors: 12

@@ -1,0 +1,3 @@
+_target_: pca_embedding.PCAEmbedding
+dim: ${dim}
+whiten: false

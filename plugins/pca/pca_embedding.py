@@ -1,0 +1,19 @@
+"""Plugin: linear PCA, the baseline any manifold method should beat."""
+
+import numpy as np
+from sklearn.decomposition import PCA as SkPCA
+
+from embedrl.embedding import Embedding
+
+
+class PCAEmbedding(Embedding):
+    def __init__(self, dim=2, whiten=False, **kwargs):
+        super().__init__(dim=dim, **kwargs)
+        self.whiten = whiten
+
+    def _embed(self, X: np.ndarray) -> np.ndarray:
+        self.estimator_ = SkPCA(n_components=self.dim, whiten=self.whiten, random_state=0)
+        return self.estimator_.fit_transform(X)
+
+    def _native(self, X: np.ndarray) -> np.ndarray:
+        return self.estimator_.transform(X)

@@ -1,0 +1,48 @@
+"""IBP.j of the paper: no reduction, the scaled readings themselves (dim = sensors)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from embedrl.embedding.base import Embedding
+
+
+class Identity(Embedding):
+    """No reduction: ``transform`` returns the readings unchanged.
+
+    ``dim`` may be left as None (it becomes the number of sensors); otherwise it must
+    equal it."""
+
+    def __init__(self, dim: int | None = None, **kwargs):
+        super().__init__(dim=dim, **kwargs)
+
+    def _check_params(self, n_features: int) -> None:
+        if self.dim is None:
+            self.dim = n_features
+        if self.dim != n_features:
+            raise ValueError(f"identity keeps every sensor: dim = {self.dim} must equal "
+                             f"sensors = {n_features}")
+        super()._check_params(n_features)
+
+    def _embed(self, X: np.ndarray) -> np.ndarray:
+        return X
+
+    def fit(self, readings) -> Identity:
+        super().fit(readings)
+        self.y_min_ = np.zeros(self.dim)   # no rescaling: readings / range already in [0, 1]
+        self.y_range_ = np.ones(self.dim)
+        self.Y_ = self.X_.clone()
+        return self
+
+    def _native(self, X: np.ndarray) -> np.ndarray:
+        return X
+
+    def transform(self, readings: torch.Tensor) -> torch.Tensor:
+        if not hasattr(self, "X_"):
+            raise RuntimeError("Identity is not fitted: call fit(readings) first")
+        x = torch.as_tensor(readings)
+        if x.ndim != 2 or x.shape[1] != self.n_features_in_:
+            raise ValueError(f"transform expects readings [B, {self.n_features_in_}], "
+                             f"got {list(x.shape)}")
+        return x.float()
