@@ -1,12 +1,60 @@
 # embedrl: one experiment = one arena, one embedding, one sensor count, `runs` CMA-ES runs.
 defaults:
-  - arena: one_obstacle
+  - arena: two_obstacles
   - embedding: isomap
+  - policy: ibp
+  - es: cma
   - sim: default
   - collect: default
   - _self_
 
 sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)
 dim: 2               # embedding dimension (identity: ignored, = sensors)
+runs: 3             # independent CMA-ES runs (run r seeded with seed + r)
+max_evals: 96        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
+
+# Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim}}
+paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
+sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
+
+hydra:
+  # One folder per condition, independent of the time of day: the same command finds
+  # the same folder again, so a stopped run resumes instead of starting over.
+  run:
+    dir: outputs/${hydra:runtime.choices.arena}/${method}/seed${seed}
+  sweep:
+    dir: multirun/${sweep_name}
+    subdir: ${hydra:runtime.choices.arena}/${method}/seed${seed}
+  job:
+    name: embedrl
+    chdir: false
+  help:
+    app_name: embedrl
+    header: |
+      embedrl: evolutionary robot learning with manifold embeddings.
+      One experiment: an arena, an embedding of the sonar readings, `runs` CMA-ES runs of an
+      Instance-Based Policy.  Results go to hydra.run.dir (metrics.csv, checkpoint.pkl,
+      best_genomes.csv, learning_curve.png, trajectories.png); the same command resumes.
+    footer: |
+      Examples:
+        python -m embedrl embedding=isomap sensors=24 dim=2
+        python -m embedrl embedding=identity sensors=6 arena=two_obstacles runs=20 max_evals=1000
+        python -m embedrl -m embedding=isomap,kpca sensors=72,24,12,6 dim=2,5,10
+        python -m embedrl +experiment=paper              # the paper's whole grid (a sweep)
+      Use --cfg job to see the composed config, --hydra-help for Hydra's own options.
+    template: |
+      ${hydra.help.header}
+      == Configuration groups (group=option) ==
+      $APP_CONFIG_GROUPS
+      == Main keys (key=value) ==
+      sensors    sonars the policy sees: a divisor of 72 (72, 24, 12, 6, 4, 3 in the paper)
+      dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
+      runs       independent CMA-ES runs          max_evals  fitness evaluations per run
+      seed       run r is seeded with seed + r    device     cpu or cuda
+      Any key of the composed config can be set too: es.sigma0=0.3, sim.max_steps=5000,
+      embedding.n_neighbors=12, collect.n_d=2000, ...
+
+      ${hydra.help.footer}

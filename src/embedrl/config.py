@@ -14,8 +14,22 @@ class UserError(Exception):
     """A mistake in what the user asked for: printed as one line, exit status 2, no traceback."""
 
 
-def compose(overrides: Sequence[str] = ()) -> DictConfig:
-    """The app's config with ``overrides`` (``["arena=empty", "sensors=24"]``) applied."""
+def _register_resolvers() -> None:
+    from omegaconf import OmegaConf
+
+    from embedrl.app.names import method_name
+    OmegaConf.register_new_resolver(
+        "method", lambda e, s, d: method_name(str(e), int(s), int(d)), replace=True)
+
+
+_register_resolvers()
+
+
+def compose(overrides: Sequence[str] = (), keep_hydra: bool = False) -> DictConfig:
+    """The app's config with ``overrides`` (``["arena=empty", "sensors=24"]``) applied.
+
+    As inside the app, ``HydraConfig.get()`` then answers (the chosen options);
+    ``keep_hydra`` keeps the ``hydra`` node (output folders) in the result."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.errors import HydraException
@@ -30,10 +44,10 @@ def compose(overrides: Sequence[str] = ()) -> DictConfig:
                                 return_hydra_config=True)
     except (HydraException, OmegaConfBaseException) as exc:
         raise UserError(_first_line(exc)) from None
-    # as inside the app: HydraConfig.get() answers (the chosen options), cfg has no 'hydra'
     HydraConfig.instance().set_config(cfg)
-    with open_dict(cfg):
-        del cfg["hydra"]
+    if not keep_hydra:
+        with open_dict(cfg):
+            del cfg["hydra"]
     return cfg
 
 
@@ -53,8 +67,10 @@ def _first_line(exc: BaseException) -> str:
     return lines[0]
 
 
-def validate(cfg: DictConfig) -> None:
-    """Check the top-level keys before any work starts; a UserError names the bad value."""
+def validate(cfg: DictConfig, embedding: str | None = None) -> None:
+    """Check the top-level keys before any work starts; a UserError names the bad value.
+
+    ``embedding``: the chosen option; identity ignores ``dim`` (it keeps every sensor)."""
     from embedrl.sim.sonar import N_SENSORS_FULL, divisors
 
     def integer(key, low=1):
@@ -69,7 +85,8 @@ def validate(cfg: DictConfig) -> None:
         raise UserError(f"sensors = {sensors!r}: expected a divisor of {N_SENSORS_FULL} "
                         f"({', '.join(map(str, divisors(N_SENSORS_FULL)))})")
     dim = cfg.get("dim")
-    if isinstance(dim, bool) or not isinstance(dim, int) or not 1 <= dim <= sensors:
+    top = N_SENSORS_FULL if embedding == "identity" else sensors
+    if isinstance(dim, bool) or not isinstance(dim, int) or not 1 <= dim <= top:
         raise UserError(f"dim = {dim!r}: expected an integer from 1 to sensors = {sensors}")
     for key in ("runs", "max_evals"):
         if key in cfg:
@@ -86,6 +103,48 @@ def validate(cfg: DictConfig) -> None:
         raise UserError(f"device = {device!r}: CUDA is not available here; use device=cpu")
     if dev.type not in ("cpu", "cuda"):
         raise UserError(f"device = {device!r}: expected cpu or cuda (cuda:N)")
+    _validate_groups(cfg, sensors)
+
+
+def _validate_groups(cfg: DictConfig, sensors: int) -> None:
+    """The component groups, each checked by the code that will use it."""
+    from omegaconf import OmegaConf
+
+    from embedrl.sim import Physics
+    if "sim" in cfg:
+        try:
+            Physics(**OmegaConf.to_container(cfg.sim, resolve=True))
+        except TypeError as exc:
+            raise UserError(f"sim: {exc}") from None
+    if "policy" in cfg:
+        n = cfg.policy.get("n_instances")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise UserError(f"policy.n_instances = {n!r}: expected an integer >= 1")
+    if "es" in cfg:
+        sigma0, popsize = cfg.es.get("sigma0"), cfg.es.get("popsize")
+        if isinstance(sigma0, bool) or not isinstance(sigma0, int | float) or not sigma0 > 0:
+            raise UserError(f"es.sigma0 = {sigma0!r}: expected a number > 0")
+        if popsize is not None and (isinstance(popsize, bool) or not isinstance(popsize, int)
+                                    or popsize < 2):
+            raise UserError(f"es.popsize = {popsize!r}: expected null (pycma's default) or an "
+                            "integer >= 2")
+        if not isinstance(cfg.es.get("x0"), int | float) or isinstance(cfg.es.get("x0"), bool):
+            raise UserError(f"es.x0 = {cfg.es.get('x0')!r}: expected a number")
+    if "collect" in cfg:
+        c = cfg.collect
+        for key in ("robots", "pool", "n_d"):
+            v = c.get(key)
+            if isinstance(v, bool) or not isinstance(v, int) or v < (2 if key == "n_d" else 1):
+                raise UserError(f"collect.{key} = {v!r}: expected a positive integer")
+        if c.n_d > c.pool:
+            raise UserError(f"collect.n_d = {c.n_d} is more than collect.pool = {c.pool}")
+        if not 0 < c.hold_min <= c.hold_max:
+            raise UserError(f"collect.hold_min = {c.hold_min}, hold_max = {c.hold_max}: "
+                            "expected 0 < hold_min <= hold_max (seconds)")
+    if "embedding" in cfg:
+        from embedrl.embedding.stage import build_embedding
+        emb = build_embedding(cfg)          # no fit: checks the parameters only
+        emb._check_params(sensors)
 
 
 def run_cli(main, argv: Sequence[str] | None = None) -> int:

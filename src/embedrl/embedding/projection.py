@@ -17,6 +17,7 @@ import torch
 
 _SCORES_PER_CHUNK = 1 << 23   # at most 8M floats = 32 MiB of scores at a time
 _CHUNK_ROWS = 1024            # and at most this many queries: the scores stay cache-friendly
+_SMALL_BATCH = 64             # below this, the block trick costs more ops than it saves
 _CANDIDATES = 2               # per query, re-ranked on exact distances
 
 
@@ -55,7 +56,8 @@ class ExactSearch:
     def candidates(self, x: torch.Tensor) -> torch.Tensor:
         """[B, k] indices whose best two by exact distance are the nearest two."""
         scores = self.scores(x)
-        if self.n_blocks <= 2:
+        if self.n_blocks <= 2 or x.shape[0] <= _SMALL_BATCH:
+            # few queries: per-op overhead, not memory, dominates; one topk is fewer ops
             return scores[:, : self.n].topk(self.k, dim=1, largest=False).indices
         B, bs = x.shape[0], self.block
         blocks = scores.view(B, self.n_blocks, bs)

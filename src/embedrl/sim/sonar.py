@@ -81,23 +81,32 @@ def cast_sonar(
         Readings in metres, clipped to ``[0, max_range]``; ``max_range`` = nothing seen.
     """
     rects = arena.rects.to(device=pos.device, dtype=pos.dtype)
+    return sonar_from_distances(rects, pos, heading, n_sensors, rect_distance(rects, pos),
+                                radius, max_range)
+
+
+def sonar_from_distances(rects, pos, heading, n_sensors, distances, radius=ROBOT_RADIUS,
+                         max_range=MAX_RANGE):
+    """``cast_sonar`` given the [B, R] centre-to-rectangle distances, which the episode
+    loop already has from the previous step's bump test."""
     angles = heading[:, None] + sensor_offsets(n_sensors, pos.device, pos.dtype)
-    t_hit = _first_hit(rects, pos, torch.cos(angles), torch.sin(angles), radius + max_range)
+    t_hit = _first_hit(rects, pos, torch.cos(angles), torch.sin(angles),
+                       distances <= radius + max_range)
     return torch.clamp(t_hit - radius, 0.0, max_range)
 
 
-def _first_hit(rects, pos, cos, sin, reach):
+def _first_hit(rects, pos, cos, sin, within_reach):
     """Distance along each ray [B, N] to the nearest rectangle, ``inf`` if none within reach."""
     B, N = cos.shape
     out = torch.full((B, N), math.inf, device=pos.device, dtype=pos.dtype)
-    robot, rect = torch.nonzero(rect_distance(rects, pos) <= reach, as_tuple=True)
+    robot, rect = torch.nonzero(within_reach, as_tuple=True)
     if robot.numel() == 0:
         return out
     # 1/cos with a tiny floor, so that an axis-parallel ray gives a huge finite slab
-    # distance instead of 0 * inf = nan.
+    # distance instead of 0 * inf = nan (the floor's sign does not change the hit).
     tiny = torch.finfo(pos.dtype).tiny ** 0.25
-    inv_c = 1.0 / torch.where(cos.abs() < tiny, torch.copysign(torch.full_like(cos, tiny), cos), cos)
-    inv_s = 1.0 / torch.where(sin.abs() < tiny, torch.copysign(torch.full_like(sin, tiny), sin), sin)
+    inv_c = 1.0 / torch.where(cos.abs() < tiny, tiny, cos)
+    inv_s = 1.0 / torch.where(sin.abs() < tiny, tiny, sin)
     rel = rects[rect] - pos[robot].repeat(1, 2)                      # [P, 4] box relative to origin
     inv_c, inv_s = inv_c[robot], inv_s[robot]                        # [P, N]
     tx1, tx2 = rel[:, 0:1] * inv_c, rel[:, 2:3] * inv_c

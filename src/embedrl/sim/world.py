@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import torch
 
 from embedrl.sim.arena import ROBOT_RADIUS, Arena
-from embedrl.sim.sonar import MAX_RANGE, cast_sonar, rect_distance
+from embedrl.sim.sonar import MAX_RANGE, rect_distance, sonar_from_distances
 
 
 @dataclass(frozen=True)
@@ -132,18 +132,23 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
     trajectory = [pose.clone()] if record else None
     running = torch.arange(B, device=device)
     p = pose
+    rects = arena.rects.to(dtype=dtype)
+    distances = rect_distance(rects, p[:, :2])     # reused: bump test now, culling next step
     robot_steps = 0
     for t in range(1, physics.max_steps + 1):
-        readings = cast_sonar(arena, p[:, :2], p[:, 2], n_sensors, physics.radius,
-                              physics.max_range)
+        readings = sonar_from_distances(rects, p[:, :2], p[:, 2], n_sensors, distances,
+                                        physics.radius, physics.max_range)
         fires = (readings < physics.max_range).any(dim=1)
-        action = torch.zeros(p.shape[0], device=device, dtype=dtype)
         sensing = torch.nonzero(fires).squeeze(1)
         if sensing.numel():
+            action = torch.zeros(p.shape[0], device=device, dtype=dtype)
             action[sensing] = act(running[sensing], readings[sensing] / physics.max_range).to(dtype)
+        else:
+            action = fires.to(dtype)  # all zeros; nobody senses, nobody turns
         p = move(p, action, fires, physics)
         robot_steps += p.shape[0]
-        hit = bumped(arena, p[:, :2], physics.radius)
+        distances = rect_distance(rects, p[:, :2])
+        hit = (distances < physics.radius).any(dim=1)
         goal = (p[:, 0] <= arena.goal_x) & ~hit
         ended = hit | goal | (t == physics.max_steps)
         pose[running] = p
@@ -157,7 +162,8 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
             reached[idx] = goal[ended]
             bump[idx] = hit[ended]
             reward[idx] = evaluation(goal[ended], steps[idx], p[ended, 0], arena.goal_x)
-            running, p = running[~ended], p[~ended]
+            keep = ~ended
+            running, p, distances = running[keep], p[keep], distances[keep]
             if running.numel() == 0:
                 break
     traj = torch.stack(trajectory) if record else None

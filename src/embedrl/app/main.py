@@ -1,0 +1,124 @@
+"""``python -m embedrl``: one experiment, or a sweep with ``-m``.
+
+Before Hydra starts, every combination a sweep would run is composed and checked, so a bad
+value is one line naming it (and what would be accepted), exit status 2, no traceback,
+and nothing written.  Inside a job, the same kind of error ends that job the same way.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from pathlib import Path
+
+import hydra
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from embedrl.app.names import in_paper_grid
+from embedrl.config import UserError, compose, run_cli, validate
+from embedrl.embedding.stage import embedding_name
+from embedrl.paths import conf_dir
+
+log = logging.getLogger("embedrl")
+
+# Hydra flags that print something and run no job: nothing to check first.
+_INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--version",
+               "--shell-completion", "-sc", "--resolve", "--package", "-p"}
+
+
+def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
+    """Evolve, then draw; returns a summary (None for a job outside the paper's grid)."""
+    from embedrl.evolution import evolve
+    from embedrl.report.run_plots import write_run_pictures
+
+    name = embedding_name(cfg)
+    if cfg.get("paper_grid") and not in_paper_grid(name, int(cfg.sensors), int(cfg.dim)):
+        log.info("skipped: %s with %s sensors and dim %s is not in the paper's grid",
+                 name, cfg.sensors, cfg.dim)
+        return None
+    validate(cfg, name)
+    out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
+    result = evolve(cfg, out_dir)
+    write_run_pictures(cfg, result)
+    best = max(result.best_so_far)
+    log.info("%s in %s: best fitness %.4f over %d runs after %d evaluations each; results in %s",
+             cfg.method, cfg.arena.name, best, len(result.best_so_far), result.evaluations,
+             out_dir)
+    return {"method": cfg.method, "best": best, "out_dir": str(out_dir)}
+
+
+@hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
+def app(cfg: DictConfig):
+    multirun = HydraConfig.get().mode.name == "MULTIRUN"
+    try:
+        torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
+        return run_experiment(cfg)
+    except (UserError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        if multirun:  # the sweep goes on; the job is marked so reports can say what failed
+            out = Path(HydraConfig.get().runtime.output_dir)
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "FAILED").write_text(f"{exc}\n")
+            return None
+        sys.exit(2)
+    except KeyboardInterrupt:
+        print("stopped: every finished generation is saved; run the same command to resume",
+              file=sys.stderr)
+        sys.exit(130)
+
+
+def check_command_line(argv: list[str]) -> None:
+    """Compose and validate every value a sweep would take, before Hydra runs anything."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    overrides = [a for a in argv if not a.startswith("-")]
+    multirun = "-m" in argv or "--multirun" in argv
+    try:
+        parsed = OverridesParser.create().parse_overrides(overrides)
+    except HydraException as exc:
+        raise UserError(str(exc).strip().splitlines()[0]) from None
+    base, sweeps = [], []
+    for text, o in zip(overrides, parsed, strict=True):
+        if o.is_sweep_override():
+            if not multirun:
+                raise UserError(f"{text}: a list of values needs -m (multirun)")
+            values = list(o.sweep_string_iterator())
+            sweeps.append((o.get_key_element(), values))
+            base.append(f"{o.get_key_element()}={values[0]}")
+        else:
+            base.append(text)
+    variants = [base]
+    for key, values in sweeps:
+        for v in values[1:]:
+            variants.append([f"{key}={v}" if b.split("=")[0] == key else b for b in base])
+    for overrides_ in variants:
+        cfg = compose(overrides_, keep_hydra=True)
+        name = cfg.hydra.runtime.choices.get("embedding")
+        if cfg.get("paper_grid") and not in_paper_grid(name, cfg.sensors, cfg.dim):
+            continue
+        validate(cfg, name)
+        _check_writable(Path(cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir))
+
+
+def _check_writable(folder: Path) -> None:
+    import os
+    probe = folder
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise UserError(f"output folder {folder} cannot be created ({probe} is not a writable "
+                        "folder); choose another with hydra.run.dir=PATH "
+                        "(hydra.sweep.dir=PATH with -m)")
+
+
+def cli(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not _INFO_FLAGS.intersection(a.split("=")[0] for a in argv):
+        status = run_cli(check_command_line, argv)
+        if status:
+            return status
+    app()
+    return 0

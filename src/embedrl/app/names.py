@@ -1,0 +1,24 @@
+"""Names of conditions as the paper's legends write them, and the paper's grid (Table I)."""
+
+from __future__ import annotations
+
+LABELS = {"identity": "IBP", "isomap": "Isomap", "kpca": "KernelPCA"}
+
+# Table I: no reduction with 72, 24, 12, 6, 4 (SPEC adds 3) sensors; Isomap and Kernel PCA
+# from 72, 24, 12, 6 sensors to 10, 5, 2 dims, except 6 sensors to 10 dims.
+PAPER_SENSORS_IBP = (72, 24, 12, 6, 4, 3)
+PAPER_SENSORS_REDUCED = (72, 24, 12, 6)
+PAPER_DIMS = (10, 5, 2)
+
+
+def method_name(embedding: str, sensors: int, dim: int) -> str:
+    """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``; a plugin keeps its own name."""
+    if embedding == "identity":
+        return f"IBP.{sensors}"
+    return f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
+
+
+def in_paper_grid(embedding: str, sensors: int, dim: int) -> bool:
+    if embedding == "identity":
+        return sensors in PAPER_SENSORS_IBP and dim == PAPER_DIMS[-1]  # one job per count
+    return sensors in PAPER_SENSORS_REDUCED and dim in PAPER_DIMS and (sensors, dim) != (6, 10)

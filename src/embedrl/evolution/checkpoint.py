@@ -1,0 +1,104 @@
+"""What a run folder holds, written so that a killed run resumes and loses nothing.
+
+Order of writes each generation: append the generation's rows to ``metrics.csv`` (and
+fsync), then replace ``checkpoint.pkl`` atomically; the checkpoint records the CSV's
+length.  On resume the CSV is cut back to that length, so rows of a generation that was
+written but not checkpointed are recomputed, identically, instead of duplicated.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from embedrl.cache import atomic_write_bytes, dumps, loads
+from embedrl.config import UserError
+
+COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so_far", "sigma",
+           "successes"]
+CHECKPOINT_VERSION = 1
+# keys that may change between a run and its resumption (a larger budget continues it)
+RESUMABLE_CHANGES = {"max_evals"}
+
+
+class RunFolder:
+    """metrics.csv, checkpoint.pkl, best_genomes.csv and config.yaml of one experiment."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.metrics = self.path / "metrics.csv"
+        self.checkpoint = self.path / "checkpoint.pkl"
+        self.genomes = self.path / "best_genomes.csv"
+        self.config = self.path / "config.yaml"
+
+    def prepare(self, cfg: DictConfig) -> None:
+        """Create the folder (or check it can be written) and check a resumed config."""
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            probe = self.path / ".write-test"
+            probe.write_text("ok")
+            probe.unlink()
+        except OSError as exc:
+            raise UserError(f"output folder {self.path} is not writable ({exc.strerror}); "
+                            "choose another with hydra.run.dir=PATH") from None
+        resolved = OmegaConf.to_container(cfg, resolve=True)
+        if self.config.is_file() and self.checkpoint.is_file():
+            old = OmegaConf.to_container(OmegaConf.load(self.config), resolve=True)
+            diff = sorted(k for k in set(old) | set(resolved)
+                          if k not in RESUMABLE_CHANGES and old.get(k) != resolved.get(k))
+            if diff:
+                raise UserError(f"output folder {self.path} holds a run of another config "
+                                f"(differs in: {', '.join(diff)}); resume it with its own "
+                                "settings, or choose another folder with hydra.run.dir=PATH")
+        atomic_write_bytes(self.config, OmegaConf.to_yaml(resolved).encode())
+
+    def load(self) -> dict | None:
+        """The last checkpoint, with metrics.csv cut back to match it; None to start fresh."""
+        if not self.checkpoint.is_file():
+            if self.metrics.exists():
+                self.metrics.unlink()  # rows without a checkpoint: the first generation reruns
+            return None
+        try:
+            state = loads(self.checkpoint.read_bytes())
+            if state.get("version") != CHECKPOINT_VERSION:
+                raise ValueError(f"version {state.get('version')}")
+        except Exception as exc:
+            raise UserError(f"checkpoint {self.checkpoint} is damaged ({exc}); delete it to "
+                            "start this run again (metrics.csv is kept)") from None
+        size = state["csv_bytes"]
+        if not self.metrics.is_file() or self.metrics.stat().st_size < size:
+            raise UserError(f"{self.metrics} is shorter than its checkpoint records; delete "
+                            f"{self.checkpoint} to start this run again")
+        with open(self.metrics, "r+b") as f:
+            f.truncate(size)
+        return state
+
+    def append_rows(self, rows: list[dict]) -> int:
+        """Append rows (header first if new), fsync; returns the CSV's length in bytes."""
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+        if not self.metrics.is_file() or self.metrics.stat().st_size == 0:
+            writer.writeheader()
+        writer.writerows(rows)
+        with open(self.metrics, "a", newline="") as f:
+            f.write(buf.getvalue())
+            f.flush()
+            os.fsync(f.fileno())
+        return self.metrics.stat().st_size
+
+    def save(self, state: dict) -> None:
+        atomic_write_bytes(self.checkpoint, dumps({**state, "version": CHECKPOINT_VERSION}))
+        lines = ["run,fitness," + ",".join(f"g{i}" for i in range(len(state["best_genome"][0])))]
+        for r, (fit, genome) in enumerate(zip(state["best_so_far"], state["best_genome"],
+                                              strict=True)):
+            lines.append(f"{r},{fit!r}," + ",".join(repr(float(g)) for g in genome))
+        atomic_write_bytes(self.genomes, ("\n".join(lines) + "\n").encode())
+
+
+def fmt(x: float) -> str:
+    """Floats in the CSV: shortest round-trip repr, so equal runs give equal bytes."""
+    return repr(float(x))

@@ -1,0 +1,145 @@
+"""The evolution loop (SPEC step 5), top to bottom.
+
+``runs`` independent CMA-ES instances (pycma's ask/tell; run r seeded with ``seed + r``)
+advance in lockstep.  Each generation every run's whole population, times the five start
+poses, is evaluated in one simulator batch.  After every generation the rows of
+``metrics.csv`` are appended and a checkpoint is written, so a run that is killed resumes
+where it stopped and ends with the same bytes as one never interrupted.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import cma
+import numpy as np
+import torch
+from omegaconf import DictConfig
+
+from embedrl.config import validate
+from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
+from embedrl.evolution.checkpoint import RunFolder, fmt
+from embedrl.evolution.evaluate import evaluate
+from embedrl.policy import IBP
+from embedrl.sim import Arena
+
+log = logging.getLogger("embedrl")
+
+
+class SeededNormal:
+    """pycma's ``randn`` option with a generator of its own: pycma otherwise draws from
+    numpy's global state, which runs in lockstep would share.  Pickled with the strategy,
+    so a resumed run continues the same stream."""
+
+    def __init__(self, seed: int):
+        self.rng = np.random.default_rng(seed)
+
+    def __call__(self, *shape):
+        return self.rng.standard_normal(shape)
+
+
+def new_strategy(n_params: int, es_cfg: DictConfig, seed: int) -> cma.CMAEvolutionStrategy:
+    opts = {"seed": seed, "randn": SeededNormal(seed), "verbose": -9, "verb_log": 0,
+            "verb_disp": 0, "maxiter": math.inf, "tolfun": 0, "tolx": 0, "tolfunhist": 0,
+            "tolstagnation": math.inf, "tolflatfitness": math.inf}
+    if es_cfg.get("popsize"):
+        opts["popsize"] = int(es_cfg.popsize)
+    return cma.CMAEvolutionStrategy([float(es_cfg.x0)] * n_params, float(es_cfg.sigma0), opts)
+
+
+@dataclass
+class Result:
+    folder: RunFolder
+    best_so_far: list[float]
+    best_genome: list[np.ndarray]
+    generations: int
+    evaluations: int
+
+
+def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) -> Result:
+    validate(cfg, embedding_name(cfg))
+    device = torch.device(cfg.device)
+    physics = physics_of(cfg)
+    arena = Arena.from_config(cfg.arena, device)
+    embedding, _ = fitted_embedding(cfg)          # stage 1 and 2, shared through the cache
+    policy = IBP(int(cfg.policy.n_instances), embedding.dim)
+    folder = RunFolder(out_dir)
+    folder.prepare(cfg)
+
+    state = folder.load()
+    if state is None:
+        state = {"generation": 0, "evaluations": 0, "csv_bytes": 0,
+                 "strategies": [new_strategy(policy.n_params, cfg.es, cfg.seed + r)
+                                for r in range(cfg.runs)],
+                 "best_so_far": [-math.inf] * cfg.runs,
+                 "best_genome": [np.full(policy.n_params, float(cfg.es.x0))] * cfg.runs}
+    strategies = state["strategies"]
+    popsize = strategies[0].popsize
+    total_generations = math.ceil(cfg.max_evals / popsize)
+    progress = Progress(total_generations, state["generation"], show_progress)
+
+    while state["evaluations"] < cfg.max_evals:
+        t0 = time.perf_counter()
+        genomes = np.stack([np.array(es.ask()) for es in strategies])  # [runs, popsize, n]
+        flat = torch.as_tensor(genomes.reshape(-1, policy.n_params), dtype=torch.float32,
+                               device=device)
+        result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics)
+        fitness = result.fitness.numpy().reshape(cfg.runs, popsize)
+        successes = result.reached.sum(dim=1).numpy().reshape(cfg.runs, popsize)
+
+        state["generation"] += 1
+        state["evaluations"] += popsize
+        rows = []
+        for r, es in enumerate(strategies):
+            es.tell(list(genomes[r]), list(-fitness[r]))              # pycma minimises
+            best = int(np.argmax(fitness[r]))
+            if fitness[r, best] > state["best_so_far"][r]:
+                state["best_so_far"][r] = float(fitness[r, best])
+                state["best_genome"][r] = genomes[r, best].copy()
+            rows.append({"run": r, "generation": state["generation"],
+                         "evaluations": state["evaluations"], "best": fmt(fitness[r, best]),
+                         "mean": fmt(fitness[r].mean()), "worst": fmt(fitness[r].min()),
+                         "best_so_far": fmt(state["best_so_far"][r]), "sigma": fmt(es.sigma),
+                         "successes": int(successes[r, best])})
+        state["csv_bytes"] = folder.append_rows(rows)
+        folder.save(state)
+        steps_per_s = result.episodes.robot_steps / (time.perf_counter() - t0)
+        progress.update(state, float(np.mean(state["best_so_far"])), steps_per_s)
+
+    progress.close()
+    return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
+                  state["evaluations"])
+
+
+class Progress:
+    """A tqdm bar on a terminal; plain log lines otherwise (cluster logs, CI)."""
+
+    def __init__(self, total: int, done: int, show: bool | None):
+        self.tty = sys.stderr.isatty() if show is None else show
+        self.bar = None
+        if self.tty:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, initial=done, unit="gen", dynamic_ncols=True,
+                            desc="evolving")
+        elif done:
+            log.info("resuming after generation %d of %d", done, total)
+        self.total = total
+
+    def update(self, state: dict, best_so_far: float, steps_per_s: float) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix(evals=state["evaluations"], best=f"{best_so_far:.4f}",
+                                 steps_s=f"{steps_per_s:.2e}", refresh=False)
+            self.bar.update(1)
+        else:
+            log.info("generation %d/%d  evaluations %d  best so far (mean over runs) %.4f  "
+                     "robot-steps/s %.3g", state["generation"], self.total,
+                     state["evaluations"], best_so_far, steps_per_s)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()

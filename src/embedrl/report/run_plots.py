@@ -1,0 +1,79 @@
+"""The pictures of one run folder: the learning curve and the best policy's trajectories."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import torch
+
+from embedrl.report.draw import save, trajectory_figure
+
+
+def read_metrics(path: Path) -> dict[int, dict[str, np.ndarray]]:
+    """run -> column -> values, from a metrics.csv (a partly written last line is skipped)."""
+    runs: dict[int, dict[str, list]] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            try:
+                r = int(row["run"])
+                values = {k: float(v) for k, v in row.items() if k != "run"}
+            except (TypeError, ValueError):
+                continue  # a line cut short by a kill
+            for k, v in values.items():
+                runs.setdefault(r, {}).setdefault(k, []).append(v)
+    return {r: {k: np.array(v) for k, v in cols.items()} for r, cols in runs.items()}
+
+
+def learning_curve_figure(metrics: dict[int, dict[str, np.ndarray]], title: str):
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for r, cols in sorted(metrics.items()):
+        ax.plot(cols["evaluations"], cols["best_so_far"], color="tab:blue", alpha=0.35,
+                linewidth=0.8, label="best so far, each run" if r == 0 else None)
+    n = min(len(c["evaluations"]) for c in metrics.values())
+    evals = next(iter(metrics.values()))["evaluations"][:n]
+    best = np.stack([c["best_so_far"][:n] for c in metrics.values()])
+    mean = np.stack([c["mean"][:n] for c in metrics.values()])
+    ax.plot(evals, best.mean(axis=0), color="tab:blue", linewidth=2.2,
+            label=f"best so far, mean of {len(metrics)} runs")
+    ax.plot(evals, mean.mean(axis=0), color="tab:orange", linewidth=1.5,
+            label="population mean, mean of runs")
+    for k in range(1, 6):
+        ax.axhline(0.1 * k, color="0.85", linewidth=0.6, zorder=0)
+    ax.set_xlabel("fitness evaluations")
+    ax.set_ylabel("fitness (about 0.1 per goal reached, of 5)")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def write_run_pictures(cfg, result) -> None:
+    """learning_curve.png and trajectories.png in the run folder."""
+    from embedrl.embedding.stage import fitted_embedding, physics_of
+    from embedrl.evolution.evaluate import evaluate
+    from embedrl.policy import IBP
+    from embedrl.sim import Arena
+
+    folder = result.folder
+    metrics = read_metrics(folder.metrics)
+    title = f"{cfg.method} in '{cfg.arena.name}'"
+    save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
+
+    device = torch.device(cfg.device)
+    arena = Arena.from_config(cfg.arena, device)
+    embedding, _ = fitted_embedding(cfg)
+    policy = IBP(int(cfg.policy.n_instances), embedding.dim)
+    best_run = int(np.argmax(result.best_so_far))
+    genome = torch.as_tensor(np.asarray(result.best_genome[best_run])[None], dtype=torch.float32,
+                             device=device)
+    ev = evaluate(genome, arena, int(cfg.sensors), embedding, policy, physics_of(cfg),
+                  record=True)
+    traj, steps = ev.episodes.trajectory.cpu(), ev.episodes.steps.cpu()
+    paths = [traj[: int(steps[b]) + 1, b] for b in range(traj.shape[1])]
+    fig = trajectory_figure(arena.to("cpu"), paths, ev.reached[0].tolist(),
+                            f"{title}: best policy (run {best_run}, fitness "
+                            f"{ev.fitness[0].item():.4f})")
+    save(fig, folder.path / "trajectories.png")

@@ -1,0 +1,113 @@
+"""``python -m embedrl`` as a user types it: help, bad input, sweeps."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from embedrl.config import compose
+
+TINY = ["arena=one_obstacle", "embedding=identity", "sensors=3", "runs=1", "max_evals=8", "sim.max_steps=200",
+        "collect.pool=3000", "collect.n_d=300", "es.popsize=4"]
+
+
+def run(args, cwd, timeout=600):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.run([sys.executable, "-m", "embedrl", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=timeout, env=env)
+
+
+def test_help_and_cfg(tmp_path):
+    r = run(["--help"], tmp_path)
+    assert r.returncode == 0 and "embedrl" in r.stdout and "embedding" in r.stdout
+    assert "isomap" in r.stdout and "pca" in r.stdout  # plugins are options too
+    r = run(["--cfg", "job", "embedding=kpca", "sensors=24"], tmp_path)
+    assert r.returncode == 0 and "_target_: embedrl.embedding.kpca.KernelPCA" in r.stdout
+    assert "sensors: 24" in r.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["sensors=5"], "sensors = 5: expected a divisor of 72"),
+    (["sensors=abc"], "sensors = 'abc': expected a divisor of 72"),
+    (["dim=0"], "dim = 0: expected an integer from 1 to sensors = 72"),
+    (["sensors=6", "dim=10"], "dim = 10: expected an integer from 1 to sensors = 6"),
+    (["embedding=umap"], "Could not find 'embedding/umap'; accepted: identity, isomap, kpca"),
+    (["arena=mars"], "Could not find 'arena/mars'; accepted: collect, empty"),
+    (["max_evals=0"], "max_evals = 0: expected an integer >= 1"),
+    (["runs=0"], "runs = 0: expected an integer >= 1"),
+    (["runs=2.5"], "runs = 2.5: expected an integer >= 1"),
+    (["device=tpu"], "device = 'tpu'"),
+    (["sim.dt=-1"], "sim.dt = -1"),
+    (["sensors=24,12"], "needs -m"),
+    (["-m", "sensors=24,5"], "sensors = 5: expected a divisor of 72"),
+    (["nonsense_key=1"], "nonsense_key"),
+    (["sensors=="], "sensors=="),
+])
+def test_bad_input_is_one_line(tmp_path, args, message):
+    r = run(args, tmp_path)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    err = r.stderr.strip()
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    assert err.startswith("error: ") and message in err, err
+    assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
+
+
+def test_unwritable_output_folder(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("a file, not a folder")
+    r = run(TINY + [f"hydra.run.dir={blocker}/run"], tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "cannot be created" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_damaged_checkpoint_from_the_command_line(tmp_path):
+    out = tmp_path / "run"
+    assert run(TINY + [f"hydra.run.dir={out}"], tmp_path).returncode == 0
+    metrics = (out / "metrics.csv").read_bytes()
+    (out / "checkpoint.pkl").write_bytes(b"garbage")
+    r = run(TINY + [f"hydra.run.dir={out}"], tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "checkpoint" in r.stderr and "damaged" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert (out / "metrics.csv").read_bytes() == metrics
+
+
+def test_paper_experiment_composes_the_grid():
+    cfg = compose(["+experiment=paper"], keep_hydra=True)
+    params = cfg.hydra.sweeper.params
+    assert params.arena == "empty,one_obstacle,two_obstacles"
+    assert cfg.runs == 20 and cfg.paper_grid
+    from embedrl.app.names import in_paper_grid
+    jobs = [(e, s, d) for e in ("identity", "isomap", "kpca") for s in (72, 24, 12, 6, 4, 3)
+            for d in (10, 5, 2) if in_paper_grid(e, s, d)]
+    assert len(jobs) == 6 + 11 + 11
+    assert ("isomap", 6, 10) not in jobs and ("kpca", 4, 2) not in jobs
+
+
+def test_basic_sweep_two_jobs(tmp_path):
+    r = run(["-m", *TINY, "sensors=3,4", "hydra.sweep.dir=multirun/t"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    for method in ("IBP.3", "IBP.4"):
+        assert (tmp_path / f"multirun/t/one_obstacle/{method}/seed0/metrics.csv").is_file()
+
+
+@pytest.mark.slow
+def test_joblib_sweep(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_joblib_launcher")
+    r = run(["-m", *TINY, "sensors=3,4", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
+             "hydra.sweep.dir=multirun/j"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    for method in ("IBP.3", "IBP.4"):
+        assert (tmp_path / f"multirun/j/one_obstacle/{method}/seed0/metrics.csv").is_file()
+
+
+@pytest.mark.slow
+def test_ray_sweep_on_a_local_instance(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_ray_launcher")
+    r = run(["-m", *TINY, "sensors=3,4", "hydra/launcher=ray",
+             "+hydra.launcher.ray.init.num_cpus=2", "+hydra.launcher.ray.init.include_dashboard=false",
+             "hydra.sweep.dir=multirun/r"], tmp_path, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for method in ("IBP.3", "IBP.4"):
+        assert (tmp_path / f"multirun/r/one_obstacle/{method}/seed0/metrics.csv").is_file()

@@ -1,0 +1,126 @@
+"""The evolution loop end to end (Hydra's compose API), determinism, kill and resume."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from embedrl.app.main import run_experiment
+from embedrl.config import UserError, compose
+from embedrl.evolution import evolve
+
+# Small and fast: 6 sonars without reduction, short episodes.
+QUICK = ["arena=one_obstacle", "embedding=identity", "sensors=6", "runs=2", "max_evals=42",
+         "sim.max_steps=600", "collect.pool=3000", "collect.n_d=400"]
+
+
+def test_short_run_end_to_end(tmp_path):
+    cfg = compose(QUICK)
+    summary = run_experiment(cfg, tmp_path / "run")
+    run = tmp_path / "run"
+    for name in ("metrics.csv", "best_genomes.csv", "config.yaml", "checkpoint.pkl",
+                 "learning_curve.png", "trajectories.png"):
+        assert (run / name).is_file(), name
+    lines = (run / "metrics.csv").read_text().splitlines()
+    assert lines[0] == "run,generation,evaluations,best,mean,worst,best_so_far,sigma,successes"
+    rows = [ln.split(",") for ln in lines[1:]]
+    # popsize 4 + floor(3 ln 35) = 14: three generations of two runs reach 42 evaluations
+    assert len(rows) == 6 and [r[2] for r in rows] == ["14", "14", "28", "28", "42", "42"]
+    for r in rows:
+        best, mean, worst, best_so_far = map(float, r[3:7])
+        assert worst <= mean <= best <= best_so_far <= 5 * 1.1  # 0.1 + 1/T per goal
+        assert 0 <= int(r[8]) <= 5
+    # best_so_far never decreases and the genome file holds it
+    for run_id in ("0", "1"):
+        bsf = [float(r[6]) for r in rows if r[0] == run_id]
+        assert bsf == sorted(bsf)
+    genomes = (run / "best_genomes.csv").read_text().splitlines()
+    assert len(genomes) == 3 and len(genomes[1].split(",")) == 2 + 35
+    assert summary["method"] == "IBP.6"
+
+
+def test_same_seed_same_bytes_other_seed_differs(tmp_path):
+    a = evolve(compose(QUICK), tmp_path / "a", show_progress=False)
+    b = evolve(compose(QUICK), tmp_path / "b", show_progress=False)
+    c = evolve(compose(QUICK + ["seed=5"]), tmp_path / "c", show_progress=False)
+    assert (tmp_path / "a/metrics.csv").read_bytes() == (tmp_path / "b/metrics.csv").read_bytes()
+    assert (tmp_path / "a/metrics.csv").read_bytes() != (tmp_path / "c/metrics.csv").read_bytes()
+    assert all(np.array_equal(x, y) for x, y in zip(a.best_genome, b.best_genome, strict=True))
+
+
+def test_runs_are_seeded_independently(tmp_path):
+    # run r is seeded with seed + r: run 1 of seed 0 equals run 0 of seed 1
+    evolve(compose(QUICK), tmp_path / "s0", show_progress=False)
+    evolve(compose(QUICK + ["seed=1"]), tmp_path / "s1", show_progress=False)
+    rows0 = [ln.split(",")[1:] for ln in (tmp_path / "s0/metrics.csv").read_text().splitlines()[1:]
+             if ln.startswith("1,")]
+    rows1 = [ln.split(",")[1:] for ln in (tmp_path / "s1/metrics.csv").read_text().splitlines()[1:]
+             if ln.startswith("0,")]
+    assert rows0 == rows1
+
+
+def test_finished_run_is_not_recomputed_and_budget_can_grow(tmp_path):
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    before = (tmp_path / "r/metrics.csv").read_bytes()
+    t0 = time.perf_counter()
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    assert (tmp_path / "r/metrics.csv").read_bytes() == before
+    assert time.perf_counter() - t0 < 5
+    longer = [o if not o.startswith("max_evals") else "max_evals=70" for o in QUICK]
+    evolve(compose(longer), tmp_path / "r", show_progress=False)
+    evolve(compose(longer), tmp_path / "fresh", show_progress=False)
+    assert (tmp_path / "r/metrics.csv").read_bytes() == (tmp_path / "fresh/metrics.csv").read_bytes()
+
+
+def test_other_config_in_the_same_folder_is_refused(tmp_path):
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    with pytest.raises(UserError, match="holds a run of another config.*seed"):
+        evolve(compose(QUICK + ["seed=3"]), tmp_path / "r", show_progress=False)
+
+
+def test_damaged_checkpoint_is_a_clear_error_and_keeps_metrics(tmp_path):
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    metrics = (tmp_path / "r/metrics.csv").read_bytes()
+    ck = tmp_path / "r/checkpoint.pkl"
+    ck.write_bytes(ck.read_bytes()[:100])
+    with pytest.raises(UserError, match="checkpoint .* is damaged"):
+        evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    assert (tmp_path / "r/metrics.csv").read_bytes() == metrics
+
+
+def _generations_written(path):
+    if not path.is_file():
+        return 0
+    return max(0, len(path.read_text().splitlines()) - 1) // 2
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+def test_kill_and_resume_matches_uninterrupted(tmp_path, sig):
+    budget = ["max_evals=84"]  # 6 generations
+    cmd = [sys.executable, "-m", "embedrl", *QUICK, *budget]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    ref = subprocess.run(cmd + [f"hydra.run.dir={tmp_path / 'ref'}"], capture_output=True,
+                         text=True, timeout=600, env=env)
+    assert ref.returncode == 0, ref.stderr
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(cmd + [f"hydra.run.dir={out}"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 300
+    while _generations_written(out / "metrics.csv") < 2 and time.time() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert _generations_written(out / "metrics.csv") < 6, "finished before it was stopped"
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and "run the same command to resume" in err
+        assert "Traceback" not in err
+    again = subprocess.run(cmd + [f"hydra.run.dir={out}"], capture_output=True, text=True,
+                           timeout=600, env=env)
+    assert again.returncode == 0, again.stderr
+    assert (out / "metrics.csv").read_bytes() == (tmp_path / "ref/metrics.csv").read_bytes()
+    assert (out / "best_genomes.csv").read_bytes() == \
+        (tmp_path / "ref/best_genomes.csv").read_bytes()
