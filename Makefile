@@ -20,6 +20,7 @@ run: $(STAMP)
 	$(PY) -m embedrl
 
 test: $(STAMP)
+	$(PY) -m ruff check src tests plugins
 	$(PY) -m pytest
 
 bench: $(STAMP)

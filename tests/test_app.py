@@ -8,8 +8,8 @@ import pytest
 
 from embedrl.config import compose
 
-TINY = ["arena=one_obstacle", "embedding=identity", "sensors=3", "runs=1", "max_evals=8", "sim.max_steps=200",
-        "collect.pool=3000", "collect.n_d=300", "es.popsize=4"]
+TINY = ["arena=one_obstacle", "embedding=identity", "sensors=3", "runs=1", "max_evals=8",
+        "sim.max_steps=200", "collect.pool=3000", "collect.n_d=300", "es.popsize=4"]
 
 
 def run(args, cwd, timeout=600):
@@ -106,7 +106,8 @@ def test_joblib_sweep(tmp_path):
 def test_ray_sweep_on_a_local_instance(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_ray_launcher")
     r = run(["-m", *TINY, "sensors=3,4", "hydra/launcher=ray",
-             "+hydra.launcher.ray.init.num_cpus=2", "+hydra.launcher.ray.init.include_dashboard=false",
+             "+hydra.launcher.ray.init.num_cpus=2",
+             "+hydra.launcher.ray.init.include_dashboard=false",
              "hydra.sweep.dir=multirun/r"], tmp_path, timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]
     for method in ("IBP.3", "IBP.4"):

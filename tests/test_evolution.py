@@ -50,6 +50,7 @@ def test_same_seed_same_bytes_other_seed_differs(tmp_path):
     assert (tmp_path / "a/metrics.csv").read_bytes() == (tmp_path / "b/metrics.csv").read_bytes()
     assert (tmp_path / "a/metrics.csv").read_bytes() != (tmp_path / "c/metrics.csv").read_bytes()
     assert all(np.array_equal(x, y) for x, y in zip(a.best_genome, b.best_genome, strict=True))
+    assert not np.array_equal(a.best_genome[0], c.best_genome[0])
 
 
 def test_runs_are_seeded_independently(tmp_path):
@@ -73,7 +74,8 @@ def test_finished_run_is_not_recomputed_and_budget_can_grow(tmp_path):
     longer = [o if not o.startswith("max_evals") else "max_evals=70" for o in QUICK]
     evolve(compose(longer), tmp_path / "r", show_progress=False)
     evolve(compose(longer), tmp_path / "fresh", show_progress=False)
-    assert (tmp_path / "r/metrics.csv").read_bytes() == (tmp_path / "fresh/metrics.csv").read_bytes()
+    fresh = (tmp_path / "fresh/metrics.csv").read_bytes()
+    assert (tmp_path / "r/metrics.csv").read_bytes() == fresh
 
 
 def test_other_config_in_the_same_folder_is_refused(tmp_path):

@@ -32,11 +32,10 @@ def compose(overrides: Sequence[str] = (), keep_hydra: bool = False) -> DictConf
     ``keep_hydra`` keeps the ``hydra`` node (output folders) in the result."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
-    from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
-
     from hydra.core.hydra_config import HydraConfig
+    from hydra.errors import HydraException
     from omegaconf import open_dict
+    from omegaconf.errors import OmegaConfBaseException
 
     try:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):

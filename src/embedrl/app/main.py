@@ -14,7 +14,7 @@ from pathlib import Path
 import hydra
 import torch
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from embedrl.app.names import in_paper_grid
 from embedrl.config import UserError, compose, run_cli, validate

@@ -48,13 +48,13 @@ def bench_sim(batches=(64, 1024, 8192), sensors: int = 72, device="cpu", arena_n
         pos, heading = poses[:, :2].contiguous(), poses[:, 2].contiguous()
         action = torch.full((B,), 0.7, device=device)
 
-        def whole_step():
+        def whole_step(pos=pos, heading=heading, poses=poses, action=action):
             readings = cast_sonar(arena, pos, heading, sensors)
             fires = (readings < physics.max_range).any(dim=1)
             new = move(poses, action, fires, physics)
             return bumped(arena, new[:, :2]), new[:, 0] <= arena.goal_x
 
-        t_cast = best_time(lambda: cast_sonar(arena, pos, heading, sensors), device)
+        t_cast = best_time(lambda p=pos, h=heading: cast_sonar(arena, p, h, sensors), device)
         t_step = best_time(whole_step, device)
         row = {"B": B, "cast robots/s": B / t_cast, "step robots/s": B / t_step}
         measure = vmas_lidar(arena, poses, sensors, device) if vmas else None

@@ -13,8 +13,9 @@ def sync(device) -> None:
         torch.cuda.synchronize()
 
 
-def best_time(fn: Callable[[], object], device="cpu", repeat: int = 5, min_time: float = 0.2) -> float:
-    """Seconds per call: the best of ``repeat`` rounds, each of enough calls to last ``min_time``."""
+def best_time(fn: Callable[[], object], device="cpu", repeat: int = 5,
+              min_time: float = 0.2) -> float:
+    """Seconds per call: the best of ``repeat`` rounds, each of calls lasting ``min_time``."""
     fn()
     sync(device)
     t0 = time.perf_counter()

@@ -1,4 +1,4 @@
-"""Approximate nearest neighbours for large training sets, through faiss (``pip install faiss-cpu``).
+"""Approximate nearest neighbours for large training sets, through faiss (``faiss-cpu``).
 
 The paper used locality-sensitive hashing; faiss's HNSW graph is the maintained
 equivalent and far more accurate at the same speed, so we do not hand-write hashing.

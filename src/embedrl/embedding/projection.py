@@ -11,8 +11,6 @@ Chunks bound the memory at large B (``chunk * n`` scores at a time).
 
 from __future__ import annotations
 
-import math
-
 import torch
 
 _SCORES_PER_CHUNK = 1 << 23   # at most 8M floats = 32 MiB of scores at a time

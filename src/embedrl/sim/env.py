@@ -1,4 +1,5 @@
-"""``SonarEnv``: the simulator as a batched torchrl ``EnvBase`` (cf. torchrl's pendulum tutorial)."""
+"""``SonarEnv``: the simulator as a batched torchrl ``EnvBase`` (as torchrl's pendulum
+tutorial declares specs, seeds and batches)."""
 
 from __future__ import annotations
 

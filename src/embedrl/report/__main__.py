@@ -1,0 +1,119 @@
+"""``python -m embedrl.report FOLDER``: figures and tables of a run or a whole multirun.
+
+Writes into ``FOLDER/report/`` (or ``--out``): ``curves_<arena>.png`` (the paper's
+Figures 9 to 11), ``summary.csv`` and ``summary.md``, ``embeddings/`` (Figure 7 for each
+embedding, sensor count and dim), ``trajectories/`` (each condition's best policy), and
+``report.md`` with all of them.  A sweep still running, or with failed jobs, is reported on
+what has finished, and the report says what is missing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+from embedrl.config import UserError, run_cli
+from embedrl.report.collect_runs import expected_jobs, find_jobs
+from embedrl.report.curves import arena_figure
+from embedrl.report.draw import save
+from embedrl.report.summary import summary_rows, to_csv, to_markdown
+
+
+def main(argv: list[str]) -> None:
+    ap = argparse.ArgumentParser(prog="python -m embedrl.report", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("folder", type=Path, help="a run folder or a multirun folder")
+    ap.add_argument("--out", type=Path, help="where to write (default FOLDER/report)")
+    ap.add_argument("--no-embeddings", action="store_true",
+                    help="skip the embedding pictures (they refit from the cache)")
+    args = ap.parse_args(argv)
+    folder = args.folder
+    if not folder.is_dir():
+        raise UserError(f"{folder} is not a folder: give a run folder (outputs/...) or a "
+                        "multirun folder (multirun/...)")
+    out = args.out or folder / "report"
+    jobs = [j for j in find_jobs(folder) if out not in j.path.parents]
+    if not jobs:
+        raise UserError(f"no experiment found under {folder} (looked for config.yaml "
+                        "written by python -m embedrl)")
+    out.mkdir(parents=True, exist_ok=True)
+    done = [j for j in jobs if j.metrics]
+    rows = summary_rows(done)
+    (out / "summary.csv").write_text(to_csv(rows))
+    table = to_markdown(rows)
+    (out / "summary.md").write_text(table)
+
+    lines = [f"# embedrl report: {folder}", ""]
+    for arena in sorted({j.arena for j in done}):
+        name = f"curves_{arena}.png"
+        save(arena_figure(arena, done), out / name)
+        lines += [f"## {arena}", "", f"![{arena}]({name})", ""]
+    lines += ["## Summary", "", table]
+
+    problems = _problems(folder, jobs)
+    if problems:
+        lines += ["## Not finished", ""] + [f"- {p}" for p in problems] + [""]
+
+    traj = out / "trajectories"
+    shown = []
+    for j in done:
+        src = j.path / "trajectories.png"
+        if src.is_file():
+            traj.mkdir(exist_ok=True)
+            dst = traj / f"{j.arena}_{j.method}.png"
+            shutil.copyfile(src, dst)
+            shown.append(f"![{j.arena} {j.method}](trajectories/{dst.name})")
+    if shown:
+        lines += ["## Best policies", ""] + shown + [""]
+    if not args.no_embeddings:
+        pictures = _embedding_pictures(done, out / "embeddings")
+        if pictures:
+            lines += ["## Embeddings", ""] + [f"![{p.stem}](embeddings/{p.name})"
+                                               for p in pictures] + [""]
+    (out / "report.md").write_text("\n".join(lines))
+    print(table, end="")
+    for p in problems:
+        print(f"not finished: {p}")
+    print(f"wrote {out}/report.md, summary.csv, {len({j.arena for j in done})} curve figures")
+
+
+def _problems(folder: Path, jobs) -> list[str]:
+    out = [f"{j.arena} {j.method}: {j.status} ({j.note})" for j in jobs
+           if j.status != "finished"]
+    expected = expected_jobs(folder)
+    if expected:
+        found = {(j.arena, j.method) for j in jobs}
+        out += [f"{a} {m}: missing (no folder yet)" for a, m in expected if (a, m) not in found]
+    return out
+
+
+def _embedding_pictures(jobs, folder: Path) -> list[Path]:
+    from omegaconf import OmegaConf
+
+    from embedrl.embedding.collect import collect_readings, readings_for
+    from embedrl.embedding.fitted import fit_cached
+    from embedrl.embedding.registry import instantiate
+    from embedrl.embedding.stage import physics_of
+    from embedrl.report.embedding_plot import embedding_figure
+
+    made, seen = [], set()
+    for j in jobs:
+        if j.dim is None or (j.family, j.sensors, j.dim) in seen:
+            continue
+        seen.add((j.family, j.sensors, j.dim))
+        cfg = OmegaConf.create(j.config)
+        readings72 = collect_readings(cfg.collect, physics_of(cfg))
+        emb = fit_cached(instantiate(OmegaConf.to_container(cfg.embedding), str(j.path)),
+                         readings_for(readings72, j.sensors))
+        path = folder / f"{j.family}.{j.sensors}.{j.dim}.png"
+        save(embedding_figure(emb.Y_, readings72,
+                              f"{j.family}.{j.sensors}.{j.dim}: images of the collected "
+                              "readings"), path)
+        made.append(path)
+    return made
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))

@@ -1,0 +1,122 @@
+"""Finding the jobs of a run or multirun folder and what state each is in."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from embedrl.report.run_plots import read_metrics
+
+
+@dataclass
+class Job:
+    """One experiment folder: a condition (arena x method) and its runs' metrics."""
+
+    path: Path
+    arena: str
+    method: str               # IBP.72, Isomap.24.2, KernelPCA.12.5, pca.24.2
+    family: str               # IBP, Isomap, KernelPCA, pca
+    sensors: int
+    dim: int | None           # None for IBP (no reduction)
+    max_evals: int
+    config: dict
+    metrics: dict = field(default_factory=dict)   # run -> column -> values
+    status: str = "finished"  # finished | running | failed | empty
+    note: str = ""
+
+    @property
+    def runs_done(self) -> int:
+        return len(self.metrics)
+
+
+def parse_method(method: str) -> tuple[str, int, int | None]:
+    parts = method.split(".")
+    if len(parts) == 2:
+        return parts[0], int(parts[1]), None
+    return ".".join(parts[:-2]), int(parts[-2]), int(parts[-1])
+
+
+def find_jobs(folder: Path) -> list[Job]:
+    """Every experiment folder at or below ``folder`` (those with a resolved config.yaml)."""
+    jobs = []
+    for cfg_path in sorted(Path(folder).rglob("config.yaml")):
+        if cfg_path.parent.name == ".hydra":
+            continue
+        try:
+            config = yaml.safe_load(cfg_path.read_text())
+            method = config["method"]
+            family, sensors, dim = parse_method(method)
+            job = Job(cfg_path.parent, config["arena"]["name"], method, family, sensors, dim,
+                      int(config["max_evals"]), config)
+        except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+            jobs.append(Job(cfg_path.parent, "?", "?", "?", 0, None, 0, {}, status="failed",
+                            note=f"unreadable config.yaml ({exc})"))
+            continue
+        _fill_status(job)
+        jobs.append(job)
+    # a job that failed before writing config.yaml still has its folder
+    # (<arena>/<method>/seed<seed>, the app's layout) and our marker
+    for marker in sorted(Path(folder).rglob("FAILED")):
+        if not any(j.path == marker.parent for j in jobs):
+            method_dir = marker.parent.parent
+            jobs.append(Job(marker.parent, method_dir.parent.name, method_dir.name, "?", 0, None,
+                            0, {}, status="failed", note=marker.read_text().strip()))
+    return jobs
+
+
+def _fill_status(job: Job) -> None:
+    failed = job.path / "FAILED"
+    metrics_path = job.path / "metrics.csv"
+    if metrics_path.is_file():
+        job.metrics = read_metrics(metrics_path)
+    if failed.is_file():
+        job.status, job.note = "failed", failed.read_text().strip()
+    elif not job.metrics:
+        job.status, job.note = "empty", "no generation finished yet"
+    else:
+        last = min(cols["evaluations"][-1] for cols in job.metrics.values())
+        runs = int(job.config.get("runs", len(job.metrics)))
+        if last < job.max_evals or len(job.metrics) < runs:
+            job.status = "running"
+            job.note = (f"{int(last)} of {job.max_evals} evaluations, "
+                        f"{len(job.metrics)} of {runs} runs")
+
+
+def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
+    """(arena, method) pairs a Hydra multirun folder was asked for, from its multirun.yaml;
+    None when the folder holds no sweep record."""
+    record = Path(folder) / "multirun.yaml"
+    if not record.is_file():
+        return None
+    from embedrl.app.names import in_paper_grid, method_name
+    cfg = yaml.safe_load(record.read_text())
+    params = dict((cfg.get("hydra", {}).get("sweeper", {}) or {}).get("params") or {})
+    for override in cfg.get("hydra", {}).get("overrides", {}).get("task", []) or []:
+        key, _, value = override.lstrip("+").partition("=")
+        if key in ("arena", "embedding", "sensors", "dim"):
+            params[key] = value
+    values = {k: str(params.get(k, cfg.get(k) if k in ("sensors", "dim") else None)).split(",")
+              for k in ("arena", "embedding", "sensors", "dim")}
+    if values["arena"] == ["None"]:
+        values["arena"] = [cfg.get("arena", {}).get("name", "?")]
+    if values["embedding"] == ["None"]:
+        return None
+    paper = bool(cfg.get("paper_grid"))
+    out = []
+    for arena, emb, s, d in itertools.product(*values.values()):
+        s, d = int(s), int(d)
+        if paper and not in_paper_grid(emb, s, d):
+            continue
+        pair = (arena, method_name(emb, s, d))
+        if pair not in out:
+            out.append(pair)
+    return out
+
+
+def final_values(job: Job, column: str = "best_so_far") -> np.ndarray:
+    """The last value of ``column`` of each run, [runs]."""
+    return np.array([cols[column][-1] for _, cols in sorted(job.metrics.items())])

@@ -1,0 +1,65 @@
+"""Learning curves laid out like the paper's Figures 9 to 11: one figure per arena; a panel
+for no reduction on top, then one column per reduction (Isomap, Kernel PCA, plugins) and one
+row per dimension; one line per sensor count, the mean over runs with a 95 % band."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from embedrl.report.collect_runs import Job
+from embedrl.report.summary import mean_ci
+
+FAMILY_ORDER = {"Isomap": 0, "KernelPCA": 1}
+SENSOR_COLORS = {72: "tab:blue", 24: "tab:orange", 12: "tab:green", 6: "tab:red",
+                 4: "tab:purple", 3: "tab:brown"}
+
+
+def curve(job: Job) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """evaluations, mean, low, high of best_so_far over the job's runs (common length)."""
+    cols = list(job.metrics.values())
+    n = min(len(c["best_so_far"]) for c in cols)
+    x = cols[0]["evaluations"][:n]
+    ys = np.stack([c["best_so_far"][:n] for c in cols])
+    stats = np.array([mean_ci(ys[:, i]) for i in range(n)])
+    return x, stats[:, 0], stats[:, 1], stats[:, 2]
+
+
+def arena_figure(arena: str, jobs: list[Job]):
+    jobs = [j for j in jobs if j.arena == arena and j.metrics]
+    reduced = sorted({j.family for j in jobs if j.dim is not None},
+                     key=lambda f: (FAMILY_ORDER.get(f, 9), f))
+    dims = sorted({j.dim for j in jobs if j.dim is not None})
+    ncols = max(1, len(reduced))
+    nrows = 1 + len(dims)
+    fig = plt.figure(figsize=(5.2 * ncols, 2.9 * nrows))
+    grid = fig.add_gridspec(nrows, ncols)
+    panels = {("IBP", None): fig.add_subplot(grid[0, :])}
+    lowest = min((c["best_so_far"].min() for j in jobs for c in j.metrics.values()), default=0)
+    for c, fam in enumerate(reduced):
+        for r, d in enumerate(dims):
+            panels[(fam, d)] = fig.add_subplot(grid[1 + r, c])
+    for (fam, d), ax in panels.items():
+        members = sorted((j for j in jobs if j.family == fam and j.dim == d),
+                         key=lambda j: -j.sensors)
+        for j in members:
+            x, m, lo, hi = curve(j)
+            color = SENSOR_COLORS.get(j.sensors)
+            ax.plot(x, m, color=color, linewidth=1.6, label=f"{j.method} ({len(j.metrics)} runs)")
+            ax.fill_between(x, lo, hi, color=color, alpha=0.15, linewidth=0)
+        title = "no reduction (IBP)" if fam == "IBP" else f"{fam}, {d} dims"
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("fitness evaluations", fontsize=8)
+        ax.set_ylabel("fitness", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_ylim(min(-0.05, lowest - 0.02), 0.55)
+        for k in range(1, 6):
+            ax.axhline(0.1 * k, color="0.9", linewidth=0.5, zorder=0)
+        if members:
+            ax.legend(fontsize=7, loc="lower right", ncol=2)
+        else:
+            ax.text(0.5, 0.5, "no runs", ha="center", va="center", transform=ax.transAxes,
+                    color="0.5")
+    fig.suptitle(f"'{arena}': best fitness so far, mean over runs with 95% band", fontsize=11)
+    fig.tight_layout()
+    return fig

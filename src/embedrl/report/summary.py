@@ -1,0 +1,86 @@
+"""The summary table: per arena and method, final fitness with its 95 % interval, the
+success rate of the best policies, and evaluations to the first full success."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+from scipy import stats
+
+from embedrl.report.collect_runs import Job
+
+COLUMNS = ["arena", "method", "runs", "evaluations", "final_mean", "ci95_low", "ci95_high",
+           "success_rate", "runs_full_success", "evals_to_full_success_median", "status"]
+
+
+def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean and Student-t confidence interval over runs (a single run: the value itself)."""
+    values = np.asarray(values, dtype=float)
+    m = float(values.mean())
+    if len(values) < 2:
+        return m, m, m
+    half = float(stats.t.ppf(0.5 + level / 2, len(values) - 1) * values.std(ddof=1)
+                 / np.sqrt(len(values)))
+    return m, m - half, m + half
+
+
+def best_policy_successes(cols: dict) -> int:
+    """Goals (of 5) of the run's best policy: that of the generation where best_so_far
+    was last raised."""
+    best = cols["best_so_far"][-1]
+    idx = int(np.flatnonzero(cols["best"] == best)[0]) if (cols["best"] == best).any() else -1
+    return int(cols["successes"][idx])
+
+
+def row_of(job: Job) -> dict:
+    finals = np.array([c["best_so_far"][-1] for _, c in sorted(job.metrics.items())])
+    m, lo, hi = mean_ci(finals)
+    successes = [best_policy_successes(c) for c in job.metrics.values()]
+    firsts = []
+    for cols in job.metrics.values():
+        full = np.flatnonzero(cols["successes"] >= 5)
+        if full.size:
+            firsts.append(int(cols["evaluations"][full[0]]))
+    evals = int(min(c["evaluations"][-1] for c in job.metrics.values()))
+    return {"arena": job.arena, "method": job.method, "runs": len(job.metrics),
+            "evaluations": evals, "final_mean": m, "ci95_low": lo, "ci95_high": hi,
+            "success_rate": float(np.mean(successes)) / 5.0,
+            "runs_full_success": f"{len(firsts)}/{len(job.metrics)}",
+            "evals_to_full_success_median": int(np.median(firsts)) if firsts else "",
+            "status": job.status}
+
+
+def summary_rows(jobs: list[Job]) -> list[dict]:
+    rows = [row_of(j) for j in jobs if j.metrics]
+    return sorted(rows, key=lambda r: (r["arena"], _order(r["method"])))
+
+
+def _order(method: str):
+    from embedrl.report.collect_runs import parse_method
+    family, sensors, dim = parse_method(method)
+    rank = {"IBP": 0, "Isomap": 1, "KernelPCA": 2}.get(family, 3)
+    return rank, family, -(dim or 0), -sensors
+
+
+def to_csv(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()
+
+
+def to_markdown(rows: list[dict]) -> str:
+    head = ["arena", "method", "runs", "evals", "final fitness (95% CI)", "success rate",
+            "runs with 5/5", "evals to first 5/5 (median)", "status"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        lines.append("| " + " | ".join([
+            r["arena"], r["method"], str(r["runs"]), str(r["evaluations"]),
+            f"{r['final_mean']:.3f} ({r['ci95_low']:.3f} to {r['ci95_high']:.3f})",
+            f"{r['success_rate']:.2f}", r["runs_full_success"],
+            str(r["evals_to_full_success_median"] or "-"), r["status"]]) + " |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,128 @@
+"""The report on small synthetic multirun folders: numbers against hand-worked values,
+a missing job, a failed job, a partly written metrics.csv, a plugin embedding."""
+
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from embedrl.report.collect_runs import find_jobs
+from embedrl.report.summary import mean_ci
+
+HEADER = "run,generation,evaluations,best,mean,worst,best_so_far,sigma,successes\n"
+
+
+def make_job(root, arena, method, runs_rows, max_evals, runs=None, cut=False):
+    folder = root / arena / method / "seed0"
+    folder.mkdir(parents=True)
+    cfg = {"method": method, "arena": {"name": arena}, "max_evals": max_evals,
+           "runs": runs or len(runs_rows)}
+    (folder / "config.yaml").write_text(yaml.safe_dump(cfg))
+    lines = [HEADER]
+    n_gen = max(len(r) for r in runs_rows)
+    for g in range(n_gen):
+        for r, rows in enumerate(runs_rows):
+            if g < len(rows):
+                evals, best, bsf, succ = rows[g]
+                lines.append(f"{r},{g + 1},{evals},{best},{best - 0.1},{best - 0.2},{bsf},"
+                             f"0.2,{succ}\n")
+    text = "".join(lines)
+    if cut:
+        text = text[:-9]  # a kill in the middle of the last line
+    (folder / "metrics.csv").write_text(text)
+    return folder
+
+
+@pytest.fixture
+def sweep(tmp_path):
+    root = tmp_path / "multirun" / "synthetic"
+    # IBP.72 in empty: three runs of two generations, final best_so_far 0.1, 0.2, 0.3
+    make_job(root, "empty", "IBP.72", [
+        [(4, 0.05, 0.05, 0), (8, 0.1, 0.1, 1)],
+        [(4, 0.2, 0.2, 2), (8, 0.15, 0.2, 1)],
+        [(4, 0.1, 0.1, 1), (8, 0.3, 0.3, 3)]], max_evals=8)
+    # Isomap.24.2 in empty: full successes at 4 and 8 evaluations
+    make_job(root, "empty", "Isomap.24.2", [
+        [(4, 0.505, 0.505, 5), (8, 0.504, 0.505, 5)],
+        [(4, 0.3, 0.3, 3), (8, 0.506, 0.506, 5)]], max_evals=8)
+    # a plugin embedding, its last line cut by a kill: still running
+    make_job(root, "empty", "pca.24.2", [
+        [(4, 0.1, 0.1, 1), (8, 0.2, 0.2, 2)],
+        [(4, 0.1, 0.1, 1), (8, 0.2, 0.2, 2)]], max_evals=8, cut=True)
+    # a failed job
+    failed = root / "empty" / "KernelPCA.24.2" / "seed0"
+    failed.mkdir(parents=True)
+    (failed / "FAILED").write_text("dim = 99: expected an integer from 1 to sensors = 24\n")
+    # the sweep asked for Isomap.12.2 too, which has no folder yet
+    (root / "multirun.yaml").write_text(yaml.safe_dump({
+        "paper_grid": False, "sensors": 72, "dim": 2, "arena": {"name": "empty"},
+        "hydra": {"overrides": {"task": ["embedding=identity,isomap,pca,kpca",
+                                         "sensors=24,12", "arena=empty"]},
+                  "sweeper": {"params": None}}}))
+    return root
+
+
+def test_mean_ci_hand_worked():
+    m, lo, hi = mean_ci([0.1, 0.2, 0.3])
+    half = 4.302652729749464 * 0.1 / 3 ** 0.5   # t(0.975, 2) * sd / sqrt(n)
+    assert m == pytest.approx(0.2) and lo == pytest.approx(0.2 - half)
+    assert hi == pytest.approx(0.2 + half)
+    assert mean_ci([0.4]) == (0.4, 0.4, 0.4)
+
+
+def test_statuses(sweep):
+    jobs = {j.method: j for j in find_jobs(sweep)}
+    assert jobs["IBP.72"].status == "finished" and jobs["Isomap.24.2"].status == "finished"
+    assert jobs["pca.24.2"].status == "running"            # the cut line is not a generation
+    assert len(jobs["pca.24.2"].metrics[1]["evaluations"]) == 1
+    failed = [j for j in find_jobs(sweep) if j.status == "failed"]
+    assert len(failed) == 1 and "dim = 99" in failed[0].note
+
+
+def test_report_command(sweep, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "embedrl.report", str(sweep), "--no-embeddings"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    out = sweep / "report"
+    assert (out / "curves_empty.png").stat().st_size > 10_000
+    rows = {ln.split(",")[1]: ln.split(",") for ln in
+            (out / "summary.csv").read_text().splitlines()[1:]}
+    ibp = rows["IBP.72"]
+    assert ibp[2:5] == ["3", "8", "0.2000"]
+    assert float(ibp[5]) == pytest.approx(0.2 - 0.24841, abs=1e-4)
+    # best policies: run 0's best (0.1) had 1 goal, run 1's (0.2, gen 1) 2, run 2's 3 -> 6/15
+    assert float(ibp[7]) == pytest.approx(6 / 15, abs=1e-4)
+    assert ibp[8:10] == ["0/3", ""]
+    iso = rows["Isomap.24.2"]
+    assert iso[8:10] == ["2/2", "6"]                       # first 5/5 at 4 and 8 evaluations
+    assert rows["pca.24.2"][-1] == "running"
+    report = (out / "report.md").read_text()
+    assert "## Not finished" in report
+    assert "empty KernelPCA.24.2: failed" in report
+    assert "empty Isomap.12.2: missing" in report and "empty IBP.12: missing" in report
+    assert "pca.24.2: running" in report
+    assert "Isomap.24.2" in (out / "summary.md").read_text()
+
+
+def test_report_on_a_real_sweep_with_a_plugin(tmp_path):
+    args = ["-m", "arena=one_obstacle", "embedding=pca,identity", "sensors=3", "dim=2",
+            "runs=2", "max_evals=8", "es.popsize=4", "sim.max_steps=200", "collect.pool=3000",
+            "collect.n_d=300", "hydra.sweep.dir=multirun/real"]
+    r = subprocess.run([sys.executable, "-m", "embedrl", *args], capture_output=True,
+                       text=True, cwd=tmp_path, timeout=600)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "embedrl.report", "multirun/real"],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "multirun/real/report"
+    assert (out / "embeddings" / "pca.3.2.png").is_file()
+    assert (out / "trajectories" / "one_obstacle_pca.3.2.png").is_file()
+    assert (out / "trajectories" / "one_obstacle_IBP.3.png").is_file()
+    assert "Not finished" not in (out / "report.md").read_text()
+
+
+def test_not_a_folder_is_one_line(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "embedrl.report", str(tmp_path / "nope")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "is not a folder" in r.stderr and "Traceback" not in r.stderr
