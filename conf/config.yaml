@@ -11,7 +11,7 @@ defaults:
 sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)
 dim: 2               # embedding dimension (identity: ignored, = sensors)
 runs: 3             # independent CMA-ES runs (run r seeded with seed + r)
-max_evals: 96        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
+max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
 

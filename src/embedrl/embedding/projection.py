@@ -85,14 +85,17 @@ def nearest_two(x: torch.Tensor, X: torch.Tensor, candidates: torch.Tensor | Non
 def project(x: torch.Tensor, X: torch.Tensor, Y: torch.Tensor, pair: torch.Tensor,
             clip: bool = False) -> torch.Tensor:
     """``y = y' + alpha (y'' - y')`` for the neighbour pairs ``pair`` [B, 2]; [B, k]."""
-    x1, x2 = X[pair[:, 0]], X[pair[:, 1]]
+    return _along(x, X[pair[:, 0]], X[pair[:, 1]], Y[pair[:, 0]], Y[pair[:, 1]], clip)
+
+
+def _along(x, x1, x2, y1, y2, clip):
+    """The rule itself: alpha of x on the line x1 -> x2 (0 where x1 == x2), carried to y."""
     seg = x2 - x1
     seg2 = (seg * seg).sum(dim=1)
     dot = ((x - x1) * seg).sum(dim=1)
     alpha = torch.where(seg2 > 0, dot / torch.where(seg2 > 0, seg2, 1.0), 0.0)
     if clip:
         alpha = alpha.clamp(0.0, 1.0)
-    y1, y2 = Y[pair[:, 0]], Y[pair[:, 1]]
     return y1 + alpha[:, None] * (y2 - y1)
 
 
@@ -108,14 +111,7 @@ def _translate(x, X, Y, candidates, clip):
     i2 = torch.where(swap, candidates[:, 0], candidates[:, 1])
     x1 = torch.where(swap[:, None], near[:, 1], near[:, 0])
     x2 = torch.where(swap[:, None], near[:, 0], near[:, 1])
-    seg = x2 - x1
-    seg2 = (seg * seg).sum(dim=1)
-    alpha = torch.where(seg2 > 0, ((x - x1) * seg).sum(dim=1) / torch.where(seg2 > 0, seg2, 1.0),
-                        0.0)
-    if clip:
-        alpha = alpha.clamp(0.0, 1.0)
-    y1 = Y[i1]
-    return y1 + alpha[:, None] * (Y[i2] - y1)
+    return _along(x, x1, x2, Y[i1], Y[i2], clip)
 
 
 def line_projection(x: torch.Tensor, X: torch.Tensor, Y: torch.Tensor, clip: bool = False,
