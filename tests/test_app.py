@@ -92,6 +92,22 @@ def test_basic_sweep_two_jobs(tmp_path):
         assert (tmp_path / f"multirun/t/one_obstacle/{method}/seed0/metrics.csv").is_file()
 
 
+def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):
+    """sensors=3,6 x dim=2,5 holds 3 -> 5 (no condition: skipped), and identity ignores dim:
+    its dim=2 and dim=5 jobs share one folder, the second finds the run done."""
+    r = run(["-m", *[a for a in TINY if not a.startswith("embedding")],
+             "embedding=identity,pca", "sensors=3,6", "dim=2,5",
+             "hydra.sweep.dir=multirun/p"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    root = tmp_path / "multirun/p/one_obstacle"
+    ran = sorted(p.parent.parent.name for p in root.rglob("metrics.csv"))
+    assert ran == ["IBP.3", "IBP.6", "pca.3.2", "pca.6.2", "pca.6.5"]
+    assert "dim 5 > sensors 3 is not a condition" in r.stderr + r.stdout
+    assert not list(root.rglob("FAILED"))
+    rows = (root / "IBP.3/seed0/metrics.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2  # one run, two generations: computed once, not twice
+
+
 @pytest.mark.slow
 def test_joblib_sweep(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_joblib_launcher")

@@ -38,6 +38,11 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
         log.info("skipped: %s with %s sensors and dim %s is not in the paper's grid",
                  name, cfg.sensors, cfg.dim)
         return None
+    if _in_sweep() and not _valid_condition(name, cfg.sensors, cfg.dim):
+        # a sweep's product (sensors=72,6 dim=2,10) holds pairs that are no condition
+        log.info("skipped: dim %s > sensors %s is not a condition (%s)", cfg.dim, cfg.sensors,
+                 name)
+        return None
     validate(cfg, name)
     out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
     result = evolve(cfg, out_dir)
@@ -47,6 +52,15 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
              cfg.method, cfg.arena.name, best, len(result.best_so_far), result.evaluations,
              out_dir)
     return {"method": cfg.method, "best": best, "out_dir": str(out_dir)}
+
+
+def _in_sweep() -> bool:
+    return HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
+
+
+def _valid_condition(embedding: str, sensors, dim) -> bool:
+    return embedding == "identity" or not (isinstance(sensors, int) and isinstance(dim, int)
+                                           and dim > sensors)
 
 
 @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")

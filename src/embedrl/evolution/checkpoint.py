@@ -8,6 +8,7 @@ written but not checkpointed are recomputed, identically, instead of duplicated.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import os
@@ -48,13 +49,33 @@ class RunFolder:
         resolved = OmegaConf.to_container(cfg, resolve=True)
         if self.config.is_file() and self.checkpoint.is_file():
             old = OmegaConf.to_container(OmegaConf.load(self.config), resolve=True)
+            ignored = set(RESUMABLE_CHANGES)
+            if old.get("embedding") == resolved.get("embedding"):
+                ignored.add("dim")  # only the embedding uses dim (identity ignores it)
             diff = sorted(k for k in set(old) | set(resolved)
-                          if k not in RESUMABLE_CHANGES and old.get(k) != resolved.get(k))
+                          if k not in ignored and old.get(k) != resolved.get(k))
             if diff:
                 raise UserError(f"output folder {self.path} holds a run of another config "
                                 f"(differs in: {', '.join(diff)}); resume it with its own "
                                 "settings, or choose another folder with hydra.run.dir=PATH")
         atomic_write_bytes(self.config, OmegaConf.to_yaml(resolved).encode())
+
+    @contextlib.contextmanager
+    def locked(self):
+        """Hold the folder for one process: a second job of the same condition (say,
+        identity swept over dims it ignores) waits, then finds the run done."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        try:
+            import fcntl
+        except ImportError:
+            yield
+            return
+        with open(self.path / ".lock", "a") as handle:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(handle, fcntl.LOCK_UN)
 
     def load(self) -> dict | None:
         """The last checkpoint, with metrics.csv cut back to match it; None to start fresh."""

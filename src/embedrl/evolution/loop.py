@@ -69,8 +69,15 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
     embedding, _ = fitted_embedding(cfg)          # stage 1 and 2, shared through the cache
     policy = IBP(int(cfg.policy.n_instances), embedding.dim)
     folder = RunFolder(out_dir)
-    folder.prepare(cfg)
+    with folder.locked():
+        folder.prepare(cfg)
+        return run_generations(cfg, folder, embedding, policy, arena, physics, device,
+                               show_progress)
 
+
+def run_generations(cfg, folder, embedding, policy, arena, physics, device,
+                    show_progress) -> Result:
+    """From the folder's checkpoint (or the start) until every run has ``max_evals``."""
     state = folder.load()
     if state is None:
         state = {"generation": 0, "evaluations": 0, "csv_bytes": 0,

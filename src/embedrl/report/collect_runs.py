@@ -109,7 +109,7 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
     out = []
     for arena, emb, s, d in itertools.product(*values.values()):
         s, d = int(s), int(d)
-        if paper and not in_paper_grid(emb, s, d):
+        if (paper and not in_paper_grid(emb, s, d)) or (emb != "identity" and d > s):
             continue
         pair = (arena, method_name(emb, s, d))
         if pair not in out:
