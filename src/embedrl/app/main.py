@@ -55,7 +55,11 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
 
 
 def _in_sweep() -> bool:
-    return HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
+    """Inside a multirun job (compose() and plain runs have no mode or RUN)."""
+    if not HydraConfig.initialized():
+        return False
+    mode = HydraConfig.get().mode
+    return mode is not None and mode.name == "MULTIRUN"
 
 
 def _valid_condition(embedding: str, sensors, dim) -> bool:
@@ -65,7 +69,7 @@ def _valid_condition(embedding: str, sensors, dim) -> bool:
 
 @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
 def app(cfg: DictConfig):
-    multirun = HydraConfig.get().mode.name == "MULTIRUN"
+    multirun = _in_sweep()
     try:
         torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
         return run_experiment(cfg)
