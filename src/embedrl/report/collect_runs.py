@@ -6,7 +6,6 @@ import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from embedrl.report.run_plots import read_metrics
@@ -27,10 +26,6 @@ class Job:
     metrics: dict = field(default_factory=dict)   # run -> column -> values
     status: str = "finished"  # finished | running | failed | empty
     note: str = ""
-
-    @property
-    def runs_done(self) -> int:
-        return len(self.metrics)
 
 
 def parse_method(method: str) -> tuple[str, int, int | None]:
@@ -115,8 +110,3 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
         if pair not in out:
             out.append(pair)
     return out
-
-
-def final_values(job: Job, column: str = "best_so_far") -> np.ndarray:
-    """The last value of ``column`` of each run, [runs]."""
-    return np.array([cols[column][-1] for _, cols in sorted(job.metrics.items())])
