@@ -13,7 +13,7 @@ from omegaconf import OmegaConf
 from embedrl.bench.timing import best_time, table
 from embedrl.embedding import available, make_embedding
 from embedrl.embedding.collect import collect_readings
-from embedrl.embedding.projection import line_projection
+from embedrl.embedding.projection import ExactSearch, line_projection
 from embedrl.paths import conf_dir
 from embedrl.sim import Arena, Physics, cast_sonar, random_free_poses
 
@@ -65,12 +65,39 @@ def bench_embed(batch: int = 1024, dim: int = 2, device: str = "cpu"):
                      "equal to exact": same})
     except ImportError as exc:
         rows.append({"method": f"approx: {exc}"})
+    rows += large_training_set(q, device)
     big = queries(100_000, seed=7).to(device)
     t_big = best_time(lambda: line_projection(big, Xd, iso.Y_.to(device)), device, repeat=1,
                       min_time=0.0)
     rows.append({"method": "line_projection, exact, B = 1e5 (chunked)",
                  "readings/s": big.shape[0] / t_big})
     return fits, rows
+
+
+def large_training_set(q: torch.Tensor, device: str, n: int = 30_000) -> list[dict]:
+    """Exact scan against faiss HNSW where an index is meant to pay: a training set ten times
+    the paper's (readings at random free poses; images random, only the search differs)."""
+    X = queries(n, seed=99).to(device)
+    Y = torch.rand(n, 2, generator=torch.Generator().manual_seed(0)).to(device)
+    exact_search = ExactSearch(X)
+    exact = line_projection(q, X, Y, search=exact_search)
+    t_exact = best_time(lambda: line_projection(q, X, Y, search=exact_search), device)
+    rows = [{"method": f"line_projection, exact, n_d = {n}", "readings/s": q.shape[0] / t_exact,
+             "equal to exact": 1.0}]
+    try:
+        from embedrl.embedding.ann import FaissIndex
+    except ImportError:
+        return rows
+    try:
+        index = FaissIndex(X)
+    except ImportError as exc:
+        return rows + [{"method": f"approx: {exc}"}]
+    y = line_projection(q, X, Y, search=index)
+    t = best_time(lambda: line_projection(q, X, Y, search=index), device)
+    rows.append({"method": f"line_projection, approx (faiss HNSW), n_d = {n}",
+                 "readings/s": q.shape[0] / t,
+                 "equal to exact": (y == exact).all(dim=1).float().mean().item()})
+    return rows
 
 
 def main(argv=None):
