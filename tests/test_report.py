@@ -126,3 +126,21 @@ def test_not_a_folder_is_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "embedrl.report", str(tmp_path / "nope")],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "is not a folder" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_job_of_one_generation_is_drawn(tmp_path):
+    # a line needs two points: a job that has one generation so far must still show
+    from embedrl.report.curves import arena_figure
+    root = tmp_path / "multirun" / "young"
+    make_job(root, "empty", "IBP.24", [[(18, 0.3, 0.3, 3)], [(18, 0.5, 0.5, 5)]], max_evals=16)
+    make_job(root, "empty", "Isomap.24.2", [[(12, 0.2, 0.2, 2), (24, 0.4, 0.4, 4)]],
+             max_evals=16)
+    fig = arena_figure("empty", find_jobs(root))
+    ibp = fig.axes[0]
+    points = [line for line in ibp.lines if line.get_marker() == "o"]
+    assert len(points) == 1
+    assert list(points[0].get_xdata()) == [18]
+    assert points[0].get_ydata()[0] == pytest.approx(0.4)
+    reduced = fig.axes[1]
+    curves = [line for line in reduced.lines if line.get_label().startswith("Isomap")]
+    assert [list(line.get_xdata()) for line in curves] == [[12, 24]]

@@ -77,8 +77,14 @@ def bench_embed(batch: int = 1024, dim: int = 2, device: str = "cpu"):
 def large_training_set(q: torch.Tensor, device: str, n: int = 30_000) -> list[dict]:
     """Exact scan against faiss HNSW where an index is meant to pay: a training set ten times
     the paper's (readings at random free poses; images random, only the search differs)."""
-    X = queries(n, seed=99).to(device)
-    Y = torch.rand(n, 2, generator=torch.Generator().manual_seed(0)).to(device)
+    # as in the collection: no reading where nothing fires, and no exact duplicates (their
+    # ties would count as wrong answers when the index picks another copy)
+    pool = queries(3 * n, seed=99)
+    pool = torch.unique(pool[(pool < 1).any(dim=1)], dim=0)
+    gen = torch.Generator().manual_seed(0)
+    X = pool[torch.randperm(len(pool), generator=gen)[:n]].to(device)
+    n = len(X)
+    Y = torch.rand(n, 2, generator=gen).to(device)
     exact_search = ExactSearch(X)
     exact = line_projection(q, X, Y, search=exact_search)
     t_exact = best_time(lambda: line_projection(q, X, Y, search=exact_search), device)

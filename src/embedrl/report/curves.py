@@ -45,7 +45,12 @@ def arena_figure(arena: str, jobs: list[Job]):
         for j in members:
             x, m, lo, hi = curve(j)
             color = SENSOR_COLORS.get(j.sensors)
-            ax.plot(x, m, color=color, linewidth=1.6, label=f"{j.method} ({len(j.metrics)} runs)")
+            label = f"{j.method} ({len(j.metrics)} runs)"
+            if len(x) == 1:  # one generation so far: a line and a band need two points
+                ax.errorbar(x, m, yerr=[m - lo, hi - m], fmt="o", color=color, markersize=4,
+                            capsize=3, label=label)
+                continue
+            ax.plot(x, m, color=color, linewidth=1.6, label=label)
             ax.fill_between(x, lo, hi, color=color, alpha=0.15, linewidth=0)
         title = "no reduction (IBP)" if fam == "IBP" else f"{fam}, {d} dims"
         ax.set_title(title, fontsize=9)
