@@ -128,3 +128,33 @@ def test_ray_sweep_on_a_local_instance(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     for method in ("IBP.3", "IBP.4"):
         assert (tmp_path / f"multirun/r/one_obstacle/{method}/seed0/metrics.csv").is_file()
+
+
+def test_a_sweep_whose_jobs_would_share_a_folder_is_refused_then_named_apart(tmp_path):
+    # es.sigma0 is not in the folder name: both jobs would land in .../IBP.3/seed0 and the
+    # second be refused mid-sweep, so the sweep is refused before it starts, with the fix
+    r = run(["-m", *TINY, "es.sigma0=0.2,0.3", "hydra.sweep.dir=multirun/s"], tmp_path)
+    assert r.returncode == 2
+    err = r.stderr.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "es.sigma0=0.2 and es.sigma0=0.3 would write to the same folder" in err
+    assert not (tmp_path / "multirun/s").exists()
+    subdir = err.split("hydra.sweep.subdir=")[1].strip("'")
+    r = run(["-m", *TINY, "es.sigma0=0.2,0.3", "hydra.sweep.dir=multirun/s",
+             f"hydra.sweep.subdir={subdir}"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    root = tmp_path / "multirun/s/one_obstacle/IBP.3"
+    assert sorted(p.parent.parent.name for p in root.rglob("metrics.csv")) == [
+        "es.sigma0_0.2", "es.sigma0_0.3"]
+    report = subprocess.run([sys.executable, "-m", "embedrl.report", "multirun/s",
+                             "--no-embeddings"], capture_output=True, text=True, cwd=tmp_path)
+    assert report.returncode == 0, report.stderr
+    assert "IBP.3 [es.sigma0_0.2/seed0]" in report.stdout
+    assert "IBP.3 [es.sigma0_0.3/seed0]" in report.stdout
+
+
+def test_sweeps_whose_jobs_share_a_folder_as_one_run_pass_the_check(tmp_path):
+    # identity ignores dim, and a larger max_evals continues a run: no refusal
+    from embedrl.app.main import check_command_line
+    check_command_line(["-m", *TINY, "dim=2,3", "max_evals=8,12",
+                        f"hydra.sweep.dir={tmp_path / 'm'}"])

@@ -144,3 +144,19 @@ def test_a_job_of_one_generation_is_drawn(tmp_path):
     reduced = fig.axes[1]
     curves = [line for line in reduced.lines if line.get_label().startswith("Isomap")]
     assert [list(line.get_xdata()) for line in curves] == [[12, 24]]
+
+
+def test_namesakes_are_told_apart_by_their_folders(tmp_path):
+    # a sweep over seed=0,1 gives two IBP.24 jobs: two rows and two curves, not one name twice
+    root = tmp_path / "multirun" / "seeds"
+    for seed, best in ((0, 0.3), (1, 0.4)):
+        folder = make_job(tmp_path / f"made{seed}", "empty", "IBP.24", [[(4, best, best, 3)]],
+                          max_evals=4)
+        (root / "empty" / "IBP.24").mkdir(parents=True, exist_ok=True)
+        folder.rename(root / "empty" / "IBP.24" / f"seed{seed}")
+    jobs = find_jobs(root)
+    assert sorted(j.label for j in jobs) == ["IBP.24 [seed0]", "IBP.24 [seed1]"]
+    from embedrl.report.summary import summary_rows
+    rows = summary_rows(jobs)
+    assert [(r["method"], r["final_mean"]) for r in rows] == [
+        ("IBP.24 [seed0]", pytest.approx(0.3)), ("IBP.24 [seed1]", pytest.approx(0.4))]

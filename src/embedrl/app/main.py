@@ -112,13 +112,42 @@ def check_command_line(argv: list[str]) -> None:
     for key, values in sweeps:
         for v in values[1:]:
             variants.append([f"{key}={v}" if b.split("=")[0] == key else b for b in base])
-    for overrides_ in variants:
+    changed = [None] + [(key, v, values[0]) for key, values in sweeps for v in values[1:]]
+    base_job = None
+    for overrides_, change in zip(variants, changed, strict=True):
         cfg = compose(overrides_, keep_hydra=True)
         name = cfg.hydra.runtime.choices.get("embedding")
         if cfg.get("paper_grid") and not in_paper_grid(name, cfg.sensors, cfg.dim):
             continue
         validate(cfg, name)
         _check_writable(Path(cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir))
+        if multirun:
+            job = _folder_and_config(cfg)
+            if change is None:
+                base_job = job
+            elif base_job is not None:
+                _check_not_shared(base_job, job, *change)
+
+
+def _folder_and_config(cfg: DictConfig) -> tuple[Path, dict]:
+    from omegaconf import OmegaConf
+    folder = Path(cfg.hydra.sweep.dir) / str(cfg.hydra.sweep.subdir)
+    job = {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k])
+           else cfg[k] for k in cfg if k != "hydra"}
+    return folder, job
+
+
+def _check_not_shared(base_job, job, key: str, value: str, base_value: str) -> None:
+    """Two jobs of a sweep that land in one folder must be the same run (identity over
+    dims, a larger max_evals); otherwise the second would be refused mid-sweep."""
+    from embedrl.evolution.checkpoint import config_difference
+    (folder, config), (base_folder, base_config) = job, base_job
+    if folder == base_folder and config_difference(base_config, config):
+        raise UserError(
+            f"{key}={base_value} and {key}={value} would write to the same folder {folder}, "
+            f"whose name does not show {key}; put it in the name: "
+            f"hydra.sweep.subdir='${{hydra:runtime.choices.arena}}/${{method}}/"
+            f"{key}_${{{key}}}/seed${{seed}}'")
 
 
 def _check_writable(folder: Path) -> None:

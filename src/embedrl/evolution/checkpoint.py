@@ -26,6 +26,15 @@ CHECKPOINT_VERSION = 1
 RESUMABLE_CHANGES = {"max_evals"}
 
 
+def config_difference(old: dict, new: dict) -> list[str]:
+    """Top-level keys in which two resolved configs differ as runs: those that make one
+    folder's run another's (``max_evals`` only extends a run)."""
+    ignored = set(RESUMABLE_CHANGES)
+    if old.get("embedding") == new.get("embedding"):
+        ignored.add("dim")  # only the embedding uses dim (identity ignores it)
+    return sorted(k for k in set(old) | set(new) if k not in ignored and old.get(k) != new.get(k))
+
+
 class RunFolder:
     """metrics.csv, checkpoint.pkl, best_genomes.csv and config.yaml of one experiment."""
 
@@ -49,11 +58,7 @@ class RunFolder:
         resolved = OmegaConf.to_container(cfg, resolve=True)
         if self.config.is_file() and self.checkpoint.is_file():
             old = OmegaConf.to_container(OmegaConf.load(self.config), resolve=True)
-            ignored = set(RESUMABLE_CHANGES)
-            if old.get("embedding") == resolved.get("embedding"):
-                ignored.add("dim")  # only the embedding uses dim (identity ignores it)
-            diff = sorted(k for k in set(old) | set(resolved)
-                          if k not in ignored and old.get(k) != resolved.get(k))
+            diff = config_difference(old, resolved)
             if diff:
                 raise UserError(f"output folder {self.path} holds a run of another config "
                                 f"(differs in: {', '.join(diff)}); resume it with its own "

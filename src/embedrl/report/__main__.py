@@ -10,6 +10,7 @@ what has finished, and the report says what is missing.
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -62,9 +63,9 @@ def main(argv: list[str]) -> None:
         src = j.path / "trajectories.png"
         if src.is_file():
             traj.mkdir(exist_ok=True)
-            dst = traj / f"{j.arena}_{j.method}.png"
+            dst = traj / (re.sub(r"[^\w.=-]+", "_", f"{j.arena}_{j.label}").strip("_") + ".png")
             shutil.copyfile(src, dst)
-            shown.append(f"![{j.arena} {j.method}](trajectories/{dst.name})")
+            shown.append(f"![{j.arena} {j.label}](trajectories/{dst.name})")
     if shown:
         lines += ["## Best policies", ""] + shown + [""]
     if not args.no_embeddings:
@@ -80,7 +81,7 @@ def main(argv: list[str]) -> None:
 
 
 def _problems(folder: Path, jobs) -> list[str]:
-    out = [f"{j.arena} {j.method}: {j.status} ({j.note})" for j in jobs
+    out = [f"{j.arena} {j.label}: {j.status} ({j.note})" for j in jobs
            if j.status != "finished"]
     expected = expected_jobs(folder)
     if expected:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,6 +27,10 @@ class Job:
     metrics: dict = field(default_factory=dict)   # run -> column -> values
     status: str = "finished"  # finished | running | failed | empty
     note: str = ""
+    label: str = ""           # the method, plus what tells it from jobs of the same name
+
+    def __post_init__(self):
+        self.label = self.label or self.method
 
 
 def parse_method(method: str) -> tuple[str, int, int | None]:
@@ -60,7 +65,21 @@ def find_jobs(folder: Path) -> list[Job]:
             method_dir = marker.parent.parent
             jobs.append(Job(marker.parent, method_dir.parent.name, method_dir.name, "?", 0, None,
                             0, {}, status="failed", note=marker.read_text().strip()))
+    _label_namesakes(jobs)
     return jobs
+
+
+def _label_namesakes(jobs: list[Job]) -> None:
+    """Jobs of one arena and method (a sweep over seeds, or over a key put in the folder
+    name) are told apart by their folders below the one they share: ``IBP.3 [seed1]``."""
+    groups: dict[tuple[str, str], list[Job]] = {}
+    for j in jobs:
+        groups.setdefault((j.arena, j.method), []).append(j)
+    for group in groups.values():
+        if len(group) > 1:
+            common = Path(os.path.commonpath([j.path for j in group]))
+            for j in group:
+                j.label = f"{j.method} [{j.path.relative_to(common).as_posix()}]"
 
 
 def _fill_status(job: Job) -> None:

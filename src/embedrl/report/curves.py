@@ -45,7 +45,7 @@ def arena_figure(arena: str, jobs: list[Job]):
         for j in members:
             x, m, lo, hi = curve(j)
             color = SENSOR_COLORS.get(j.sensors)
-            label = f"{j.method} ({len(j.metrics)} runs)"
+            label = f"{j.label} ({len(j.metrics)} runs)"
             if len(x) == 1:  # one generation so far: a line and a band need two points
                 ax.errorbar(x, m, yerr=[m - lo, hi - m], fmt="o", color=color, markersize=4,
                             capsize=3, label=label)

@@ -44,7 +44,7 @@ def row_of(job: Job) -> dict:
         if full.size:
             firsts.append(int(cols["evaluations"][full[0]]))
     evals = int(min(c["evaluations"][-1] for c in job.metrics.values()))
-    return {"arena": job.arena, "method": job.method, "runs": len(job.metrics),
+    return {"arena": job.arena, "method": job.label, "runs": len(job.metrics),
             "evaluations": evals, "final_mean": m, "ci95_low": lo, "ci95_high": hi,
             "success_rate": float(np.mean(successes)) / 5.0,
             "runs_full_success": f"{len(firsts)}/{len(job.metrics)}",
@@ -53,15 +53,12 @@ def row_of(job: Job) -> dict:
 
 
 def summary_rows(jobs: list[Job]) -> list[dict]:
-    rows = [row_of(j) for j in jobs if j.metrics]
-    return sorted(rows, key=lambda r: (r["arena"], _order(r["method"])))
+    return [row_of(j) for j in sorted((j for j in jobs if j.metrics), key=_order)]
 
 
-def _order(method: str):
-    from embedrl.report.collect_runs import parse_method
-    family, sensors, dim = parse_method(method)
-    rank = {"IBP": 0, "Isomap": 1, "KernelPCA": 2}.get(family, 3)
-    return rank, family, -(dim or 0), -sensors
+def _order(job: Job):
+    rank = {"IBP": 0, "Isomap": 1, "KernelPCA": 2}.get(job.family, 3)
+    return job.arena, rank, job.family, -(job.dim or 0), -job.sensors, job.label
 
 
 def to_csv(rows: list[dict]) -> str:
