@@ -103,6 +103,16 @@ def test_report_command(sweep, tmp_path):
     assert "empty Isomap.12.2: missing" in report and "empty IBP.12: missing" in report
     assert "pca.24.2: running" in report
     assert "Isomap.24.2" in (out / "summary.md").read_text()
+    # written again after a job went away: its pictures go too
+    (out / "trajectories").mkdir(exist_ok=True)
+    for stale in (out / "curves_mars.png", out / "trajectories" / "mars_IBP.3.png"):
+        stale.write_bytes(b"png")
+    r = subprocess.run([sys.executable, "-m", "embedrl.report", str(sweep), "--no-embeddings"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert (out / "curves_empty.png").is_file()
+    assert not (out / "curves_mars.png").exists()
+    assert not (out / "trajectories" / "mars_IBP.3.png").exists()
 
 
 def test_report_on_a_real_sweep_with_a_plugin(tmp_path):

@@ -40,6 +40,7 @@ def main(argv: list[str]) -> None:
         raise UserError(f"no experiment found under {folder} (looked for config.yaml "
                         "written by python -m embedrl)")
     out.mkdir(parents=True, exist_ok=True)
+    _clear_earlier_pictures(out, embeddings=not args.no_embeddings)
     done = [j for j in jobs if j.metrics]
     rows = summary_rows(done)
     (out / "summary.csv").write_text(to_csv(rows))
@@ -78,6 +79,16 @@ def main(argv: list[str]) -> None:
     for p in problems:
         print(f"not finished: {p}")
     print(f"wrote {out}/report.md, summary.csv, {len({j.arena for j in done})} curve figures")
+
+
+def _clear_earlier_pictures(out: Path, embeddings: bool) -> None:
+    """A report written again into its folder must not keep the pictures of jobs that are
+    gone: remove the PNGs an earlier report wrote there, and nothing else."""
+    stale = [*out.glob("curves_*.png"), *(out / "trajectories").glob("*.png")]
+    if embeddings:
+        stale += (out / "embeddings").glob("*.png")
+    for picture in stale:
+        picture.unlink()
 
 
 def _problems(folder: Path, jobs) -> list[str]:
