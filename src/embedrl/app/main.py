@@ -16,7 +16,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from embedrl.app.names import in_paper_grid
+from embedrl.app.names import in_paper_grid, is_condition
 from embedrl.config import UserError, compose, run_cli, validate
 from embedrl.embedding.stage import embedding_name
 from embedrl.paths import conf_dir
@@ -33,17 +33,10 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
     from embedrl.evolution import evolve
     from embedrl.report.run_plots import write_run_pictures
 
-    name = embedding_name(cfg)
-    if cfg.get("paper_grid") and not in_paper_grid(name, int(cfg.sensors), int(cfg.dim)):
-        log.info("skipped: %s with %s sensors and dim %s is not in the paper's grid",
-                 name, cfg.sensors, cfg.dim)
+    reason = _skip_reason(cfg, embedding_name(cfg), _in_sweep())
+    if reason:
+        log.info("skipped: %s", reason)
         return None
-    if _in_sweep() and not _valid_condition(name, cfg.sensors, cfg.dim):
-        # a sweep's product (sensors=72,6 dim=2,10) holds pairs that are no condition
-        log.info("skipped: dim %s > sensors %s is not a condition (%s)", cfg.dim, cfg.sensors,
-                 name)
-        return None
-    validate(cfg, name)
     out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
     result = evolve(cfg, out_dir)
     write_run_pictures(cfg, result)
@@ -62,9 +55,14 @@ def _in_sweep() -> bool:
     return mode is not None and mode.name == "MULTIRUN"
 
 
-def _valid_condition(embedding: str, sensors, dim) -> bool:
-    return embedding == "identity" or not (isinstance(sensors, int) and isinstance(dim, int)
-                                           and dim > sensors)
+def _skip_reason(cfg: DictConfig, name: str, in_sweep: bool) -> str | None:
+    """Why a job ends at once: outside the paper's grid under ``+experiment=paper``, or a
+    pair of a sweep's product (sensors=72,6 dim=2,10) that is no condition."""
+    if cfg.get("paper_grid") and not in_paper_grid(name, cfg.sensors, cfg.dim):
+        return f"{name} with {cfg.sensors} sensors and dim {cfg.dim} is not in the paper's grid"
+    if in_sweep and not is_condition(name, cfg.sensors, cfg.dim):
+        return f"dim {cfg.dim} > sensors {cfg.sensors} is not a condition ({name})"
+    return None
 
 
 @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
@@ -108,13 +106,12 @@ def check_command_line(argv: list[str]) -> None:
             base.append(f"{o.get_key_element()}={values[0]}")
         else:
             base.append(text)
-    variants = [base]
-    for key, values in sweeps:
-        for v in values[1:]:
-            variants.append([f"{key}={v}" if b.split("=")[0] == key else b for b in base])
-    changed = [None] + [(key, v, values[0]) for key, values in sweeps for v in values[1:]]
+    # the base, then each swept value alone (with what it changed from the base)
+    variants = [(base, None)] + [
+        ([f"{key}={v}" if b.split("=")[0] == key else b for b in base], (key, v, values[0]))
+        for key, values in sweeps for v in values[1:]]
     base_job = None
-    for overrides_, change in zip(variants, changed, strict=True):
+    for overrides_, change in variants:
         cfg = compose(overrides_, keep_hydra=True)
         name = cfg.hydra.runtime.choices.get("embedding")
         if cfg.get("paper_grid") and not in_paper_grid(name, cfg.sensors, cfg.dim):

@@ -18,6 +18,12 @@ def method_name(embedding: str, sensors: int, dim: int) -> str:
     return f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
 
 
+def is_condition(embedding: str, sensors, dim) -> bool:
+    """A reduction cannot have more dims than sensors; identity ignores dim."""
+    return embedding == "identity" or not (isinstance(sensors, int) and isinstance(dim, int)
+                                           and dim > sensors)
+
+
 def in_paper_grid(embedding: str, sensors: int, dim: int) -> bool:
     if embedding == "identity":
         return sensors in PAPER_SENSORS_IBP and dim == PAPER_DIMS[-1]  # one job per count

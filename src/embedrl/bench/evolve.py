@@ -17,7 +17,7 @@ from embedrl.bench.timing import table
 from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding, physics_of
 from embedrl.evolution.evaluate import evaluate
-from embedrl.evolution.loop import new_strategy
+from embedrl.evolution.loop import ask_genomes, new_strategy
 from embedrl.policy import IBP
 from embedrl.sim import Arena
 
@@ -32,9 +32,7 @@ def bench_condition(overrides: list[str], generations: int, peer_genomes: int) -
     strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed + r) for r in range(cfg.runs)]
     times, steps, first = [], [], None
     for _ in range(generations):
-        genomes = np.stack([np.array(es.ask()) for es in strategies])
-        flat = torch.as_tensor(genomes.reshape(-1, policy.n_params), dtype=torch.float32,
-                               device=device)
+        genomes, flat = ask_genomes(strategies, device)
         first = flat if first is None else first
         t0 = time.perf_counter()
         result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics)

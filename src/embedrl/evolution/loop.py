@@ -22,11 +22,12 @@ import torch
 from omegaconf import DictConfig
 
 from embedrl.config import validate
+from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.evaluate import evaluate
 from embedrl.policy import IBP
-from embedrl.sim import Arena
+from embedrl.sim import Arena, Physics
 
 log = logging.getLogger("embedrl")
 
@@ -52,6 +53,16 @@ def new_strategy(n_params: int, es_cfg: DictConfig, seed: int) -> cma.CMAEvoluti
     return cma.CMAEvolutionStrategy([float(es_cfg.x0)] * n_params, float(es_cfg.sigma0), opts)
 
 
+def ask_genomes(strategies: list[cma.CMAEvolutionStrategy], device: torch.device
+                ) -> tuple[np.ndarray, torch.Tensor]:
+    """Every run's new population: [runs, popsize, n] for pycma, and flat [runs * popsize, n]
+    float32 on ``device`` for the simulator."""
+    genomes = np.stack([np.array(es.ask()) for es in strategies])
+    flat = torch.as_tensor(genomes.reshape(-1, genomes.shape[-1]), dtype=torch.float32,
+                           device=device)
+    return genomes, flat
+
+
 @dataclass
 class Result:
     folder: RunFolder
@@ -59,6 +70,10 @@ class Result:
     best_genome: list[np.ndarray]
     generations: int
     evaluations: int
+    embedding: Embedding      # what the runs were evaluated with, for the pictures
+    policy: IBP
+    arena: Arena
+    physics: Physics
 
 
 def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) -> Result:
@@ -92,9 +107,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
 
     while state["evaluations"] < cfg.max_evals:
         t0 = time.perf_counter()
-        genomes = np.stack([np.array(es.ask()) for es in strategies])  # [runs, popsize, n]
-        flat = torch.as_tensor(genomes.reshape(-1, policy.n_params), dtype=torch.float32,
-                               device=device)
+        genomes, flat = ask_genomes(strategies, device)
         result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics)
         fitness = result.fitness.numpy().reshape(cfg.runs, popsize)
         successes = result.reached.sum(dim=1).numpy().reshape(cfg.runs, popsize)
@@ -120,7 +133,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
 
     progress.close()
     return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
-                  state["evaluations"])
+                  state["evaluations"], embedding, policy, arena, physics)
 
 
 class Progress:

@@ -106,7 +106,7 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
     record = Path(folder) / "multirun.yaml"
     if not record.is_file():
         return None
-    from embedrl.app.names import in_paper_grid, method_name
+    from embedrl.app.names import in_paper_grid, is_condition, method_name
     cfg = yaml.safe_load(record.read_text())
     params = dict((cfg.get("hydra", {}).get("sweeper", {}) or {}).get("params") or {})
     for override in cfg.get("hydra", {}).get("overrides", {}).get("task", []) or []:
@@ -123,7 +123,7 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
     out = []
     for arena, emb, s, d in itertools.product(*values.values()):
         s, d = int(s), int(d)
-        if (paper and not in_paper_grid(emb, s, d)) or (emb != "identity" and d > s):
+        if (paper and not in_paper_grid(emb, s, d)) or not is_condition(emb, s, d):
             continue
         pair = (arena, method_name(emb, s, d))
         if pair not in out:

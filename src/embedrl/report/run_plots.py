@@ -51,11 +51,8 @@ def learning_curve_figure(metrics: dict[int, dict[str, np.ndarray]], title: str)
 
 
 def write_run_pictures(cfg, result) -> None:
-    """learning_curve.png and trajectories.png in the run folder."""
-    from embedrl.embedding.stage import fitted_embedding, physics_of
+    """learning_curve.png and trajectories.png in the run folder (``result``: evolve's)."""
     from embedrl.evolution.evaluate import evaluate
-    from embedrl.policy import IBP
-    from embedrl.sim import Arena
 
     folder = result.folder
     metrics = read_metrics(folder.metrics)
@@ -63,14 +60,12 @@ def write_run_pictures(cfg, result) -> None:
     save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
 
     device = torch.device(cfg.device)
-    arena = Arena.from_config(cfg.arena, device)
-    embedding, _ = fitted_embedding(cfg)
-    policy = IBP(int(cfg.policy.n_instances), embedding.dim)
+    arena = result.arena
     best_run = int(np.argmax(result.best_so_far))
     genome = torch.as_tensor(np.asarray(result.best_genome[best_run])[None], dtype=torch.float32,
                              device=device)
-    ev = evaluate(genome, arena, int(cfg.sensors), embedding, policy, physics_of(cfg),
-                  record=True)
+    ev = evaluate(genome, arena, int(cfg.sensors), result.embedding, result.policy,
+                  result.physics, record=True)
     traj, steps = ev.episodes.trajectory.cpu(), ev.episodes.steps.cpu()
     paths = [traj[: int(steps[b]) + 1, b] for b in range(traj.shape[1])]
     fig = trajectory_figure(arena.to("cpu"), paths, ev.reached[0].tolist(),
