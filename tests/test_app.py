@@ -158,3 +158,11 @@ def test_sweeps_whose_jobs_share_a_folder_as_one_run_pass_the_check(tmp_path):
     from embedrl.app.main import check_command_line
     check_command_line(["-m", *TINY, "dim=2,3", "max_evals=8,12",
                         f"hydra.sweep.dir={tmp_path / 'm'}"])
+
+
+def test_the_check_skips_what_the_sweep_skips(tmp_path):
+    # pca with 3 sensors to 5 dims is no condition: the sweep skips it, so must the check
+    from embedrl.app.main import check_command_line
+    check_command_line(["-m", *[a for a in TINY if not a.startswith("embedding")],
+                        "embedding=pca", "sensors=3,6", "dim=2,5",
+                        f"hydra.sweep.dir={tmp_path / 'm'}"])

@@ -114,7 +114,7 @@ def check_command_line(argv: list[str]) -> None:
     for overrides_, change in variants:
         cfg = compose(overrides_, keep_hydra=True)
         name = cfg.hydra.runtime.choices.get("embedding")
-        if cfg.get("paper_grid") and not in_paper_grid(name, cfg.sensors, cfg.dim):
+        if _skip_reason(cfg, name, multirun):  # the job would end at once: nothing to check
             continue
         validate(cfg, name)
         _check_writable(Path(cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir))
