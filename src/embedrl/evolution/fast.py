@@ -1,0 +1,339 @@
+"""The fast episode loop: simulator step, translation and policy fused in compiled kernels.
+
+``sim.world.run_episodes`` is the readable reference: each step issues some 40 small
+torch ops, and in the long tail of a generation (a few robots that circle near a wall for
+10,000 steps) that fixed cost is most of the time.  Here a step is one compiled kernel
+over the running robots (numba; move and test, then sonar, translation and action), plus,
+for the few robots whose kept neighbours no longer certify the translation's answer, one
+float32 GEMM over all training readings and a second kernel.  The neighbour search is
+incremental and exact (``embedding/incremental.py``).  Why not one compiled loop per
+robot's whole episode (no steps at all): a robot's full scan alone is then a GEMV that
+streams all training readings (~30 us here), while batched over the step's robots the
+GEMM reuses them (~4 us a robot).
+
+The rules are SPEC's, written in the same float32 operations as the reference where a
+decision depends on them (motion, bump, goal, the sonar's slab test, the policy's
+distances).  Where this path computes more exactly it says so: ray directions are
+``cos(h + o)`` by rotation in float64 (the reference rounds ``h + o`` to float32 first),
+and the translation's nearest pair and ``alpha`` are exact in float64
+(``embedding/incremental.py``); the reference ranks by a float32 GEMM.  So an episode
+whose reading sits on a decision edge can end a few steps apart; tests count how often.
+
+Which embeddings it serves: identity, and any embedding whose ``transform`` is the base
+class's line projection with exact neighbours (Isomap, Kernel PCA, the plugins that write
+only ``_embed``).  Others (``projection=native``, ``neighbors=approx``, a ``transform`` of
+its own) and CUDA go to the reference loop: ``supports`` says which.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import torch
+
+from embedrl.embedding import Embedding
+from embedrl.embedding.identity import Identity
+from embedrl.embedding.incremental import CentredScores, check, refill, scan_threshold
+from embedrl.policy import IBP
+from embedrl.sim import Arena, Episodes, Physics
+from embedrl.sim.sonar import sensor_offsets
+from embedrl.sim.world import evaluation
+
+F32 = np.float32
+_IDENTITY, _LINE = 0, 1
+
+
+def supports(embedding: Embedding, device: torch.device) -> bool:
+    """Whether the fast loop computes what ``embedding.transform`` would (on ``device``)."""
+    if torch.device(device).type != "cpu":
+        return False
+    if isinstance(embedding, Identity):
+        return True
+    return (type(embedding).transform is Embedding.transform
+            and embedding.projection == "line" and embedding.neighbors == "exact")
+
+
+@dataclass
+class SearchStats:
+    """How the incremental neighbour search fared: sensing robot-steps, and how many of
+    them the kept neighbours answered (the rest paid a full scan)."""
+
+    queries: int = 0
+    hits: int = 0
+    brute: int = 0      # scans whose certificate failed too: answered by brute force
+
+    @property
+    def hit_rate(self) -> float:
+        return self.hits / self.queries if self.queries else math.nan
+
+
+# -- the kernels, one robot per iteration ----------------------------------------------------
+@numba.njit(cache=True, inline="always")
+def _ibp_action(genome, y, n_inst, k):
+    """The nearest instance's action, clipped to [0, 1] (float32 as ``IBP.act_per_robot``)."""
+    best, best_d = 0, np.float32(np.inf)
+    for i in range(n_inst):
+        base = i * (k + 1)
+        acc = np.float32(0.0)
+        for j in range(k):
+            t = y[j] - genome[base + j]
+            acc += t * t
+        if acc < best_d:
+            best, best_d = i, acc
+    a = genome[best * (k + 1) + k]
+    return min(max(a, np.float32(0.0)), np.float32(1.0))
+
+
+@numba.njit(cache=True, inline="always")
+def _translate(q, X, Y, i1, i2, clip, y):
+    """The paper's rule for the pair (i1, i2), in float64, into y [k] (float32)."""
+    seg2, dot = 0.0, 0.0
+    for d in range(q.shape[0]):
+        s = np.float64(X[i2, d]) - np.float64(X[i1, d])
+        seg2 += s * s
+        dot += (np.float64(q[d]) - np.float64(X[i1, d])) * s
+    alpha = dot / seg2 if seg2 > 0 else 0.0
+    if clip:
+        alpha = min(max(alpha, 0.0), 1.0)
+    for j in range(Y.shape[1]):
+        y1 = np.float64(Y[i1, j])
+        y[j] = F32(y1 + alpha * (np.float64(Y[i2, j]) - y1))
+
+
+@numba.njit(cache=True, inline="always")
+def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny, reach,
+           inv_c, inv_s, t_hit, out):
+    """Readings / range of one robot into ``out`` [N]; returns whether a sensor fires.
+    The slab test of ``sim.sonar._first_hit`` on the rectangles within reach."""
+    N = out.shape[0]
+    ch, sh = math.cos(np.float64(h)), math.sin(np.float64(h))
+    for k in range(N):
+        c = F32(ch * cos_o[k] - sh * sin_o[k])
+        s = F32(sh * cos_o[k] + ch * sin_o[k])
+        inv_c[k] = np.float32(1.0) / (tiny if abs(c) < tiny else c)
+        inv_s[k] = np.float32(1.0) / (tiny if abs(s) < tiny else s)
+        t_hit[k] = np.float32(np.inf)
+    for r in range(rects.shape[0]):
+        if not rect_dist[r] <= reach:
+            continue
+        r0, r1 = rects[r, 0] - x, rects[r, 1] - pos_y
+        r2, r3 = rects[r, 2] - x, rects[r, 3] - pos_y
+        for k in range(N):
+            tx1, tx2 = r0 * inv_c[k], r2 * inv_c[k]
+            ty1, ty2 = r1 * inv_s[k], r3 * inv_s[k]
+            t_near = max(min(tx1, tx2), min(ty1, ty2))
+            t_far = min(max(tx1, tx2), max(ty1, ty2))
+            t = max(t_near, np.float32(0.0)) if (t_near <= t_far and t_far >= 0) \
+                else np.float32(np.inf)
+            t_hit[k] = min(t_hit[k], t)
+    fires = False
+    for k in range(N):
+        reading = min(max(t_hit[k] - radius, np.float32(0.0)), max_range)
+        fires |= reading < max_range
+        out[k] = reading / max_range
+    return fires
+
+
+@numba.njit(parallel=True, cache=True)
+def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached, bumped,
+          rects, goal_x, dt, speed_free, speed_sensing, cos_o, sin_o, radius, max_range,
+          tiny, reach, identity, X, Y, clip, genomes, owner, n_inst, kept_x, kept_idx,
+          kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings, counts, pending):
+    """One step for every running robot.  At t >= 1: move with the action of step t, then
+    bump, goal, time-out (the episode ends at step t).  Then, for the robots still running,
+    read the sonars and act for step t + 1: identity at once, a reduction where the kept
+    neighbours certify the pair; the others are listed in ``pending`` for a scan.
+    Returns (robots still running, count in pending)."""
+    half_pi, pi, two_pi = F32(math.pi / 2), F32(math.pi), F32(2 * math.pi)
+    for i in numba.prange(running.shape[0]):
+        b = running[i]
+        ended = False
+        if t >= 1:
+            # world.move: heading first, kept in [-pi, pi) (torch.remainder: fmod, sign fix)
+            f = fires[b]
+            turn = (action[b] - F32(0.5)) * half_pi if f else F32(0.0)
+            speed = speed_sensing if f else speed_free
+            mod = F32(np.fmod(pose[b, 2] + turn * dt + pi, two_pi))
+            if mod < 0:
+                mod = mod + two_pi
+            h = mod - pi
+            step = speed * dt
+            x = pose[b, 0] + step * F32(math.cos(h))
+            y = pose[b, 1] + step * F32(math.sin(h))
+            pose[b, 0], pose[b, 1], pose[b, 2] = x, y, h
+            hit = _rect_distances(rects, x, y, radius, rect_dist[b])
+            goal = (x <= goal_x) and not hit
+            if hit or goal or t == max_steps:
+                ended = True
+                steps[b], reached[b], bumped[b] = t, goal, hit
+        fires[b] = False
+        action[b] = F32(0.0)
+        if ended:
+            counts[b, 3] = 1                      # ended at this step
+            continue
+        counts[b, 3] = 0
+        f = _sonar(pose[b, 0], pose[b, 2], pose[b, 1], rects, rect_dist[b], cos_o, sin_o,
+                   radius, max_range, tiny, reach, ray_buf[b, 0], ray_buf[b, 1],
+                   ray_buf[b, 2], readings[b])
+        fires[b] = f
+        counts[b, 4] = 0                          # 1: waits for a scan
+        if not f:
+            continue
+        counts[b, 0] += 1
+        genome = genomes[owner[b]]
+        if identity:
+            action[b] = _ibp_action(genome, readings[b], n_inst, readings.shape[1])
+            continue
+        i1, i2 = check(readings[b], kept_x[b], kept_idx[b], kept_q[b], kept_r[b], n_kept[b],
+                       d2[b])
+        if i1 < 0:
+            counts[b, 4] = 1
+            continue
+        counts[b, 1] += 1
+        _translate(readings[b], X, Y, i1, i2, clip, y_buf[b])
+        action[b] = _ibp_action(genome, y_buf[b], n_inst, Y.shape[1])
+    alive = np.empty(running.shape[0], np.int64)
+    n_alive = n_pending = 0
+    for i in range(running.shape[0]):
+        b = running[i]
+        if counts[b, 3] == 0:
+            alive[n_alive] = b
+            n_alive += 1
+            if counts[b, 4] == 1:
+                pending[n_pending] = b
+                n_pending += 1
+    return alive[:n_alive], n_pending
+
+
+@numba.njit(parallel=True, cache=True)
+def _scan_and_act(pending, scores, q_norms, x_norm_max, X, Y, clip, readings, genomes, owner,
+                  n_inst, kept_x, kept_idx, kept_q, kept_r, n_kept, d2, sel_v, sel_i, y_buf,
+                  action, counts):
+    """The robots that needed a scan this step: refill their kept neighbours from the
+    scan's scores (one GEMM row each), then translate and act."""
+    D = X.shape[1]
+    for m in numba.prange(pending.shape[0]):
+        b = pending[m]
+        threshold = scan_threshold(n_kept[b], d2[b], q_norms[m], x_norm_max, D)
+        i1, i2, kept_r[b], n_kept[b], fell_back = refill(
+            readings[b], scores[m], q_norms[m], x_norm_max, X, threshold, kept_x[b],
+            kept_idx[b], kept_q[b], sel_v[b], sel_i[b], d2[b])
+        counts[b, 2] += fell_back
+        _translate(readings[b], X, Y, i1, i2, clip, y_buf[b])
+        action[b] = _ibp_action(genomes[owner[b]], y_buf[b], n_inst, Y.shape[1])
+
+
+@numba.njit(cache=True, inline="always")
+def _rect_distances(rects, x, y, radius, out):
+    """``sonar.rect_distance`` of one robot into out [R]; returns the bump test."""
+    hit = False
+    for r in range(rects.shape[0]):
+        dx = max(max(rects[r, 0] - x, x - rects[r, 2]), F32(0.0))
+        dy = max(max(rects[r, 1] - y, y - rects[r, 3]), F32(0.0))
+        out[r] = F32(math.hypot(dx, dy))
+        hit |= out[r] < radius
+    return hit
+
+
+# -- the loop --------------------------------------------------------------------------------
+def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
+                      owner: torch.Tensor, policy: IBP, embedding: Embedding,
+                      physics: Physics = Physics(), cached: int = 64
+                      ) -> tuple[Episodes, SearchStats]:
+    """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
+
+    Parameters
+    ----------
+    starts : Tensor [B, 3] float32 (CPU)
+    genomes : Tensor [G, n_params]
+    owner : Tensor [B] int64
+        Robot b acts with genome ``owner[b]``.
+    cached : int
+        Neighbours kept per robot by the incremental search (``K``).
+
+    Returns the same ``Episodes`` (reward, steps, reached, bumped, final_pose, robot_steps)
+    and the neighbour search's statistics.
+    """
+    if not supports(embedding, starts.device):
+        raise ValueError(f"the fast loop does not serve {type(embedding).__name__} on "
+                         f"{starts.device}; use the reference loop")
+    if not isinstance(cached, int) or isinstance(cached, bool) or cached < 2:
+        raise ValueError(f"cached = {cached!r}: expected an integer >= 2")
+    B = starts.shape[0]
+    rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=F32)
+    offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()
+    identity = isinstance(embedding, Identity)
+    if identity:
+        X = Y = np.zeros((1, n_sensors), F32)
+        search, K = None, 1
+    else:
+        X = np.ascontiguousarray(embedding.X_.numpy(), dtype=F32)
+        Y = np.ascontiguousarray(embedding.Y_.numpy(), dtype=F32)
+        search, K = CentredScores(embedding.X_), min(cached, X.shape[0])
+    if policy.state_dim != Y.shape[1]:
+        raise ValueError(f"policy.state_dim = {policy.state_dim} but the embedding gives "
+                         f"{Y.shape[1]} dims")
+    K_rows = 1 if identity else B
+    pose = np.ascontiguousarray(starts.cpu().numpy(), dtype=F32).copy()
+    rect_dist = np.empty((B, rects.shape[0]), F32)
+    action, fires = np.zeros(B, F32), np.zeros(B, np.bool_)
+    steps, reached, bumped = np.zeros(B, np.int64), np.zeros(B, np.bool_), np.zeros(B, np.bool_)
+    kept_x = np.zeros((K_rows, n_sensors, K), F32)
+    kept_idx = np.zeros((K_rows, K), np.int64)
+    kept_q = np.zeros((K_rows, n_sensors), F32)
+    kept_r, n_kept = np.zeros(K_rows), np.zeros(K_rows, np.int64)
+    d2 = np.zeros((K_rows, K))
+    sel_v, sel_i = np.zeros((K_rows, K + 1), F32), np.zeros((K_rows, K + 1), np.int64)
+    ray_buf = np.empty((B, 3, n_sensors), F32)
+    y_buf = np.empty((B, Y.shape[1]), F32)
+    readings = np.empty((B, n_sensors), F32)
+    counts = np.zeros((B, 5), np.int64)   # sensing steps, kept answered, brute, 2 flags
+    pending = np.empty(B, np.int64)
+    scores_out = None if identity else torch.empty(B, X.shape[0])
+    genomes_np = np.ascontiguousarray(genomes.detach().cpu().numpy(), dtype=F32)
+    owner_np = np.ascontiguousarray(owner.cpu().numpy(), dtype=np.int64)
+    consts = (rects, F32(arena.goal_x), F32(physics.dt), F32(physics.speed_free),
+              F32(physics.speed_sensing), np.cos(offsets), np.sin(offsets),
+              F32(physics.radius), F32(physics.max_range),
+              F32(torch.finfo(torch.float32).tiny ** 0.25),
+              F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
+              identity, X, Y, bool(embedding.clip_alpha), genomes_np, owner_np,
+              policy.n_instances)
+    for r in range(rects.shape[0]):      # the first distances, for the first step's culling
+        _rect_distances_all(rects[r], pose, rect_dist[:, r])
+    running = np.arange(B, dtype=np.int64)
+    for t in range(0, physics.max_steps + 1):
+        # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
+        running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
+                                   fires, steps, reached, bumped, *consts, kept_x, kept_idx,
+                                   kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings,
+                                   counts, pending)
+        if n_pending:
+            who = pending[:n_pending]
+            scores, norms = search.scores(readings[who], out=scores_out[:n_pending])
+            _scan_and_act(who, scores, norms, search.x_norm_max, X, Y,
+                          bool(embedding.clip_alpha), readings, genomes_np, owner_np,
+                          policy.n_instances, kept_x, kept_idx, kept_q, kept_r, n_kept, d2,
+                          sel_v, sel_i, y_buf, action, counts)
+        if running.shape[0] == 0:
+            break
+    final = pose
+    final_t, steps_t, reached_t = torch.from_numpy(final), torch.from_numpy(steps), \
+        torch.from_numpy(reached)
+    reward = evaluation(reached_t, steps_t, final_t[:, 0], arena.goal_x)
+    total = counts[:, :3].sum(axis=0)
+    stats = SearchStats(0 if identity else int(total[0]), 0 if identity else int(total[1]),
+                        int(total[2]))
+    return Episodes(reward, steps_t, reached_t, torch.from_numpy(bumped), final_t, None,
+                    int(steps.sum())), stats
+
+
+def _rect_distances_all(rect, pose, out):
+    """``sonar.rect_distance`` of every robot to one rectangle into out [B] (float32)."""
+    x, y = pose[:, 0], pose[:, 1]
+    dx = np.maximum(np.maximum(rect[0] - x, x - rect[2]), F32(0))
+    dy = np.maximum(np.maximum(rect[1] - y, y - rect[3]), F32(0))
+    out[:] = np.hypot(dx, dy)
