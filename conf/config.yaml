@@ -6,11 +6,12 @@ defaults:
   - es: cma
   - sim: default
   - collect: default
+  - engine: default
   - _self_
 
 sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)
 dim: 2               # embedding dimension (identity: ignored, = sensors)
-runs: 3             # independent CMA-ES runs (run r seeded with seed + r)
+runs: 3              # independent CMA-ES runs (each (seed, run) has a stream of its own)
 max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
@@ -53,8 +54,8 @@ hydra:
       sensors    sonars the policy sees: a divisor of 72 (72, 24, 12, 6, 4, 3 in the paper)
       dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
       runs       independent CMA-ES runs          max_evals  fitness evaluations per run
-      seed       run r is seeded with seed + r    device     cpu or cuda
+      seed       run r: SeedSequence(seed) child r  device     cpu or cuda
       Any key of the composed config can be set too: es.sigma0=0.3, sim.max_steps=5000,
-      embedding.n_neighbors=12, collect.n_d=2000, ...
+      embedding.n_neighbors=12, collect.n_d=2000, engine.kind=reference, ...
 
       ${hydra.help.footer}

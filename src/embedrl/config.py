@@ -140,10 +140,20 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
         if not 0 < c.hold_min <= c.hold_max:
             raise UserError(f"collect.hold_min = {c.hold_min}, hold_max = {c.hold_max}: "
                             "expected 0 < hold_min <= hold_max (seconds)")
+    emb = None
     if "embedding" in cfg:
         from embedrl.embedding.stage import build_embedding
         emb = build_embedding(cfg)          # no fit: checks the parameters only
         emb._check_params(sensors)
+    if "engine" in cfg:
+        from embedrl.evolution.evaluate import ENGINES, resolve_engine
+        kind, cached = cfg.engine.get("kind"), cfg.engine.get("cached")
+        if kind not in ENGINES:
+            raise UserError(f"engine.kind = {kind!r}: expected one of {', '.join(ENGINES)}")
+        if isinstance(cached, bool) or not isinstance(cached, int) or cached < 2:
+            raise UserError(f"engine.cached = {cached!r}: expected an integer >= 2")
+        if emb is not None:
+            resolve_engine(kind, emb, cfg.get("device", "cpu"))  # fast where it cannot serve
 
 
 def run_cli(main, argv: Sequence[str] | None = None) -> int:

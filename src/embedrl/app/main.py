@@ -33,9 +33,12 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
     from embedrl.evolution import evolve
     from embedrl.report.run_plots import write_run_pictures
 
-    reason = _skip_reason(cfg, embedding_name(cfg), _in_sweep())
+    name = embedding_name(cfg)
+    reason = _skip_reason(cfg, name, _in_sweep())
     if reason:
         log.info("skipped: %s", reason)
+        if name != "identity":  # identity's skipped dims share the folder of its real job
+            _remove_empty_job_folder(Path(out_dir or HydraConfig.get().runtime.output_dir))
         return None
     out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
     result = evolve(cfg, out_dir)
@@ -45,6 +48,14 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
              cfg.method, cfg.arena.name, best, len(result.best_so_far), result.evaluations,
              out_dir)
     return {"method": cfg.method, "best": best, "out_dir": str(out_dir)}
+
+
+def _remove_empty_job_folder(folder: Path) -> None:
+    """Hydra makes a job's folder (``.hydra/``, the log) before the job runs; a skipped job's
+    folder holds nothing else, and is removed so that a sweep leaves only real runs."""
+    import shutil
+    if folder.is_dir() and {p.name for p in folder.iterdir()} <= {".hydra", "embedrl.log"}:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _in_sweep() -> bool:

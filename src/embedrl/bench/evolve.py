@@ -29,7 +29,7 @@ def bench_condition(overrides: list[str], generations: int, peer_genomes: int) -
     policy = IBP(int(cfg.policy.n_instances), embedding.dim)
     arena = Arena.from_config(cfg.arena, device)
     physics = physics_of(cfg)
-    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed + r) for r in range(cfg.runs)]
+    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(cfg.runs)]
     times, steps, first = [], [], None
     for _ in range(generations):
         genomes, flat = ask_genomes(strategies, device)

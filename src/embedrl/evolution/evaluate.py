@@ -1,8 +1,14 @@
 """One fitness evaluation = five examinations from the arena's start poses, summed (paper V-C).
 
 Every genome of every run is evaluated in ONE simulator batch: robot ``b`` carries genome
-``b // S`` from start pose ``b % S`` (S = 5 starts).  The embedding's translation and the
-policy run only for robots whose sensors fire; the others go straight and need neither.
+``b // S`` from start pose ``b % S`` (S = 5 starts).  Two loops run the batch:
+
+- ``reference``: ``sim.run_episodes`` with the embedding's ``transform`` and the policy as
+  torch calls, only for the robots whose sensors fire.  Readable; any embedding, any device.
+- ``fast``: ``evolution.fast``, the same rules in compiled kernels with an exact incremental
+  neighbour search (CPU; identity and line-projection embeddings).
+
+``auto`` (the default) takes ``fast`` where it applies and ``reference`` elsewhere.
 """
 
 from __future__ import annotations
@@ -15,26 +21,54 @@ from embedrl.embedding import Embedding
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Episodes, Physics, run_episodes
 
+ENGINES = ("auto", "fast", "reference")
+
 
 @dataclass
 class Evaluation:
     fitness: torch.Tensor     # [G] sum of the five evaluations (float64)
     reached: torch.Tensor     # [G, S] bool
     episodes: Episodes        # per robot, [G * S]
+    engine: str = "reference"  # the loop that ran
+    search: object = None     # fast.SearchStats of the fast loop (None otherwise)
+
+
+def resolve_engine(engine: str, embedding: Embedding, device) -> str:
+    """``fast`` or ``reference``: what ``engine`` means for this embedding and device."""
+    from embedrl.evolution.fast import supports
+    if engine not in ENGINES:
+        raise ValueError(f"engine.kind = {engine!r}: expected one of {', '.join(ENGINES)}")
+    ok = supports(embedding, torch.device(device))
+    if engine == "fast" and not ok:
+        raise ValueError(f"engine.kind = fast does not serve {type(embedding).__name__} "
+                         f"(projection={embedding.projection}, neighbors={embedding.neighbors})"
+                         f" on {device}; use engine.kind=auto or reference")
+    return "fast" if engine == "fast" or (engine == "auto" and ok) else "reference"
 
 
 def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embedding,
-             policy: IBP, physics: Physics, record: bool = False) -> Evaluation:
-    """Fitness of ``genomes`` [G, n_params] (on the simulation's device)."""
+             policy: IBP, physics: Physics, record: bool = False, engine: str = "auto",
+             cached: int = 64) -> Evaluation:
+    """Fitness of ``genomes`` [G, n_params] (on the simulation's device).
+
+    ``record`` (every pose, for pictures) takes the reference loop; ``cached`` is the
+    fast loop's K (neighbours kept per robot)."""
     starts = arena.starts.to(genomes.device)
     S = starts.shape[0]
     G = genomes.shape[0]
     robot_starts = starts.repeat(G, 1)
     owner = torch.arange(G * S, device=genomes.device) // S
+    engine = "reference" if record else resolve_engine(engine, embedding, genomes.device)
+    search = None
+    if engine == "fast":
+        from embedrl.evolution.fast import run_episodes_fast
+        episodes, search = run_episodes_fast(arena, sensors, robot_starts, genomes, owner,
+                                             policy, embedding, physics, cached)
+    else:
+        def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
+            return policy.act_per_robot(genomes, owner[robots], embedding.transform(sonar))
 
-    def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
-        return policy.act_per_robot(genomes, owner[robots], embedding.transform(sonar))
-
-    episodes = run_episodes(arena, sensors, robot_starts, act, physics, record=record)
+        episodes = run_episodes(arena, sensors, robot_starts, act, physics, record=record)
     fitness = episodes.reward.double().view(G, S).sum(dim=1)
-    return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes)
+    return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes, engine,
+                      search)

@@ -241,7 +241,7 @@ def _rect_distances(rects, x, y, radius, out):
 # -- the loop --------------------------------------------------------------------------------
 def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
                       owner: torch.Tensor, policy: IBP, embedding: Embedding,
-                      physics: Physics = Physics(), cached: int = 64
+                      physics: Physics | None = None, cached: int = 64
                       ) -> tuple[Episodes, SearchStats]:
     """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
 
@@ -257,6 +257,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     Returns the same ``Episodes`` (reward, steps, reached, bumped, final_pose, robot_steps)
     and the neighbour search's statistics.
     """
+    physics = physics or Physics()
     if not supports(embedding, starts.device):
         raise ValueError(f"the fast loop does not serve {type(embedding).__name__} on "
                          f"{starts.device}; use the reference loop")

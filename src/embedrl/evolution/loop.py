@@ -1,8 +1,9 @@
 """The evolution loop (SPEC step 5), top to bottom.
 
-``runs`` independent CMA-ES instances (pycma's ask/tell; run r seeded with ``seed + r``)
-advance in lockstep.  Each generation every run's whole population, times the five start
-poses, is evaluated in one simulator batch.  After every generation the rows of
+``runs`` independent CMA-ES instances (pycma's ask/tell; run r of ``seed`` draws from a
+stream of its own, ``SeedSequence(seed).spawn(runs)[r]``) advance in lockstep.  Each
+generation every run's whole population, times the five start poses, is evaluated in one
+simulator batch (``evaluate``: the fast loop where it applies).  After every generation the rows of
 ``metrics.csv`` are appended and a checkpoint is written, so a run that is killed resumes
 where it stopped and ends with the same bytes as one never interrupted.
 """
@@ -37,15 +38,25 @@ class SeededNormal:
     numpy's global state, which runs in lockstep would share.  Pickled with the strategy,
     so a resumed run continues the same stream."""
 
-    def __init__(self, seed: int):
+    def __init__(self, seed: np.random.SeedSequence):
         self.rng = np.random.default_rng(seed)
 
     def __call__(self, *shape):
         return self.rng.standard_normal(shape)
 
 
-def new_strategy(n_params: int, es_cfg: DictConfig, seed: int) -> cma.CMAEvolutionStrategy:
-    opts = {"seed": seed, "randn": SeededNormal(seed), "verbose": -9, "verb_log": 0,
+def run_seed(seed: int, run: int) -> np.random.SeedSequence:
+    """Run ``run`` of ``seed``: the run-th child of ``SeedSequence(seed)``.  Every (seed,
+    run) pair has a stream of its own (``seed + run`` made run 1 of seed 0 run 0 of seed 1)."""
+    return np.random.SeedSequence(seed, spawn_key=(run,))
+
+
+def new_strategy(n_params: int, es_cfg: DictConfig, seed: int, run: int
+                 ) -> cma.CMAEvolutionStrategy:
+    stream = run_seed(seed, run)
+    # pycma's own ``seed`` (it seeds numpy's global state with it) comes from the same stream
+    opts = {"seed": int(stream.generate_state(1)[0]), "randn": SeededNormal(stream),
+            "verbose": -9, "verb_log": 0,
             "verb_disp": 0, "maxiter": math.inf, "tolfun": 0, "tolx": 0, "tolfunhist": 0,
             "tolstagnation": math.inf, "tolflatfitness": math.inf}
     if es_cfg.get("popsize"):
@@ -96,7 +107,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     state = folder.load()
     if state is None:
         state = {"generation": 0, "evaluations": 0, "csv_bytes": 0,
-                 "strategies": [new_strategy(policy.n_params, cfg.es, cfg.seed + r)
+                 "strategies": [new_strategy(policy.n_params, cfg.es, cfg.seed, r)
                                 for r in range(cfg.runs)],
                  "best_so_far": [-math.inf] * cfg.runs,
                  "best_genome": [np.full(policy.n_params, float(cfg.es.x0))] * cfg.runs}
@@ -108,7 +119,8 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     while state["evaluations"] < cfg.max_evals:
         t0 = time.perf_counter()
         genomes, flat = ask_genomes(strategies, device)
-        result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics)
+        result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics,
+                          engine=str(cfg.engine.kind), cached=int(cfg.engine.cached))
         fitness = result.fitness.numpy().reshape(cfg.runs, popsize)
         successes = result.reached.sum(dim=1).numpy().reshape(cfg.runs, popsize)
 
