@@ -43,6 +43,9 @@ def test_help_and_cfg(tmp_path):
     (["-m", "sensors=24,5"], "sensors = 5: expected a divisor of 72"),
     (["nonsense_key=1"], "nonsense_key"),
     (["sensors=="], "sensors=="),
+    (["engine.kind=bogus"], "engine.kind = 'bogus': expected one of auto, fast, reference"),
+    (["engine.cached=1"], "engine.cached = 1: expected an integer >= 2"),
+    (["engine.kind=fast", "embedding.projection=native"], "engine.kind = fast does not serve"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, message):
     r = run(args, tmp_path)
@@ -103,6 +106,7 @@ def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):
     ran = sorted(p.parent.parent.name for p in root.rglob("metrics.csv"))
     assert ran == ["IBP.3", "IBP.6", "pca.3.2", "pca.6.2", "pca.6.5"]
     assert "dim 5 > sensors 3 is not a condition" in r.stderr + r.stdout
+    assert not (root / "pca.3.5").exists()  # a skipped job leaves no folder behind
     assert not list(root.rglob("FAILED"))
     rows = (root / "IBP.3/seed0/metrics.csv").read_text().splitlines()
     assert len(rows) == 1 + 2  # one run, two generations: computed once, not twice

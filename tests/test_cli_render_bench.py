@@ -33,3 +33,12 @@ def test_bench_sim_prints_table():
     if "VMAS" in r.stdout:  # the bench extra: our rays agree with VMAS's Lidar
         err = float(r.stdout.strip().splitlines()[-1].split("|")[-2])
         assert err < 1e-3
+
+
+def test_bench_evolve_prints_both_loops():
+    r = run("embedrl.bench", "evolve", "--runs", "1", "--generations", "1", "sim.max_steps=150",
+            "collect.pool=3000", "collect.n_d=300")
+    assert r.returncode == 0, r.stderr
+    for text in ("IBP.72", "Isomap.72.2", "KernelPCA.24.5", "fast / reference",
+                 "neighbour hit rate", "reference us / step", "the three conditions together"):
+        assert text in r.stdout, text

@@ -53,15 +53,30 @@ def test_same_seed_same_bytes_other_seed_differs(tmp_path):
     assert not np.array_equal(a.best_genome[0], c.best_genome[0])
 
 
-def test_runs_are_seeded_independently(tmp_path):
-    # run r is seeded with seed + r: run 1 of seed 0 equals run 0 of seed 1
+def _first_genomes(seed, runs):
+    from embedrl.evolution.loop import new_strategy
+    es = compose(QUICK).es
+    return [np.array(new_strategy(35, es, seed, r).ask()) for r in range(runs)]
+
+
+def test_every_seed_and_run_has_a_stream_of_its_own():
+    # seed + r made run 1 of seed 0 run 0 of seed 1: a seed sweep counted runs twice
+    pairs = {(s, r): g for s in range(3) for r, g in enumerate(_first_genomes(s, 4))}
+    keys = list(pairs)
+    for i, a in enumerate(keys):
+        for b in keys[i + 1:]:
+            assert not np.allclose(pairs[a], pairs[b]), (a, b)
+    # run r of a seed does not depend on how many runs there are
+    for r, g in enumerate(_first_genomes(1, 2)):
+        assert np.array_equal(g, pairs[(1, r)])
+
+
+def test_seed_sweep_shares_no_run(tmp_path):
     evolve(compose(QUICK), tmp_path / "s0", show_progress=False)
     evolve(compose(QUICK + ["seed=1"]), tmp_path / "s1", show_progress=False)
-    rows0 = [ln.split(",")[1:] for ln in (tmp_path / "s0/metrics.csv").read_text().splitlines()[1:]
-             if ln.startswith("1,")]
-    rows1 = [ln.split(",")[1:] for ln in (tmp_path / "s1/metrics.csv").read_text().splitlines()[1:]
-             if ln.startswith("0,")]
-    assert rows0 == rows1
+    rows = [[ln.split(",")[3:] for ln in (tmp_path / f"s{s}/metrics.csv").read_text()
+             .splitlines()[1:]] for s in (0, 1)]
+    assert not any(a == b for a in rows[0] for b in rows[1])
 
 
 def test_finished_run_is_not_recomputed_and_budget_can_grow(tmp_path):

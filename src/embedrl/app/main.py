@@ -54,8 +54,17 @@ def _remove_empty_job_folder(folder: Path) -> None:
     """Hydra makes a job's folder (``.hydra/``, the log) before the job runs; a skipped job's
     folder holds nothing else, and is removed so that a sweep leaves only real runs."""
     import shutil
-    if folder.is_dir() and {p.name for p in folder.iterdir()} <= {".hydra", "embedrl.log"}:
-        shutil.rmtree(folder, ignore_errors=True)
+    if not folder.is_dir() or not {p.name for p in folder.iterdir()} <= {".hydra", "embedrl.log"}:
+        return
+    shutil.rmtree(folder, ignore_errors=True)
+    root = Path(HydraConfig.get().sweep.dir).resolve()
+    parent = folder.resolve().parent
+    while parent != root and root in parent.parents:   # <arena>/<method>/ left empty
+        try:
+            parent.rmdir()
+        except OSError:
+            break
+        parent = parent.parent
 
 
 def _in_sweep() -> bool:

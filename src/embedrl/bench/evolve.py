@@ -1,9 +1,12 @@
-"""``python -m embedrl.bench evolve``: seconds per generation and robot-steps per second of
-the evolution loop (runs = 20 in lockstep, one simulator batch a generation), for identity
-with 72 sensors and for Isomap 72 to 2 in the one-obstacle arena.
+"""``python -m embedrl.bench evolve``: the fast loop against the reference loop, on the same
+genomes in the same run.
 
-Peer, in the same run: the same genomes evaluated one individual at a time (a batch of
-its 5 examinations), as a simulator that steps one robot team at a time would."""
+For each condition (runs = 20 in lockstep, one simulator batch a generation, the first
+generations from CMA-ES's start) both loops evaluate every generation's genomes; the table
+gives seconds per generation, robot-steps per second, the speed-up, the incremental
+neighbour search's hit rate, and how many episodes ended differently.  The second table
+is the cost of a step with few robots (one genome's five examinations): the fixed cost per
+step that dominates a generation's long tail."""
 
 from __future__ import annotations
 
@@ -21,8 +24,14 @@ from embedrl.evolution.loop import ask_genomes, new_strategy
 from embedrl.policy import IBP
 from embedrl.sim import Arena
 
+CONDITIONS = [
+    ["arena=one_obstacle", "embedding=identity", "sensors=72"],
+    ["arena=one_obstacle", "embedding=isomap", "sensors=72", "dim=2"],
+    ["arena=two_obstacles", "embedding=kpca", "sensors=24", "dim=5"],
+]
 
-def bench_condition(overrides: list[str], generations: int, peer_genomes: int) -> dict:
+
+def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]:
     cfg = compose(overrides)
     device = torch.device(cfg.device)
     embedding, _ = fitted_embedding(cfg)
@@ -30,44 +39,84 @@ def bench_condition(overrides: list[str], generations: int, peer_genomes: int) -
     arena = Arena.from_config(cfg.arena, device)
     physics = physics_of(cfg)
     strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(cfg.runs)]
-    times, steps, first = [], [], None
+    # compile (or load the compiled kernels) before timing
+    evaluate(ask_genomes(strategies, device)[1][:1], arena, int(cfg.sensors), embedding, policy,
+             physics, engine="fast")
+    t = {"reference": 0.0, "fast": 0.0}
+    steps, differ, episodes, hits, queries, first = 0, 0, 0, 0, 0, None
     for _ in range(generations):
         genomes, flat = ask_genomes(strategies, device)
         first = flat if first is None else first
-        t0 = time.perf_counter()
-        result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics)
-        times.append(time.perf_counter() - t0)
-        steps.append(result.episodes.robot_steps)
-        fitness = result.fitness.numpy().reshape(cfg.runs, -1)
+        results = {}
+        for engine in ("reference", "fast"):
+            t0 = time.perf_counter()
+            results[engine] = evaluate(flat, arena, int(cfg.sensors), embedding, policy,
+                                       physics, engine=engine)
+            t[engine] += time.perf_counter() - t0
+        ref, fast = results["reference"].episodes, results["fast"].episodes
+        steps += ref.robot_steps
+        differ += int(((ref.steps != fast.steps) | (ref.reached != fast.reached)).sum())
+        episodes += ref.steps.numel()
+        search = results["fast"].search
+        if search is not None and search.queries:
+            hits, queries = hits + search.hits, queries + search.queries
+        fitness = results["fast"].fitness.numpy().reshape(cfg.runs, -1)
         for r, es in enumerate(strategies):
             es.tell(list(genomes[r]), list(-fitness[r]))
-    t_peer, s_peer = 0.0, 0
-    for g in range(min(peer_genomes, first.shape[0])):
+    row = {"condition": cfg.method, "runs x popsize": f"{cfg.runs} x {strategies[0].popsize}",
+           "reference s / gen": t["reference"] / generations,
+           "fast s / gen": t["fast"] / generations,
+           "reference robot-steps/s": steps / t["reference"],
+           "fast robot-steps/s": steps / t["fast"],
+           "fast / reference": t["reference"] / t["fast"],
+           "neighbour hit rate": f"{hits / queries:.3f}" if queries else "-",
+           "episodes differing": f"{differ} of {episodes}"}
+    return row, per_step_cost(cfg.method, first, arena, int(cfg.sensors), embedding, policy,
+                              physics)
+
+
+def per_step_cost(method, genomes, arena, sensors, embedding, policy, physics) -> dict:
+    """Seconds per step with 5 robots: the first genome whose episodes run longest."""
+    longest = max(range(min(12, genomes.shape[0])), key=lambda g: int(
+        evaluate(genomes[g:g + 1], arena, sensors, embedding, policy, physics,
+                 engine="fast").episodes.steps.max()))
+    one = genomes[longest:longest + 1]
+    out = {"condition": method}
+    for engine in ("reference", "fast"):
         t0 = time.perf_counter()
-        ev = evaluate(first[g:g + 1], arena, int(cfg.sensors), embedding, policy, physics)
-        t_peer += time.perf_counter() - t0
-        s_peer += ev.episodes.robot_steps
-    return {"condition": cfg.method, "runs x popsize": f"{cfg.runs} x {strategies[0].popsize}",
-            "s / generation": float(np.mean(times)), "robot-steps/s": sum(steps) / sum(times),
-            "peer: one individual at a time, robot-steps/s": s_peer / t_peer,
-            "batched / peer": (sum(steps) / sum(times)) / (s_peer / t_peer)}
+        ev = evaluate(one, arena, sensors, embedding, policy, physics, engine=engine)
+        dt = time.perf_counter() - t0
+        out[f"{engine} us / step"] = 1e6 * dt / int(ev.episodes.steps.max())
+    out["steps"] = int(ev.episodes.steps.max())
+    return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m embedrl.bench evolve", description=__doc__)
     ap.add_argument("--generations", type=int, default=2)
     ap.add_argument("--runs", type=int, default=20)
-    ap.add_argument("--peer-genomes", type=int, default=6)
     ap.add_argument("--device", default="cpu")
+    ap.add_argument("overrides", nargs="*", help="config overrides for every condition "
+                    "(sim.max_steps=200 collect.n_d=400 for a smoke run)")
     args = ap.parse_args(argv)
-    common = ["arena=one_obstacle", f"runs={args.runs}", f"device={args.device}"]
-    rows = [bench_condition(common + ["embedding=identity", "sensors=72"], args.generations,
-                            args.peer_genomes),
-            bench_condition(common + ["embedding=isomap", "sensors=72", "dim=2"],
-                            args.generations, args.peer_genomes)]
-    print(f"evolution bench: one_obstacle, {args.generations} generations from the start, "
-          f"device {args.device}, torch threads {torch.get_num_threads()}")
+    extra = [f"runs={args.runs}", f"device={args.device}", *args.overrides]
+    rows, steps = [], []
+    for overrides in CONDITIONS:
+        row, step = bench_condition(overrides + extra, args.generations)
+        rows.append(row)
+        steps.append(step)
+        print(f"  {row['condition']}: {row['fast / reference']:.1f}x", flush=True)
+    print(f"evolution bench: {args.generations} generations from the start, both loops on the "
+          f"same genomes, device {args.device}, torch threads {torch.get_num_threads()}")
     print(table(rows, list(rows[0])))
+    print()
+    print("one genome (5 robots), its longest episode: the cost of a step with few robots")
+    print(table(steps, list(steps[0])))
+    total_ref = sum(r["reference s / gen"] for r in rows)
+    total_fast = sum(r["fast s / gen"] for r in rows)
+    mean = np.mean([r["fast / reference"] for r in rows])
+    print(f"\nthe three conditions together: reference {total_ref:.3g} s, fast "
+          f"{total_fast:.3g} s a generation: {total_ref / total_fast:.1f}x (mean {mean:.1f}x)")
 
 
 if __name__ == "__main__":

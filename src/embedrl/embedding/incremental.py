@@ -16,6 +16,13 @@ full scan ranks by float32 scores ``|Xc_j|^2 - 2 qc.Xc_j`` of centred readings (
 ``projection.ExactSearch``); ``r`` subtracts a bound on their rounding error, so a reading
 that the float32 scores mis-rank can never hide outside the kept set.
 
+Training readings can repeat exactly (with 6 sonars, every reading whose six see nothing
+is the same all-ones row): more than K copies tied at the nearest distance would defeat the
+certificate.  So the search runs over the distinct readings (``DistinctReadings``), in the
+order of their first copies, and ``to_pair`` maps its answer back: two copies of the
+nearest reading where it has two (they tie, and the lower indices win), else the first
+copies of the nearest two.  The same rule as brute force over all readings.
+
 The kernels work on one robot (numba, called from the step kernels of ``evolution/fast.py``);
 the scan's GEMM runs batched over every robot that needs one in a step.
 ``IncrementalNearestTwo`` drives them for a batch of robots (tests, benches).
@@ -118,9 +125,11 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_x, kept_idx
         sel_v[k] = np.float32(np.inf)
         sel_i[k] = -1
     found = 0
-    for j in range(n):                      # the m smallest scores, kept sorted
+    threshold = np.float32(threshold)
+    limit = min(threshold, sel_v[m - 1])   # a local: the loop is mostly one compare
+    for j in range(n):                      # the m smallest scores <= threshold, kept sorted
         s = scores[j]
-        if s <= threshold and s < sel_v[m - 1]:
+        if s < limit or (s == threshold and s < sel_v[m - 1]):
             found += 1
             k = m - 1
             while k > 0 and sel_v[k - 1] > s:
@@ -129,6 +138,7 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_x, kept_idx
                 k -= 1
             sel_v[k] = s
             sel_i[k] = j
+            limit = min(threshold, sel_v[m - 1])
     n_kept = min(K, found)
     # every reading not kept scores >= min(sel_v[K], threshold) (inf where all are kept);
     # its squared distance is its score + |qc|^2 up to the rounding of the float32 scores
@@ -170,6 +180,35 @@ def scan_threshold(n_kept, d2, q_centred_norm, x_norm_max, D):
     return np.float32(top - q_centred_norm * q_centred_norm + eps)
 
 
+@numba.njit(cache=True, inline="always")
+def to_pair(u1, u2, first, second):
+    """Indices into the training readings of the nearest pair found over the distinct ones."""
+    if second[u1] >= 0:
+        return first[u1], second[u1]
+    return first[u1], first[u2]
+
+
+class DistinctReadings:
+    """The distinct rows of X [n, D] in the order of their first copies: ``X`` [u, D],
+    ``first`` [u] and ``second`` [u] (the index of the second copy, -1 if none)."""
+
+    def __init__(self, X: np.ndarray):
+        X = np.ascontiguousarray(X, dtype=np.float32)
+        _, first, inverse = np.unique(X, axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
+        by_first = np.argsort(first, kind="stable")          # group order = first-copy order
+        rank = np.empty_like(by_first)
+        rank[by_first] = np.arange(len(by_first))
+        group = rank[inverse]                                 # [n] group of each row
+        order = np.argsort(group, kind="stable")              # rows grouped, lower index first
+        starts = np.searchsorted(group[order], np.arange(len(first)))
+        counts = np.bincount(group, minlength=len(first))
+        self.first = order[starts].astype(np.int64)
+        self.second = np.where(counts >= 2, order[np.minimum(starts + 1, len(order) - 1)], -1
+                               ).astype(np.int64)
+        self.X = np.ascontiguousarray(X[self.first])
+
+
 class CentredScores:
     """The full scan's operands: ``aug_t`` [D + 1, n] = rows ``-2 Xc`` and ``|Xc|^2`` of the
     training readings centred on their ``mean`` (centring shrinks the cancellation in the
@@ -209,10 +248,11 @@ class IncrementalNearestTwo:
     """
 
     def __init__(self, X: torch.Tensor, n_robots: int, cached: int = 64):
-        self.X = np.ascontiguousarray(X.detach().cpu().numpy(), dtype=np.float32)
+        self.distinct = DistinctReadings(X.detach().cpu().numpy())
+        self.X = self.distinct.X                          # the search runs over these
         n, D = self.X.shape
         self.K = K = min(cached, n)
-        self.scores = CentredScores(X)
+        self.scores = CentredScores(torch.from_numpy(self.X))
         self.kept_x = np.zeros((n_robots, D, K), np.float32)
         self.kept_idx = np.zeros((n_robots, K), np.int64)
         self.kept_q = np.zeros((n_robots, D), np.float32)
@@ -234,6 +274,10 @@ class IncrementalNearestTwo:
                 misses.append(m)
         self.queries += len(robots)
         self.hits += len(robots) - len(misses)
+        first, second = self.distinct.first, self.distinct.second
+        for m in range(len(robots)):
+            if pairs[m, 0] >= 0:
+                pairs[m] = to_pair(pairs[m, 0], pairs[m, 1], first, second)
         if misses:
             s = self.scores
             scores, norms = s.scores(x[misses])
@@ -245,5 +289,5 @@ class IncrementalNearestTwo:
                     x[m], scores[row], norms[row], s.x_norm_max, self.X, threshold,
                     self.kept_x[b], self.kept_idx[b], self.kept_q[b], sel_v, sel_i, d2[m])
                 self.brute += int(brute)
-                pairs[m] = i1, i2
+                pairs[m] = to_pair(i1, i2, first, second)
         return pairs

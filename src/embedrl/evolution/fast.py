@@ -36,14 +36,20 @@ import torch
 
 from embedrl.embedding import Embedding
 from embedrl.embedding.identity import Identity
-from embedrl.embedding.incremental import CentredScores, check, refill, scan_threshold
+from embedrl.embedding.incremental import (
+    CentredScores,
+    DistinctReadings,
+    check,
+    refill,
+    scan_threshold,
+    to_pair,
+)
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Episodes, Physics
 from embedrl.sim.sonar import sensor_offsets
 from embedrl.sim.world import evaluation
 
 F32 = np.float32
-_IDENTITY, _LINE = 0, 1
 
 
 def supports(embedding: Embedding, device: torch.device) -> bool:
@@ -140,8 +146,8 @@ def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny,
 @numba.njit(parallel=True, cache=True)
 def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached, bumped,
           rects, goal_x, dt, speed_free, speed_sensing, cos_o, sin_o, radius, max_range,
-          tiny, reach, identity, X, Y, clip, genomes, owner, n_inst, kept_x, kept_idx,
-          kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings, counts, pending):
+          tiny, reach, identity, X, Y, first, second, clip, genomes, owner, n_inst, kept_x,
+          kept_idx, kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings, counts, pending):
     """One step for every running robot.  At t >= 1: move with the action of step t, then
     bump, goal, time-out (the episode ends at step t).  Then, for the robots still running,
     read the sonars and act for step t + 1: identity at once, a reduction where the kept
@@ -193,6 +199,7 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
             counts[b, 4] = 1
             continue
         counts[b, 1] += 1
+        i1, i2 = to_pair(i1, i2, first, second)
         _translate(readings[b], X, Y, i1, i2, clip, y_buf[b])
         action[b] = _ibp_action(genome, y_buf[b], n_inst, Y.shape[1])
     alive = np.empty(running.shape[0], np.int64)
@@ -209,19 +216,20 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
 
 
 @numba.njit(parallel=True, cache=True)
-def _scan_and_act(pending, scores, q_norms, x_norm_max, X, Y, clip, readings, genomes, owner,
-                  n_inst, kept_x, kept_idx, kept_q, kept_r, n_kept, d2, sel_v, sel_i, y_buf,
-                  action, counts):
+def _scan_and_act(pending, scores, q_norms, x_norm_max, XS, first, second, X, Y, clip, readings,
+                  genomes, owner, n_inst, kept_x, kept_idx, kept_q, kept_r, n_kept, d2, sel_v,
+                  sel_i, y_buf, action, counts):
     """The robots that needed a scan this step: refill their kept neighbours from the
     scan's scores (one GEMM row each), then translate and act."""
     D = X.shape[1]
     for m in numba.prange(pending.shape[0]):
         b = pending[m]
         threshold = scan_threshold(n_kept[b], d2[b], q_norms[m], x_norm_max, D)
-        i1, i2, kept_r[b], n_kept[b], fell_back = refill(
-            readings[b], scores[m], q_norms[m], x_norm_max, X, threshold, kept_x[b],
+        u1, u2, kept_r[b], n_kept[b], fell_back = refill(
+            readings[b], scores[m], q_norms[m], x_norm_max, XS, threshold, kept_x[b],
             kept_idx[b], kept_q[b], sel_v[b], sel_i[b], d2[b])
         counts[b, 2] += fell_back
+        i1, i2 = to_pair(u1, u2, first, second)
         _translate(readings[b], X, Y, i1, i2, clip, y_buf[b])
         action[b] = _ibp_action(genomes[owner[b]], y_buf[b], n_inst, Y.shape[1])
 
@@ -269,11 +277,13 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     identity = isinstance(embedding, Identity)
     if identity:
         X = Y = np.zeros((1, n_sensors), F32)
-        search, K = None, 1
+        search, K, distinct = None, 1, DistinctReadings(X)
     else:
         X = np.ascontiguousarray(embedding.X_.numpy(), dtype=F32)
         Y = np.ascontiguousarray(embedding.Y_.numpy(), dtype=F32)
-        search, K = CentredScores(embedding.X_), min(cached, X.shape[0])
+        distinct = DistinctReadings(X)        # the search runs over the distinct readings
+        search = CentredScores(torch.from_numpy(distinct.X))
+        K = min(cached, distinct.X.shape[0])
     if policy.state_dim != Y.shape[1]:
         raise ValueError(f"policy.state_dim = {policy.state_dim} but the embedding gives "
                          f"{Y.shape[1]} dims")
@@ -293,7 +303,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     readings = np.empty((B, n_sensors), F32)
     counts = np.zeros((B, 5), np.int64)   # sensing steps, kept answered, brute, 2 flags
     pending = np.empty(B, np.int64)
-    scores_out = None if identity else torch.empty(B, X.shape[0])
+    scores_out = None if identity else torch.empty(B, distinct.X.shape[0])
     genomes_np = np.ascontiguousarray(genomes.detach().cpu().numpy(), dtype=F32)
     owner_np = np.ascontiguousarray(owner.cpu().numpy(), dtype=np.int64)
     consts = (rects, F32(arena.goal_x), F32(physics.dt), F32(physics.speed_free),
@@ -301,8 +311,8 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
               F32(physics.radius), F32(physics.max_range),
               F32(torch.finfo(torch.float32).tiny ** 0.25),
               F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
-              identity, X, Y, bool(embedding.clip_alpha), genomes_np, owner_np,
-              policy.n_instances)
+              identity, X, Y, distinct.first, distinct.second, bool(embedding.clip_alpha),
+              genomes_np, owner_np, policy.n_instances)
     for r in range(rects.shape[0]):      # the first distances, for the first step's culling
         _rect_distances_all(rects[r], pose, rect_dist[:, r])
     running = np.arange(B, dtype=np.int64)
@@ -315,10 +325,10 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         if n_pending:
             who = pending[:n_pending]
             scores, norms = search.scores(readings[who], out=scores_out[:n_pending])
-            _scan_and_act(who, scores, norms, search.x_norm_max, X, Y,
-                          bool(embedding.clip_alpha), readings, genomes_np, owner_np,
-                          policy.n_instances, kept_x, kept_idx, kept_q, kept_r, n_kept, d2,
-                          sel_v, sel_i, y_buf, action, counts)
+            _scan_and_act(who, scores, norms, search.x_norm_max, distinct.X, distinct.first,
+                          distinct.second, X, Y, bool(embedding.clip_alpha), readings,
+                          genomes_np, owner_np, policy.n_instances, kept_x, kept_idx, kept_q,
+                          kept_r, n_kept, d2, sel_v, sel_i, y_buf, action, counts)
         if running.shape[0] == 0:
             break
     final = pose

@@ -1,0 +1,168 @@
+"""The fast loop against the reference loop, the float64 reference, and the exact rule.
+
+- ``IncrementalNearestTwo`` must return exactly what brute force returns (float64 numpy,
+  written here independently), on random walks, duplicates, tiny training sets.
+- ``run_episodes_fast`` must give the reference loop's episodes (steps, outcome,
+  evaluation) for the same genomes, up to float32 rounding: tests count the episodes that
+  end differently and require them to be rare.
+- With a constant action it must agree with ``tests/reference.py`` (float64, no shared code).
+"""
+
+import math
+
+import numba
+import numpy as np
+import pytest
+import reference
+import torch
+
+from embedrl.config import compose
+from embedrl.embedding.incremental import IncrementalNearestTwo, brute_nearest_two
+from embedrl.embedding.stage import fitted_embedding
+from embedrl.evolution.evaluate import evaluate
+from embedrl.evolution.fast import run_episodes_fast, supports
+from embedrl.evolution.loop import ask_genomes, new_strategy
+from embedrl.policy import IBP
+from embedrl.sim import Arena, Physics
+
+SMALL = ["collect.pool=3000", "collect.n_d=400"]
+
+
+def numpy_nearest_two(q, X):
+    d = ((q[None, :].astype(np.float64) - X.astype(np.float64)) ** 2).sum(axis=1)
+    order = np.argsort(d, kind="stable")
+    return (order[0], order[1]) if len(order) > 1 else (order[0], order[0])
+
+
+@pytest.mark.parametrize("n, D, K, step, copies", [
+    (500, 72, 16, 0.01, 3), (500, 24, 64, 0.03, 3), (300, 6, 8, 0.05, 3),
+    (40, 12, 64, 0.02, 3), (3, 4, 2, 0.1, 1),
+    (400, 6, 16, 0.02, 120)])   # more copies than K: the all-ones rows of 6 sonars
+def test_incremental_search_is_exact(n, D, K, step, copies):
+    rng = np.random.default_rng(n + D + K)
+    X = rng.random((n, D)).astype(np.float32)
+    X[n // 2:n // 2 + copies - 1] = X[1]  # duplicates: ties go to the lower index
+    robots = 6
+    search = IncrementalNearestTwo(torch.from_numpy(X), robots, cached=K)
+    q = X[rng.integers(0, n, robots)] + 0.01
+    for _ in range(120):
+        q = np.clip(q + step * rng.standard_normal(q.shape), 0, 1).astype(np.float32)
+        if rng.random() < 0.05:
+            q[0] = X[1]                     # exactly on a duplicated training reading
+        pairs = search.query(np.arange(robots), q)
+        for m in range(robots):
+            want = numpy_nearest_two(q[m], X)
+            assert tuple(pairs[m]) == tuple(want), (m, pairs[m], want)
+            assert tuple(pairs[m]) == brute_nearest_two(q[m], X)
+    assert search.queries == 120 * robots
+    if n > K:
+        assert 0 < search.hits < search.queries   # both paths were taken
+
+
+def _setup(arena, embedding, sensors, dim=2, runs=6):
+    cfg = compose([f"arena={arena}", f"embedding={embedding}", f"sensors={sensors}",
+                   f"dim={dim}", f"runs={runs}", *SMALL])
+    emb, _ = fitted_embedding(cfg)
+    policy = IBP(5, emb.dim)
+    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(runs)]
+    _, genomes = ask_genomes(strategies, torch.device("cpu"))
+    return Arena.from_config(cfg.arena), emb, policy, genomes, cfg
+
+
+@pytest.mark.parametrize("arena", ["empty", "one_obstacle", "two_obstacles"])
+@pytest.mark.parametrize("embedding, sensors", [("isomap", 24), ("identity", 6)])
+def test_fast_loop_gives_the_reference_episodes(arena, embedding, sensors):
+    arena_, emb, policy, genomes, _ = _setup(arena, embedding, sensors, runs=4)
+    physics = Physics(max_steps=1000)
+    ref = evaluate(genomes, arena_, sensors, emb, policy, physics, engine="reference")
+    fast = evaluate(genomes, arena_, sensors, emb, policy, physics, engine="fast")
+    assert ref.engine == "reference" and fast.engine == "fast"
+    r, f = ref.episodes, fast.episodes
+    differ = (r.steps != f.steps) | (r.reached != f.reached) | (r.bumped != f.bumped)
+    # decision edges (a reading on the range edge, a tie between instances) may differ by
+    # float32 rounding; 240 to 280 episodes here, none differed when this test was written
+    assert int(differ.sum()) <= 2, int(differ.sum())
+    same = ~differ
+    assert torch.allclose(r.reward[same], f.reward[same], rtol=0, atol=1e-6)
+    assert torch.allclose(r.final_pose[same], f.final_pose[same], rtol=0, atol=2e-3)
+    assert r.robot_steps == f.robot_steps or differ.any()
+    assert r.steps.max() == 1000 and (r.reached.any() or r.bumped.any())  # not trivial
+    if embedding != "identity":
+        assert 0.5 < fast.search.hit_rate < 1
+
+
+@pytest.mark.parametrize("arena", ["one_obstacle", "two_obstacles"])
+@pytest.mark.parametrize("action", [0.0, 0.3, 0.8])
+def test_constant_action_matches_the_float64_reference(arena, action):
+    arena_ = Arena.load(arena)
+    cfg = compose(["embedding=identity", "sensors=6", *SMALL])
+    emb, _ = fitted_embedding(cfg)
+    policy = IBP(5, 6)
+    genome = torch.tensor([[0.5] * 6 + [action]] * 5, dtype=torch.float32).reshape(1, -1)
+    physics = Physics(max_steps=1200)
+    starts = arena_.starts
+    # (0.35 was left out: one of its episodes bumps at step 310 in float32, 309 in float64,
+    # in the reference loop too: a decision edge, not a difference of the loops)
+    ep, _ = run_episodes_fast(arena_, 6, starts, genome, torch.zeros(5, dtype=torch.long),
+                              policy, emb, physics)
+    rects = arena_.rects.double().numpy().tolist()
+    for b in range(5):
+        steps, reward, reached, bump = reference.episode(rects, arena_.goal_x,
+                                                         starts[b].tolist(), 6, action,
+                                                         max_steps=1200)
+        assert int(ep.steps[b]) == steps and bool(ep.reached[b]) == reached
+        assert bool(ep.bumped[b]) == bump
+        assert math.isclose(float(ep.reward[b]), reward, rel_tol=1e-4, abs_tol=1e-7)
+
+
+def test_fast_loop_is_repeatable_and_thread_count_free():
+    arena_, emb, policy, genomes, _ = _setup("one_obstacle", "kpca", 12, runs=3)
+    physics = Physics(max_steps=800)
+    starts = arena_.starts.repeat(genomes.shape[0], 1)
+    owner = torch.arange(starts.shape[0]) // 5
+    before = numba.get_num_threads()
+    try:
+        outs = []
+        for threads in (1, before, 1):
+            numba.set_num_threads(threads)
+            outs.append(run_episodes_fast(arena_, 12, starts, genomes, owner, policy, emb,
+                                          physics))
+    finally:
+        numba.set_num_threads(before)
+    for ep, stats in outs[1:]:
+        assert torch.equal(ep.steps, outs[0][0].steps)
+        assert torch.equal(ep.final_pose, outs[0][0].final_pose)
+        assert torch.equal(ep.reward, outs[0][0].reward)
+        assert stats == outs[0][1]
+
+
+def test_which_embeddings_the_fast_loop_serves():
+    from embedrl.embedding import make_embedding
+    cpu = torch.device("cpu")
+    assert supports(make_embedding("isomap", dim=2), cpu)
+    assert supports(make_embedding("identity"), cpu)
+    assert supports(make_embedding("pca", dim=2), cpu)         # a plugin that writes _embed
+    assert not supports(make_embedding("isomap", dim=2, projection="native"), cpu)
+    assert not supports(make_embedding("isomap", dim=2, neighbors="approx"), cpu)
+    assert not supports(make_embedding("isomap", dim=2), torch.device("meta"))
+
+
+def test_auto_engine_runs_the_whole_loop(tmp_path):
+    """The evolution loop on the fast engine end to end, and its config recorded."""
+    from embedrl.evolution import evolve
+    run = ["arena=two_obstacles", "embedding=kpca", "sensors=12", "dim=2", "runs=2",
+           "max_evals=20", "sim.max_steps=600", *SMALL]
+    result = evolve(compose(run), tmp_path / "r", show_progress=False)
+    assert result.generations == 2
+    assert "engine:\n  kind: auto\n  cached: 64" in (tmp_path / "r/config.yaml").read_text()
+    ref = evolve(compose(run + ["engine.kind=reference"]), tmp_path / "ref",
+                 show_progress=False)
+    # same genomes in generation 1, same episodes: the same first rows (up to rounding)
+    fast_rows = (tmp_path / "r/metrics.csv").read_text().splitlines()[1:3]
+    ref_rows = (tmp_path / "ref/metrics.csv").read_text().splitlines()[1:3]
+    for a, b in zip(fast_rows, ref_rows, strict=True):
+        fa, fb = a.split(","), b.split(",")
+        assert fa[:3] == fb[:3] and fa[8] == fb[8]
+        assert np.allclose([float(v) for v in fa[3:7]], [float(v) for v in fb[3:7]],
+                           atol=1e-6)
+    assert ref.generations == 2
