@@ -316,21 +316,28 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     for r in range(rects.shape[0]):      # the first distances, for the first step's culling
         _rect_distances_all(rects[r], pose, rect_dist[:, r])
     running = np.arange(B, dtype=np.int64)
-    for t in range(0, physics.max_steps + 1):
-        # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
-        running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
-                                   fires, steps, reached, bumped, *consts, kept_x, kept_idx,
-                                   kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings,
-                                   counts, pending)
-        if n_pending:
-            who = pending[:n_pending]
-            scores, norms = search.scores(readings[who], out=scores_out[:n_pending])
-            _scan_and_act(who, scores, norms, search.x_norm_max, distinct.X, distinct.first,
-                          distinct.second, X, Y, bool(embedding.clip_alpha), readings,
-                          genomes_np, owner_np, policy.n_instances, kept_x, kept_idx, kept_q,
-                          kept_r, n_kept, d2, sel_v, sel_i, y_buf, action, counts)
-        if running.shape[0] == 0:
-            break
+    try:
+        for t in range(0, physics.max_steps + 1):
+            # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
+            running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
+                                       fires, steps, reached, bumped, *consts, kept_x, kept_idx,
+                                       kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings,
+                                       counts, pending)
+            if n_pending:
+                who = pending[:n_pending]
+                scores, norms = search.scores(readings[who], out=scores_out[:n_pending])
+                _scan_and_act(who, scores, norms, search.x_norm_max, distinct.X, distinct.first,
+                              distinct.second, X, Y, bool(embedding.clip_alpha), readings,
+                              genomes_np, owner_np, policy.n_instances, kept_x, kept_idx, kept_q,
+                              kept_r, n_kept, d2, sel_v, sel_i, y_buf, action, counts)
+            if running.shape[0] == 0:
+                break
+    except SystemError as exc:
+        # a Ctrl-C that lands while a kernel returns surfaces as numba's SystemError; the
+        # loop above saves nothing, so it is the KeyboardInterrupt the caller expects
+        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise KeyboardInterrupt from None
+        raise
     final = pose
     final_t, steps_t, reached_t = torch.from_numpy(final), torch.from_numpy(steps), \
         torch.from_numpy(reached)
