@@ -91,6 +91,18 @@ def test_fast_loop_gives_the_reference_episodes(arena, embedding, sensors):
         assert 0.5 < fast.search.hit_rate < 1
 
 
+def test_recorded_paths_follow_the_reference():
+    arena_, emb, policy, genomes, _ = _setup("two_obstacles", "isomap", 24, runs=1)
+    physics = Physics(max_steps=700)
+    ref = evaluate(genomes[:3], arena_, 24, emb, policy, physics, record=True,
+                   engine="reference").episodes
+    fast = evaluate(genomes[:3], arena_, 24, emb, policy, physics, record=True,
+                    engine="fast").episodes
+    assert fast.trajectory.shape == ref.trajectory.shape == (int(ref.steps.max()) + 1, 15, 3)
+    assert torch.allclose(fast.trajectory, ref.trajectory, atol=2e-3)
+    assert torch.equal(fast.trajectory[-1], fast.final_pose)
+
+
 @pytest.mark.parametrize("arena", ["one_obstacle", "two_obstacles"])
 @pytest.mark.parametrize("action", [0.0, 0.3, 0.8])
 def test_constant_action_matches_the_float64_reference(arena, action):

@@ -51,19 +51,19 @@ def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embed
              cached: int = 64) -> Evaluation:
     """Fitness of ``genomes`` [G, n_params] (on the simulation's device).
 
-    ``record`` (every pose, for pictures) takes the reference loop; ``cached`` is the
-    fast loop's K (neighbours kept per robot)."""
+    ``record`` keeps every pose (for pictures); ``cached`` is the fast loop's K
+    (neighbours kept per robot)."""
     starts = arena.starts.to(genomes.device)
     S = starts.shape[0]
     G = genomes.shape[0]
     robot_starts = starts.repeat(G, 1)
     owner = torch.arange(G * S, device=genomes.device) // S
-    engine = "reference" if record else resolve_engine(engine, embedding, genomes.device)
+    engine = resolve_engine(engine, embedding, genomes.device)
     search = None
     if engine == "fast":
         from embedrl.evolution.fast import run_episodes_fast
         episodes, search = run_episodes_fast(arena, sensors, robot_starts, genomes, owner,
-                                             policy, embedding, physics, cached)
+                                             policy, embedding, physics, cached, record)
     else:
         def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
             return policy.act_per_robot(genomes, owner[robots], embedding.transform(sonar))

@@ -249,7 +249,7 @@ def _rect_distances(rects, x, y, radius, out):
 # -- the loop --------------------------------------------------------------------------------
 def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
                       owner: torch.Tensor, policy: IBP, embedding: Embedding,
-                      physics: Physics | None = None, cached: int = 64
+                      physics: Physics | None = None, cached: int = 64, record: bool = False
                       ) -> tuple[Episodes, SearchStats]:
     """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
 
@@ -261,6 +261,8 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         Robot b acts with genome ``owner[b]``.
     cached : int
         Neighbours kept per robot by the incremental search (``K``).
+    record : bool
+        Keep every pose, [T+1, B, 3] with ended robots held (for pictures of a few robots).
 
     Returns the same ``Episodes`` (reward, steps, reached, bumped, final_pose, robot_steps)
     and the neighbour search's statistics.
@@ -316,6 +318,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     for r in range(rects.shape[0]):      # the first distances, for the first step's culling
         _rect_distances_all(rects[r], pose, rect_dist[:, r])
     running = np.arange(B, dtype=np.int64)
+    trajectory = [pose.copy()] if record else None
     try:
         for t in range(0, physics.max_steps + 1):
             # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
@@ -330,6 +333,8 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
                               distinct.second, X, Y, bool(embedding.clip_alpha), readings,
                               genomes_np, owner_np, policy.n_instances, kept_x, kept_idx, kept_q,
                               kept_r, n_kept, d2, sel_v, sel_i, y_buf, action, counts)
+            if record and t >= 1:
+                trajectory.append(pose.copy())
             if running.shape[0] == 0:
                 break
     except SystemError as exc:
@@ -345,7 +350,8 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     total = counts[:, :3].sum(axis=0)
     stats = SearchStats(0 if identity else int(total[0]), 0 if identity else int(total[1]),
                         int(total[2]))
-    return Episodes(reward, steps_t, reached_t, torch.from_numpy(bumped), final_t, None,
+    traj = torch.from_numpy(np.stack(trajectory)) if record else None
+    return Episodes(reward, steps_t, reached_t, torch.from_numpy(bumped), final_t, traj,
                     int(steps.sum())), stats
 
 

@@ -65,7 +65,8 @@ def write_run_pictures(cfg, result) -> None:
     genome = torch.as_tensor(np.asarray(result.best_genome[best_run])[None], dtype=torch.float32,
                              device=device)
     ev = evaluate(genome, arena, int(cfg.sensors), result.embedding, result.policy,
-                  result.physics, record=True)
+                  result.physics, record=True, engine=str(cfg.engine.kind),
+                  cached=int(cfg.engine.cached))  # the loop whose fitness it shows
     traj, steps = ev.episodes.trajectory.cpu(), ev.episodes.steps.cpu()
     paths = [traj[: int(steps[b]) + 1, b] for b in range(traj.shape[1])]
     fig = trajectory_figure(arena.to("cpu"), paths, ev.reached[0].tolist(),
