@@ -9,7 +9,7 @@ float32 GEMM over all training readings and a second kernel.  The neighbour sear
 incremental and exact (``embedding/incremental.py``).  Why not one compiled loop per
 robot's whole episode (no steps at all): a robot's full scan alone is then a GEMV that
 streams all training readings (~30 us here), while batched over the step's robots the
-GEMM reuses them (~4 us a robot).
+GEMM reuses them (~3 us a robot).
 
 The rules are SPEC's, written in the same float32 operations as the reference where a
 decision depends on them (motion, bump, goal, the sonar's slab test, the policy's
