@@ -39,9 +39,9 @@ def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]
     arena = Arena.from_config(cfg.arena, device)
     physics = physics_of(cfg)
     strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(cfg.runs)]
-    # compile (or load the compiled kernels) before timing
-    evaluate(ask_genomes(strategies, device)[1][:1], arena, int(cfg.sensors), embedding, policy,
-             physics, engine="fast")
+    # compile (or load the compiled kernels) before timing, on a genome CMA-ES did not ask
+    warm = torch.full((1, policy.n_params), float(cfg.es.x0), device=device)
+    evaluate(warm, arena, int(cfg.sensors), embedding, policy, physics, engine="fast")
     t = {"reference": 0.0, "fast": 0.0}
     steps, differ, episodes, hits, queries, first = 0, 0, 0, 0, 0, None
     for _ in range(generations):
