@@ -35,12 +35,12 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
 
     name = embedding_name(cfg)
     reason = _skip_reason(cfg, name, _in_sweep())
+    out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
     if reason:
         log.info("skipped: %s", reason)
         if name != "identity":  # identity's skipped dims share the folder of its real job
-            _remove_empty_job_folder(Path(out_dir or HydraConfig.get().runtime.output_dir))
+            _remove_empty_job_folder(out_dir)
         return None
-    out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
     result = evolve(cfg, out_dir)
     write_run_pictures(cfg, result)
     best = max(result.best_so_far)

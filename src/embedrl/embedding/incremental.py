@@ -36,6 +36,8 @@ import numba
 import numpy as np
 import torch
 
+from embedrl.embedding.projection import ExactSearch
+
 _U32 = 2.0 ** -24          # float32 unit roundoff
 _SLACK = 1e-9              # float64 slack on the certificate (distances of order 0.1 to 10)
 
@@ -210,18 +212,17 @@ class DistinctReadings:
 
 
 class CentredScores:
-    """The full scan's operands: ``aug_t`` [D + 1, n] = rows ``-2 Xc`` and ``|Xc|^2`` of the
-    training readings centred on their ``mean`` (centring shrinks the cancellation in the
-    score ``|Xc_j|^2 - 2 qc.Xc_j``), and ``x_norm_max`` = max_j |Xc_j| for the error bound."""
+    """The full scan's operands, ``projection.ExactSearch``'s: the training readings centred
+    on their ``mean`` (centring shrinks the cancellation in the score
+    ``|Xc_j|^2 - 2 qc.Xc_j``) and augmented to ``aug_t`` [D + 1, n] (rows ``-2 Xc`` and
+    ``|Xc|^2``); plus ``x_norm_max`` = max_j |Xc_j| for the error bound."""
 
     def __init__(self, X: torch.Tensor):
         X = X.detach().cpu().float()
-        mean = X.mean(dim=0)
-        Xc = X - mean
-        self.mean = mean.numpy()
-        self.x_norm_max = float(torch.linalg.vector_norm(Xc.double(), dim=1).max())
-        self.aug_t = torch.cat((-2.0 * Xc, (Xc * Xc).sum(dim=1, keepdim=True)), dim=1).T \
-            .contiguous()
+        exact = ExactSearch(X, block=X.shape[0])   # one block: no padding columns
+        self.mean = exact.mean.numpy()
+        self.aug_t = exact.X_aug_t.contiguous()
+        self.x_norm_max = float(torch.linalg.vector_norm((X - exact.mean).double(), dim=1).max())
 
     def scores(self, q: np.ndarray, out: torch.Tensor | None = None):
         """q [M, D] float32 -> (scores [M, n] float32, |qc| [M] float64), numpy."""

@@ -46,7 +46,7 @@ from embedrl.embedding.incremental import (
 )
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Episodes, Physics
-from embedrl.sim.sonar import sensor_offsets
+from embedrl.sim.sonar import rect_distance, sensor_offsets
 from embedrl.sim.world import evaluation
 
 F32 = np.float32
@@ -315,8 +315,8 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
               F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
               identity, X, Y, distinct.first, distinct.second, bool(embedding.clip_alpha),
               genomes_np, owner_np, policy.n_instances)
-    for r in range(rects.shape[0]):      # the first distances, for the first step's culling
-        _rect_distances_all(rects[r], pose, rect_dist[:, r])
+    # the first distances, for the first step's culling (later steps keep the bump test's)
+    rect_dist[:] = rect_distance(torch.from_numpy(rects), torch.from_numpy(pose[:, :2])).numpy()
     running = np.arange(B, dtype=np.int64)
     trajectory = [pose.copy()] if record else None
     try:
@@ -354,10 +354,3 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     return Episodes(reward, steps_t, reached_t, torch.from_numpy(bumped), final_t, traj,
                     int(steps.sum())), stats
 
-
-def _rect_distances_all(rect, pose, out):
-    """``sonar.rect_distance`` of every robot to one rectangle into out [B] (float32)."""
-    x, y = pose[:, 0], pose[:, 1]
-    dx = np.maximum(np.maximum(rect[0] - x, x - rect[2]), F32(0))
-    dy = np.maximum(np.maximum(rect[1] - y, y - rect[3]), F32(0))
-    out[:] = np.hypot(dx, dy)
