@@ -59,6 +59,33 @@ def test_incremental_search_is_exact(n, D, K, step, copies):
         assert 0 < search.hits < search.queries   # both paths were taken
 
 
+@pytest.mark.parametrize("D, K, speed", [(72, 16, 0.002), (24, 64, 0.004), (6, 8, 0.01)])
+def test_adopted_kept_sets_stay_exact(D, K, speed):
+    """Readings on a curve (as a robot's readings lie on the manifold of poses), queries that
+    walk along it: robots leave their kept sets often, and most take the kept set of the
+    training reading they reached (``adopt``) instead of scanning."""
+    rng = np.random.default_rng(D + K)
+    n = 600
+    angles = np.sort(rng.random(n)) * 2 * np.pi
+    freq, offset = rng.integers(1, 4, D), rng.random(D) * 6
+    X = (0.5 + 0.4 * np.sin(np.outer(angles, freq) + offset)
+         + 0.002 * rng.standard_normal((n, D))).astype(np.float32)
+    robots = 5
+    search = IncrementalNearestTwo(torch.from_numpy(X), robots, cached=K)
+    plain = IncrementalNearestTwo(torch.from_numpy(X), robots, cached=K, anchors=False)
+    phase = rng.random(robots) * 2 * np.pi
+    for _ in range(300):
+        phase += speed * (1 + rng.random(robots))
+        q = (0.5 + 0.4 * np.sin(np.outer(phase, freq) + offset)).astype(np.float32)
+        q = q + (0.003 * rng.standard_normal(q.shape)).astype(np.float32)
+        pairs = search.query(np.arange(robots), q)
+        assert np.array_equal(pairs, plain.query(np.arange(robots), q))
+        for m in range(robots):
+            assert tuple(pairs[m]) == tuple(numpy_nearest_two(q[m], X)), m
+    assert search.adopted > 0 and plain.adopted == 0
+    assert search.queries - search.hits < plain.queries - plain.hits   # fewer scans
+
+
 def _setup(arena, embedding, sensors, dim=2, runs=6):
     cfg = compose([f"arena={arena}", f"embedding={embedding}", f"sensors={sensors}",
                    f"dim={dim}", f"runs={runs}", *SMALL])

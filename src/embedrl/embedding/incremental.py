@@ -72,46 +72,153 @@ def brute_nearest_two(q, X):
 
 
 @numba.njit(cache=True)
-def check(q, kept_x, kept_idx, kept_q, r, n_kept, d2):
-    """The exact nearest pair from the kept readings, or (-1, -1) when the certificate
-    fails and a scan is needed.
-
-    q [D] float32; kept_x [D, K] the kept readings, transposed so that the distance loop
-    vectorises over K (gathering rows of X instead was 1.5 to 4 times slower here);
-    kept_idx [K] their indices; kept_q [D] the reading of the last scan; r its bound;
-    n_kept (0: no scan yet); d2 [K] float64 scratch, left holding the kept readings'
-    squared distances to q."""
-    if n_kept == 0:
-        return -1, -1
-    shift = 0.0
+def _shift(q, kept_q):
+    """|q - q0| in float64: how far the reading moved since the last scan."""
+    acc = 0.0
     for d in range(q.shape[0]):
         t = np.float64(q[d]) - np.float64(kept_q[d])
-        shift += t * t
-    for k in range(n_kept):
-        d2[k] = 0.0
+        acc += t * t
+    return math.sqrt(acc)
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _sqdist32(q, X, j):
+    """|q - X[j]|^2 in float32: twice as wide a vector as float64.  Its relative error is
+    below ``_F32_ERROR(D)``; ``check`` ranks with it and then measures exactly."""
+    acc = np.float32(0.0)
     for d in range(q.shape[0]):
-        qd = np.float64(q[d])
-        for k in range(n_kept):
-            t = qd - np.float64(kept_x[d, k])
-            d2[k] += t * t
-    k1, k2 = -1, -1                       # the two smallest, ties to the lower index
-    for k in range(n_kept):
-        v, j = d2[k], kept_idx[k]
-        if k1 < 0 or v < d2[k1] or (v == d2[k1] and j < kept_idx[k1]):
-            k2 = k1
-            k1 = k
-        elif k2 < 0 or v < d2[k2] or (v == d2[k2] and j < kept_idx[k2]):
-            k2 = k
-    if k2 < 0:
-        k2 = k1
-    if r == math.inf or (math.sqrt(d2[k2]) + math.sqrt(shift)) * (1 + _SLACK) + _SLACK < r:
-        return kept_idx[k1], kept_idx[k2]
-    return -1, -1
+        t = q[d] - X[j, d]
+        acc += t * t
+    return acc
+
+
+@numba.njit(cache=True, inline="always")
+def _f32_error(D):
+    """A bound on the relative error of ``_sqdist32`` over D dims: the difference, the
+    square and D - 1 additions in any order, (D + 2) u, doubled for safety (underflow aside,
+    which ``check`` adds as an absolute term)."""
+    return 2.0 * (D + 2) * _U32
 
 
 @numba.njit(cache=True)
-def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_x, kept_idx, kept_q,
-           sel_v, sel_i, d2):
+def check(q, X, kept_idx, kept_d, kept_q, r, n_kept, d32):
+    """The exact nearest pair from the kept readings: (i1, i2, ok), where ok says the
+    certificate holds (else a scan is needed, and i1 is the nearest kept reading).
+
+    q [D] float32; X [n, D] the training readings; kept_idx [K] the kept readings' rows,
+    kept_d [K] their distances to kept_q [D] (the reading of the last scan), ascending;
+    r the bound on every other reading's distance to kept_q; n_kept (0: no scan yet);
+    d32 [K] float32 scratch.
+
+    The certificate: at shift s = |q - q0|, every reading not kept is at least r - s away,
+    so if the second nearest kept one is closer than that, the kept pair is the answer.
+    The kept readings are ranked in float32 (most of a step's time is these K distances);
+    only those within float32's error of the second smallest are measured again in
+    float64 and ranked exactly, so the answer is the float64 rule's."""
+    if n_kept == 0:
+        return -1, -1, False
+    D = q.shape[0]
+    s = _shift(q, kept_q)
+    v1, v2 = np.float32(np.inf), np.float32(np.inf)   # the two smallest float32 values
+    for k in range(n_kept):
+        v = _sqdist32(q, X, kept_idx[k])
+        d32[k] = v
+        if v < v1:
+            v1, v2 = v, v1
+        elif v < v2:
+            v2 = v
+    if n_kept == 1:
+        v2 = v1
+    # the exact two nearest are among the readings whose float32 distance is at most the
+    # second smallest's, widened by float32's error both ways (and by underflow)
+    cut = np.float64(v2) * (1.0 + 3.0 * _f32_error(D)) + 1e-37
+    k1, k2 = -1, -1                       # exact two smallest, ties to the lower index
+    e1, e2 = math.inf, math.inf
+    for k in range(n_kept):
+        if np.float64(d32[k]) > cut:
+            continue
+        j = kept_idx[k]
+        e = _sqdist(q, X, j)
+        if k1 < 0 or e < e1 or (e == e1 and j < kept_idx[k1]):
+            k2, e2 = k1, e1
+            k1, e1 = k, e
+        elif k2 < 0 or e < e2 or (e == e2 and j < kept_idx[k2]):
+            k2, e2 = k, e
+    if k2 < 0:
+        k2, e2 = k1, e1
+    ok = r == math.inf or (math.sqrt(e2) + s) * (1 + _SLACK) + _SLACK < r
+    return kept_idx[k1], kept_idx[k2], ok
+
+
+@numba.njit(cache=True)
+def adopt(q, X, i1, anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx, kept_d, kept_q, d32):
+    """After a failed ``check``: take the kept set that a scan from the nearest kept reading
+    x_a would give (``AnchorSets``, precomputed), as if the robot had scanned there, and
+    check again; if the nearest changes and fails again, once more from the new nearest.
+    Returns (i1, i2, ok, r, n_kept); kept_* hold the last set taken.
+
+    Why: a robot that drifts out of its kept set mostly drifts along the training readings,
+    and the kept set of the training reading it reached is then as good as a fresh scan,
+    for the price of copying it (a scan is a GEMM row and a selection over all n)."""
+    r, n_kept, ok, i2 = 0.0, 0, False, i1
+    for _ in range(2):
+        a = i1
+        n_kept = anchor_n[a]
+        kept_idx[:n_kept] = anchor_idx[a, :n_kept]
+        kept_d[:n_kept] = anchor_d[a, :n_kept]
+        kept_q[:] = X[a]
+        r = anchor_r[a]
+        i1, i2, ok = check(q, X, kept_idx, kept_d, kept_q, r, n_kept, d32)
+        if ok or i1 == a:
+            break
+    return i1, i2, ok, r, n_kept
+
+
+@numba.njit(cache=True)
+def smallest(scores, threshold, m, cand_v, cand_i):
+    """The m smallest of ``scores`` [n] that are <= ``threshold``, by (score, index): they end
+    in cand_v[:m], cand_i[:m] in no particular order, except that cand_v[m - 1] is the
+    largest of them.  Returns how many scores were <= threshold (all of them are in
+    cand[:count] when count < m).  cand_v, cand_i [n] scratch.
+
+    Why not keeping a sorted list while scanning: with a loose threshold 150 to 650 scores
+    pass, and each insertion shifts the list (10 us a scan here, against 7 for this
+    compress-then-quickselect)."""
+    c = 0
+    for j in range(scores.shape[0]):       # compress: branch-free, most scores fail
+        s = scores[j]
+        cand_v[c] = s
+        cand_i[c] = j
+        c += s <= threshold
+    if c < m:
+        return c
+    lo, hi, kth = 0, c - 1, m - 1          # Hoare quickselect of the kth by (value, index)
+    while lo < hi:
+        mid = (lo + hi) // 2
+        pv, pi = cand_v[mid], cand_i[mid]
+        i, j = lo, hi
+        while i <= j:
+            while cand_v[i] < pv or (cand_v[i] == pv and cand_i[i] < pi):
+                i += 1
+            while cand_v[j] > pv or (cand_v[j] == pv and cand_i[j] > pi):
+                j -= 1
+            if i <= j:
+                tv, ti = cand_v[i], cand_i[i]
+                cand_v[i], cand_i[i] = cand_v[j], cand_i[j]
+                cand_v[j], cand_i[j] = tv, ti
+                i += 1
+                j -= 1
+        if kth <= j:
+            hi = j
+        elif kth >= i:
+            lo = i
+        else:
+            break
+    return c
+
+
+@numba.njit(cache=True)
+def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_d, kept_q):
     """After a full scan from q: keep the K best-scored readings; returns (i1, i2, r,
     n_kept, brute), the exact pair and the new bound (brute: even the fresh kept set could
     not certify the pair, so ``brute_nearest_two`` answered).
@@ -119,34 +226,19 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_x, kept_idx
     scores [n] float32 ``|Xc_j|^2 - 2 qc.Xc_j`` of the centred readings (one row of the
     scan's GEMM, ``CentredScores``); q_centred_norm = |qc|; x_norm_max = max_j |Xc_j|;
     threshold: only scores <= threshold can be kept (``inf``, or what ``scan_threshold``
-    knows from the readings kept before); sel_v, sel_i [K + 1] and d2 [K] scratch."""
+    knows from the readings kept before).  Fills kept_idx, kept_d (sorted by exact
+    distance, ties to the lower index) and kept_q."""
     n, D = X.shape
     K = min(kept_idx.shape[0], n)
     m = K + 1 if K < n else K
-    for k in range(m):
-        sel_v[k] = np.float32(np.inf)
-        sel_i[k] = -1
-    found = 0
-    threshold = np.float32(threshold)
-    limit = min(threshold, sel_v[m - 1])   # a local: the loop is mostly one compare
-    for j in range(n):                      # the m smallest scores <= threshold, kept sorted
-        s = scores[j]
-        if s < limit or (s == threshold and s < sel_v[m - 1]):
-            found += 1
-            k = m - 1
-            while k > 0 and sel_v[k - 1] > s:
-                sel_v[k] = sel_v[k - 1]
-                sel_i[k] = sel_i[k - 1]
-                k -= 1
-            sel_v[k] = s
-            sel_i[k] = j
-            limit = min(threshold, sel_v[m - 1])
+    cand_v, cand_i = np.empty(n, np.float32), np.empty(n, np.int64)
+    found = smallest(scores, np.float32(threshold), m, cand_v, cand_i)
     n_kept = min(K, found)
-    # every reading not kept scores >= min(sel_v[K], threshold) (inf where all are kept);
+    # every reading not kept scores >= min(cand_v[K], threshold) (inf where all are kept);
     # its squared distance is its score + |qc|^2 up to the rounding of the float32 scores
     # and of the centring, bounded by eps = 8 (D + 2) u (|qc| + max|Xc|)^2 (about twice the
     # textbook bounds together)
-    lowest = np.float64(sel_v[K]) if K < n else math.inf
+    lowest = np.float64(cand_v[K]) if K < n and found > K else math.inf
     lowest = min(lowest, np.float64(threshold))
     r = math.inf
     if lowest < math.inf:
@@ -154,32 +246,40 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_x, kept_idx
         eps = 8.0 * (D + 2) * _U32 * scale * scale
         r2 = lowest + q_centred_norm * q_centred_norm - eps
         r = math.sqrt(r2) if r2 > 0 else 0.0
-    kept_idx[:n_kept] = sel_i[:n_kept]
-    for d in range(D):
-        for k in range(n_kept):
-            kept_x[d, k] = X[sel_i[k], d]
+    for k in range(n_kept):               # exact distances, insertion-sorted by (d^2, index)
+        j = cand_i[k]
+        e = _sqdist(q, X, j)
+        at = k
+        while at > 0 and (kept_d[at - 1] > e or (kept_d[at - 1] == e and kept_idx[at - 1] > j)):
+            kept_d[at] = kept_d[at - 1]
+            kept_idx[at] = kept_idx[at - 1]
+            at -= 1
+        kept_d[at] = e
+        kept_idx[at] = j
+    for k in range(n_kept):
+        kept_d[k] = math.sqrt(kept_d[k])  # monotone: the order stands
     kept_q[:] = q
-    i1, i2 = check(q, kept_x, kept_idx, kept_q, r, n_kept, d2)
-    if i1 >= 0:
+    i1 = kept_idx[0]
+    i2 = kept_idx[1] if n_kept > 1 else i1
+    second = kept_d[1] if n_kept > 1 else kept_d[0]
+    if r == math.inf or second * (1 + _SLACK) + _SLACK < r:
         return i1, i2, r, n_kept, False
     i1, i2 = brute_nearest_two(q, X)
     return i1, i2, r, n_kept, True
 
 
 @numba.njit(cache=True)
-def scan_threshold(n_kept, d2, q_centred_norm, x_norm_max, D):
-    """A score below which the K nearest must lie, from a failed ``check`` (its d2 holds the
-    distances to the readings kept before): those n_kept readings are within max(d2), so
-    the K nearest are too, and their scores are below max(d2) - |qc|^2 + eps.  Makes the
-    scan's selection a filter.  ``inf`` with nothing kept yet."""
+def scan_threshold(q, kept_d, kept_q, n_kept, q_centred_norm, x_norm_max, D):
+    """A score below which the K nearest must lie, from the readings kept before: those
+    n_kept readings are within d0_max + |q - q0| of q, so the K nearest are too, and their
+    scores are below (d0_max + |q - q0|)^2 - |qc|^2 + eps.  Makes the scan's selection a
+    filter.  ``inf`` with nothing kept yet."""
     if n_kept == 0:
         return np.float32(np.inf)
-    top = 0.0
-    for k in range(n_kept):
-        top = max(top, d2[k])
+    top = (kept_d[n_kept - 1] + _shift(q, kept_q)) * (1 + _SLACK) + _SLACK
     scale = q_centred_norm + x_norm_max
     eps = 8.0 * (D + 2) * _U32 * scale * scale
-    return np.float32(top - q_centred_norm * q_centred_norm + eps)
+    return np.float32(top * top - q_centred_norm * q_centred_norm + eps)
 
 
 @numba.njit(cache=True, inline="always")
@@ -232,6 +332,34 @@ class CentredScores:
                 torch.linalg.vector_norm(qc.double(), dim=1).numpy())
 
 
+@numba.njit(parallel=True, cache=True)
+def _fill_anchors(start, scores, norms, x_norm_max, X, idx, d, r, n, q_scratch):
+    for m in numba.prange(scores.shape[0]):
+        a = start + m
+        _, _, r[a], n[a], _ = refill(X[a], scores[m], norms[m], x_norm_max, X,
+                                     np.float32(np.inf), idx[a], d[a], q_scratch[m])
+
+
+class AnchorSets:
+    """For every training reading x_a [n, D], the kept set that a full scan from x_a gives:
+    ``idx`` [n, K] rows sorted by ``d`` [n, K] (exact distances from x_a), ``r`` [n] the
+    bound on every other reading's distance, ``n`` [n] how many are kept.  A robot whose
+    kept set fails takes the set of the training reading nearest to it (``adopt``).
+    One scan per training reading, once per embedding (n = 3,000: ~0.1 s)."""
+
+    def __init__(self, X: np.ndarray, scores: CentredScores, K: int, rows: int = 512):
+        n, D = X.shape
+        self.idx = np.zeros((n, K), np.int64)
+        self.d = np.zeros((n, K))
+        self.r = np.zeros(n)
+        self.n = np.zeros(n, np.int64)
+        q_scratch = np.empty((rows, D), np.float32)
+        for start in range(0, n, rows):
+            s, norms = scores.scores(np.ascontiguousarray(X[start:start + rows]))
+            _fill_anchors(start, s, norms, scores.x_norm_max, X, self.idx, self.d, self.r,
+                          self.n, q_scratch)
+
+
 class IncrementalNearestTwo:
     """Exact nearest two for robots that query again and again (tests, benchmarks).
 
@@ -248,47 +376,56 @@ class IncrementalNearestTwo:
     ``queries`` were answered from the kept readings, ``brute`` by the brute-force rule.
     """
 
-    def __init__(self, X: torch.Tensor, n_robots: int, cached: int = 64):
+    def __init__(self, X: torch.Tensor, n_robots: int, cached: int = 64, anchors: bool = True):
         self.distinct = DistinctReadings(X.detach().cpu().numpy())
         self.X = self.distinct.X                          # the search runs over these
         n, D = self.X.shape
         self.K = K = min(cached, n)
         self.scores = CentredScores(torch.from_numpy(self.X))
-        self.kept_x = np.zeros((n_robots, D, K), np.float32)
+        self.anchors = AnchorSets(self.X, self.scores, K) if anchors else None
         self.kept_idx = np.zeros((n_robots, K), np.int64)
+        self.kept_d = np.zeros((n_robots, K))
         self.kept_q = np.zeros((n_robots, D), np.float32)
         self.r = np.zeros(n_robots)
         self.n_kept = np.zeros(n_robots, np.int64)
-        self.hits = self.queries = self.brute = 0
+        self.hits = self.queries = self.brute = self.adopted = 0
 
     def query(self, robots, x) -> np.ndarray:
         """robots [M] ints, x [M, D] readings -> [M, 2] indices into X."""
         x = np.ascontiguousarray(x, dtype=np.float32)
         pairs = np.empty((len(robots), 2), np.int64)
-        d2 = np.empty((len(robots), self.K), np.float64)
-        sel_v, sel_i = np.empty(self.K + 1, np.float32), np.empty(self.K + 1, np.int64)
+        d32 = np.empty(self.K, np.float32)
         misses = []
+        A = self.anchors
         for m, b in enumerate(robots):
-            pairs[m] = check(x[m], self.kept_x[b], self.kept_idx[b], self.kept_q[b],
-                             self.r[b], self.n_kept[b], d2[m])
-            if pairs[m, 0] < 0:
+            i1, i2, ok = check(x[m], self.X, self.kept_idx[b], self.kept_d[b], self.kept_q[b],
+                               self.r[b], self.n_kept[b], d32)
+            if not ok and i1 >= 0 and A is not None:
+                i1, i2, ok, self.r[b], self.n_kept[b] = adopt(
+                    x[m], self.X, i1, A.idx, A.d, A.r, A.n, self.kept_idx[b], self.kept_d[b],
+                    self.kept_q[b], d32)
+                self.adopted += int(ok)
+            pairs[m] = (i1, i2)
+            if not ok:
                 misses.append(m)
         self.queries += len(robots)
         self.hits += len(robots) - len(misses)
         first, second = self.distinct.first, self.distinct.second
-        for m in range(len(robots)):
-            if pairs[m, 0] >= 0:
-                pairs[m] = to_pair(pairs[m, 0], pairs[m, 1], first, second)
+        answered = np.ones(len(robots), bool)
+        answered[misses] = False
+        for m in np.nonzero(answered)[0]:
+            pairs[m] = to_pair(pairs[m, 0], pairs[m, 1], first, second)
         if misses:
             s = self.scores
             scores, norms = s.scores(x[misses])
             D = self.X.shape[1]
             for row, m in enumerate(misses):
                 b = robots[m]
-                threshold = scan_threshold(self.n_kept[b], d2[m], norms[row], s.x_norm_max, D)
+                threshold = scan_threshold(x[m], self.kept_d[b], self.kept_q[b],
+                                           self.n_kept[b], norms[row], s.x_norm_max, D)
                 i1, i2, self.r[b], self.n_kept[b], brute = refill(
                     x[m], scores[row], norms[row], s.x_norm_max, self.X, threshold,
-                    self.kept_x[b], self.kept_idx[b], self.kept_q[b], sel_v, sel_i, d2[m])
+                    self.kept_idx[b], self.kept_d[b], self.kept_q[b])
                 self.brute += int(brute)
                 pairs[m] = to_pair(i1, i2, first, second)
         return pairs

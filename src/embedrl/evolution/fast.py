@@ -28,6 +28,7 @@ its own) and CUDA go to the reference loop: ``supports`` says which.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numba
@@ -37,8 +38,10 @@ import torch
 from embedrl.embedding import Embedding
 from embedrl.embedding.identity import Identity
 from embedrl.embedding.incremental import (
+    AnchorSets,
     CentredScores,
     DistinctReadings,
+    adopt,
     check,
     refill,
     scan_threshold,
@@ -70,6 +73,7 @@ class SearchStats:
     queries: int = 0
     hits: int = 0
     brute: int = 0      # scans whose certificate failed too: answered by brute force
+    adopted: int = 0    # hits answered by the kept set of the nearest training reading
 
     @property
     def hit_rate(self) -> float:
@@ -146,12 +150,14 @@ def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny,
 @numba.njit(parallel=True, cache=True)
 def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached, bumped,
           rects, goal_x, dt, speed_free, speed_sensing, cos_o, sin_o, radius, max_range,
-          tiny, reach, identity, X, Y, first, second, clip, genomes, owner, n_inst, kept_x,
-          kept_idx, kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings, counts, pending):
+          tiny, reach, identity, X, Y, XS, first, second, clip, genomes, owner, n_inst,
+          anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx, kept_d, kept_q, kept_r, n_kept,
+          d32, ray_buf, y_buf, readings, counts, pending):
     """One step for every running robot.  At t >= 1: move with the action of step t, then
     bump, goal, time-out (the episode ends at step t).  Then, for the robots still running,
     read the sonars and act for step t + 1: identity at once, a reduction where the kept
-    neighbours certify the pair; the others are listed in ``pending`` for a scan.
+    neighbours certify the pair (or those of the nearest training reading, ``adopt``); the
+    others are listed in ``pending`` for a scan.
     Returns (robots still running, count in pending)."""
     half_pi, pi, two_pi = F32(math.pi / 2), F32(math.pi), F32(2 * math.pi)
     for i in numba.prange(running.shape[0]):
@@ -193,9 +199,14 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
         if identity:
             action[b] = _ibp_action(genome, readings[b], n_inst, readings.shape[1])
             continue
-        i1, i2 = check(readings[b], kept_x[b], kept_idx[b], kept_q[b], kept_r[b], n_kept[b],
-                       d2[b])
-        if i1 < 0:
+        i1, i2, ok = check(readings[b], XS, kept_idx[b], kept_d[b], kept_q[b], kept_r[b],
+                           n_kept[b], d32[b])
+        if not ok and i1 >= 0:
+            i1, i2, ok, kept_r[b], n_kept[b] = adopt(
+                readings[b], XS, i1, anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx[b],
+                kept_d[b], kept_q[b], d32[b])
+            counts[b, 5] += ok
+        if not ok:
             counts[b, 4] = 1
             continue
         counts[b, 1] += 1
@@ -217,17 +228,18 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
 
 @numba.njit(parallel=True, cache=True)
 def _scan_and_act(pending, scores, q_norms, x_norm_max, XS, first, second, X, Y, clip, readings,
-                  genomes, owner, n_inst, kept_x, kept_idx, kept_q, kept_r, n_kept, d2, sel_v,
-                  sel_i, y_buf, action, counts):
+                  genomes, owner, n_inst, kept_idx, kept_d, kept_q, kept_r, n_kept, y_buf,
+                  action, counts):
     """The robots that needed a scan this step: refill their kept neighbours from the
     scan's scores (one GEMM row each), then translate and act."""
     D = X.shape[1]
     for m in numba.prange(pending.shape[0]):
         b = pending[m]
-        threshold = scan_threshold(n_kept[b], d2[b], q_norms[m], x_norm_max, D)
+        threshold = scan_threshold(readings[b], kept_d[b], kept_q[b], n_kept[b], q_norms[m],
+                                   x_norm_max, D)
         u1, u2, kept_r[b], n_kept[b], fell_back = refill(
-            readings[b], scores[m], q_norms[m], x_norm_max, XS, threshold, kept_x[b],
-            kept_idx[b], kept_q[b], sel_v[b], sel_i[b], d2[b])
+            readings[b], scores[m], q_norms[m], x_norm_max, XS, threshold, kept_idx[b],
+            kept_d[b], kept_q[b])
         counts[b, 2] += fell_back
         i1, i2 = to_pair(u1, u2, first, second)
         _translate(readings[b], X, Y, i1, i2, clip, y_buf[b])
@@ -247,6 +259,36 @@ def _rect_distances(rects, x, y, radius, out):
 
 
 # -- the loop --------------------------------------------------------------------------------
+_SEARCHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _search_of(embedding: Embedding, n_sensors: int, cached: int):
+    """(X, Y, distinct readings, their scan's operands, their anchor sets) of an embedding,
+    built once per fitted embedding and K (the anchor sets are a scan per training reading)."""
+    if isinstance(embedding, Identity):
+        X = np.zeros((1, n_sensors), F32)
+        distinct = DistinctReadings(X)
+        return X, X, distinct, None, _NoAnchors()
+    key = (embedding.X_, embedding.Y_, cached)    # a refit replaces X_ and Y_
+    built = _SEARCHES.get(embedding)
+    if built is None or built[0][0] is not key[0] or built[0][1] is not key[1] \
+            or built[0][2] != cached:
+        X = np.ascontiguousarray(embedding.X_.numpy(), dtype=F32)
+        Y = np.ascontiguousarray(embedding.Y_.numpy(), dtype=F32)
+        distinct = DistinctReadings(X)        # the search runs over the distinct readings
+        search = CentredScores(torch.from_numpy(distinct.X))
+        anchors = AnchorSets(distinct.X, search, min(cached, distinct.X.shape[0]))
+        built = (key, (X, Y, distinct, search, anchors))
+        _SEARCHES[embedding] = built
+    return built[1]
+
+
+class _NoAnchors:
+    """Identity needs no search: one-row placeholders for the kernels' arguments."""
+    idx, d = np.zeros((1, 1), np.int64), np.zeros((1, 1))
+    r, n = np.zeros(1), np.zeros(1, np.int64)
+
+
 def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
                       owner: torch.Tensor, policy: IBP, embedding: Embedding,
                       physics: Physics | None = None, cached: int = 64, record: bool = False
@@ -277,15 +319,8 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=F32)
     offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()
     identity = isinstance(embedding, Identity)
-    if identity:
-        X = Y = np.zeros((1, n_sensors), F32)
-        search, K, distinct = None, 1, DistinctReadings(X)
-    else:
-        X = np.ascontiguousarray(embedding.X_.numpy(), dtype=F32)
-        Y = np.ascontiguousarray(embedding.Y_.numpy(), dtype=F32)
-        distinct = DistinctReadings(X)        # the search runs over the distinct readings
-        search = CentredScores(torch.from_numpy(distinct.X))
-        K = min(cached, distinct.X.shape[0])
+    X, Y, distinct, search, anchors = _search_of(embedding, n_sensors, cached)
+    K = anchors.idx.shape[1]
     if policy.state_dim != Y.shape[1]:
         raise ValueError(f"policy.state_dim = {policy.state_dim} but the embedding gives "
                          f"{Y.shape[1]} dims")
@@ -294,16 +329,14 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     rect_dist = np.empty((B, rects.shape[0]), F32)
     action, fires = np.zeros(B, F32), np.zeros(B, np.bool_)
     steps, reached, bumped = np.zeros(B, np.int64), np.zeros(B, np.bool_), np.zeros(B, np.bool_)
-    kept_x = np.zeros((K_rows, n_sensors, K), F32)
     kept_idx = np.zeros((K_rows, K), np.int64)
     kept_q = np.zeros((K_rows, n_sensors), F32)
     kept_r, n_kept = np.zeros(K_rows), np.zeros(K_rows, np.int64)
-    d2 = np.zeros((K_rows, K))
-    sel_v, sel_i = np.zeros((K_rows, K + 1), F32), np.zeros((K_rows, K + 1), np.int64)
+    kept_d, d32 = np.zeros((K_rows, K)), np.zeros((K_rows, K), F32)
     ray_buf = np.empty((B, 3, n_sensors), F32)
     y_buf = np.empty((B, Y.shape[1]), F32)
     readings = np.empty((B, n_sensors), F32)
-    counts = np.zeros((B, 5), np.int64)   # sensing steps, kept answered, brute, 2 flags
+    counts = np.zeros((B, 6), np.int64)   # sensing, answered, brute, 2 flags, adopted
     pending = np.empty(B, np.int64)
     scores_out = None if identity else torch.empty(B, distinct.X.shape[0])
     genomes_np = np.ascontiguousarray(genomes.detach().cpu().numpy(), dtype=F32)
@@ -313,26 +346,33 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
               F32(physics.radius), F32(physics.max_range),
               F32(torch.finfo(torch.float32).tiny ** 0.25),
               F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
-              identity, X, Y, distinct.first, distinct.second, bool(embedding.clip_alpha),
-              genomes_np, owner_np, policy.n_instances)
+              identity, X, Y, distinct.X, distinct.first, distinct.second,
+              bool(embedding.clip_alpha),
+              genomes_np, owner_np, policy.n_instances, anchors.idx, anchors.d, anchors.r,
+              anchors.n)
     # the first distances, for the first step's culling (later steps keep the bump test's)
     rect_dist[:] = rect_distance(torch.from_numpy(rects), torch.from_numpy(pose[:, :2])).numpy()
     running = np.arange(B, dtype=np.int64)
     trajectory = [pose.copy()] if record else None
+    # the scans' GEMM on one torch thread: numba's workers spin on the other cores after each
+    # kernel, and a second torch (OpenMP) pool fighting them for the cores made a generation
+    # ~20 % slower (Isomap.72.2, 2 cores: 6.9 s against 5.6 s)
+    torch_threads = torch.get_num_threads()
+    torch.set_num_threads(1)
     try:
         for t in range(0, physics.max_steps + 1):
             # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
             running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
-                                       fires, steps, reached, bumped, *consts, kept_x, kept_idx,
-                                       kept_q, kept_r, n_kept, d2, ray_buf, y_buf, readings,
+                                       fires, steps, reached, bumped, *consts, kept_idx, kept_d,
+                                       kept_q, kept_r, n_kept, d32, ray_buf, y_buf, readings,
                                        counts, pending)
             if n_pending:
                 who = pending[:n_pending]
                 scores, norms = search.scores(readings[who], out=scores_out[:n_pending])
                 _scan_and_act(who, scores, norms, search.x_norm_max, distinct.X, distinct.first,
                               distinct.second, X, Y, bool(embedding.clip_alpha), readings,
-                              genomes_np, owner_np, policy.n_instances, kept_x, kept_idx, kept_q,
-                              kept_r, n_kept, d2, sel_v, sel_i, y_buf, action, counts)
+                              genomes_np, owner_np, policy.n_instances, kept_idx, kept_d, kept_q,
+                              kept_r, n_kept, y_buf, action, counts)
             if record and t >= 1:
                 trajectory.append(pose.copy())
             if running.shape[0] == 0:
@@ -343,13 +383,15 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
             raise KeyboardInterrupt from None
         raise
+    finally:
+        torch.set_num_threads(torch_threads)
     final = pose
     final_t, steps_t, reached_t = torch.from_numpy(final), torch.from_numpy(steps), \
         torch.from_numpy(reached)
     reward = evaluation(reached_t, steps_t, final_t[:, 0], arena.goal_x)
-    total = counts[:, :3].sum(axis=0)
+    total = counts.sum(axis=0)
     stats = SearchStats(0 if identity else int(total[0]), 0 if identity else int(total[1]),
-                        int(total[2]))
+                        int(total[2]), int(total[5]))
     traj = torch.from_numpy(np.stack(trajectory)) if record else None
     return Episodes(reward, steps_t, reached_t, torch.from_numpy(bumped), final_t, traj,
                     int(steps.sum())), stats
