@@ -16,8 +16,8 @@ max_evals: 72        # fitness evaluations per run (each = 5 examinations); the 
 seed: 0
 device: cpu          # or cuda
 
-# Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim}}
+# Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0}}
 paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
 sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
 

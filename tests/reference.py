@@ -32,10 +32,11 @@ def ray_rect(ox, oy, dx, dy, rect):
     return min(ray_segment(ox, oy, dx, dy, *e) for e in edges)
 
 
-def sonar(rects, x, y, heading, n):
+def sonar(rects, x, y, heading, n, angles=None):
+    """Readings of n equiangular sensors, or of sensors at ``angles`` (rad, from the heading)."""
     out = []
     for k in range(n):
-        ang = heading + 2 * math.pi * k / n
+        ang = heading + (2 * math.pi * k / n if angles is None else angles[k])
         dx, dy = math.cos(ang), math.sin(ang)
         t = min(ray_rect(x, y, dx, dy, r) for r in rects)
         out.append(min(max(t - RADIUS, 0.0), MAX_RANGE))

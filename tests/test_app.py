@@ -46,6 +46,9 @@ def test_help_and_cfg(tmp_path):
     (["engine.kind=bogus"], "engine.kind = 'bogus': expected one of auto, fast, reference"),
     (["engine.cached=1"], "engine.cached = 1: expected an integer >= 2"),
     (["engine.kind=fast", "embedding.projection=native"], "engine.kind = fast does not serve"),
+    (["policy=allocation", "policy.k=0"], "policy.k = 0: expected an integer from 1 to 72"),
+    (["policy=allocation", "policy.k=73"], "policy.k = 73: expected an integer from 1 to 72"),
+    (["policy=alloc"], "Could not find 'policy/alloc'; accepted: allocation, ibp"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, message):
     r = run(args, tmp_path)

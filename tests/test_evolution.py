@@ -99,6 +99,20 @@ def test_other_config_in_the_same_folder_is_refused(tmp_path):
         evolve(compose(QUICK + ["seed=3"]), tmp_path / "r", show_progress=False)
 
 
+def test_a_folder_written_before_policy_kind_resumes(tmp_path):
+    """Folders from before issue 10 have no policy.kind: they ran the IBP, and resume."""
+    import yaml
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    path = tmp_path / "r/config.yaml"
+    old = yaml.safe_load(path.read_text())
+    del old["policy"]["kind"]
+    path.write_text(yaml.safe_dump(old))
+    longer = [o if not o.startswith("max_evals") else "max_evals=70" for o in QUICK]
+    evolve(compose(longer), tmp_path / "r", show_progress=False)       # no refusal
+    with pytest.raises(UserError, match="differs in: method, policy"):
+        evolve(compose(longer + ["policy=allocation"]), tmp_path / "r", show_progress=False)
+
+
 def test_damaged_checkpoint_is_a_clear_error_and_keeps_metrics(tmp_path):
     evolve(compose(QUICK), tmp_path / "r", show_progress=False)
     metrics = (tmp_path / "r/metrics.csv").read_bytes()

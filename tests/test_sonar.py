@@ -9,7 +9,7 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from embedrl.sim import Arena, cast_sonar, random_free_poses, sensor_subset
+from embedrl.sim import Arena, cast_sonar, random_free_poses, sensor_offsets, sensor_subset
 
 
 def arena_of(rects):
@@ -119,3 +119,29 @@ def test_float64_and_batch_independence():
     assert torch.equal(batch, single)
     f64 = cast_sonar(arena, poses[:, :2].double(), poses[:, 2].double(), 72)
     assert (f64 - batch.double()).abs().max() < 1e-4
+
+
+@pytest.mark.parametrize("n", [72, 6, 3])
+def test_equiangular_directions_given_per_robot_are_todays_readings(n):
+    arena = Arena.load("two_obstacles")
+    poses = random_free_poses(arena, 40, torch.Generator().manual_seed(n))
+    per_robot = sensor_offsets(n)[None, :].expand(len(poses), -1)
+    assert torch.equal(cast_sonar(arena, poses[:, :2], poses[:, 2], n, directions=per_robot),
+                       cast_sonar(arena, poses[:, :2], poses[:, 2], n))
+
+
+@pytest.mark.parametrize("name", ["empty", "one_obstacle", "two_obstacles"])
+def test_per_robot_directions_against_reference(name):
+    arena = Arena.load(name)
+    gen = torch.Generator().manual_seed(len(name))
+    poses = random_free_poses(arena, 16, gen)
+    k = 4
+    directions = (torch.rand(len(poses), k, generator=gen) * 2 - 1) * math.pi  # each its own
+    got = cast_sonar(arena, poses[:, :2], poses[:, 2], k, directions=directions)
+    rects = arena.rects.double().tolist()
+    for b in range(len(poses)):
+        x, y, h = poses[b].double().tolist()
+        want = reference.sonar(rects, x, y, h, k, directions[b].double().tolist())
+        np.testing.assert_allclose(got[b].double().numpy(), want, atol=1e-4)
+    with pytest.raises(ValueError, match=r"directions of shape \[16, 3\]"):
+        cast_sonar(arena, poses[:, :2], poses[:, 2], k, directions=directions[:, :3])

@@ -19,7 +19,9 @@ def _register_resolvers() -> None:
 
     from embedrl.app.names import method_name
     OmegaConf.register_new_resolver(
-        "method", lambda e, s, d: method_name(str(e), int(s), int(d)), replace=True)
+        "method", lambda e, s, d, policy="ibp", k=0: method_name(str(e), int(s), int(d),
+                                                                 str(policy), k),
+        replace=True)
 
 
 _register_resolvers()
@@ -115,10 +117,19 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             Physics(**OmegaConf.to_container(cfg.sim, resolve=True))
         except TypeError as exc:
             raise UserError(f"sim: {exc}") from None
+    allocation = False
     if "policy" in cfg:
         n = cfg.policy.get("n_instances")
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise UserError(f"policy.n_instances = {n!r}: expected an integer >= 1")
+        kind = cfg.policy.get("kind", "ibp")
+        if kind not in ("ibp", "allocation"):
+            raise UserError(f"policy.kind = {kind!r}: expected ibp or allocation "
+                            "(choose with policy=ibp or policy=allocation)")
+        if kind == "allocation":
+            from embedrl.policy.allocation import Allocation
+            Allocation(cfg.policy.get("k"), n)      # the one-line error for a bad k
+            allocation = True
     if "es" in cfg:
         sigma0, popsize = cfg.es.get("sigma0"), cfg.es.get("popsize")
         if isinstance(sigma0, bool) or not isinstance(sigma0, int | float) or not sigma0 > 0:
@@ -141,7 +152,7 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             raise UserError(f"collect.hold_min = {c.hold_min}, hold_max = {c.hold_max}: "
                             "expected 0 < hold_min <= hold_max (seconds)")
     emb = None
-    if "embedding" in cfg:
+    if "embedding" in cfg and not allocation:     # an allocation reads raw readings
         from embedrl.embedding.stage import build_embedding
         emb = build_embedding(cfg)          # no fit: checks the parameters only
         emb._check_params(sensors)
@@ -152,7 +163,7 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             raise UserError(f"engine.kind = {kind!r}: expected one of {', '.join(ENGINES)}")
         if isinstance(cached, bool) or not isinstance(cached, int) or cached < 2:
             raise UserError(f"engine.cached = {cached!r}: expected an integer >= 2")
-        if emb is not None:
+        if emb is not None or allocation:
             resolve_engine(kind, emb, cfg.get("device", "cpu"))  # fast where it cannot serve
 
 

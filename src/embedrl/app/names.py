@@ -11,8 +11,11 @@ PAPER_SENSORS_REDUCED = (72, 24, 12, 6)
 PAPER_DIMS = (10, 5, 2)
 
 
-def method_name(embedding: str, sensors: int, dim: int) -> str:
-    """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``; a plugin keeps its own name."""
+def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0) -> str:
+    """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``, ``Alloc.4`` (evolved sensor
+    allocation: no embedding); a plugin keeps its own name."""
+    if policy == "allocation":
+        return f"Alloc.{k}"
     if embedding == "identity":
         return f"IBP.{sensors}"
     return f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"

@@ -326,10 +326,23 @@ class CentredScores:
 
     def scores(self, q: np.ndarray, out: torch.Tensor | None = None):
         """q [M, D] float32 -> (scores [M, n] float32, |qc| [M] float64), numpy."""
-        qc = torch.from_numpy(q) - torch.from_numpy(self.mean)
-        aug = torch.cat((qc, torch.ones(qc.shape[0], 1)), dim=1)
-        return (torch.mm(aug, self.aug_t, out=out).numpy(),
-                torch.linalg.vector_norm(qc.double(), dim=1).numpy())
+        q = np.ascontiguousarray(q, dtype=np.float32)
+        aug = np.empty((q.shape[0], q.shape[1] + 1), np.float32)
+        norms = np.array([centre(q[m], self.mean, aug[m]) for m in range(q.shape[0])])
+        return torch.mm(torch.from_numpy(aug), self.aug_t, out=out).numpy(), norms
+
+
+@numba.njit(cache=True)
+def centre(q, mean, aug_row):
+    """Writes the scan's GEMM row [q - mean, 1] (float32) into aug_row [D + 1]; returns
+    |q - mean| (float64), the |qc| of the error bound."""
+    acc = 0.0
+    for d in range(q.shape[0]):
+        c = q[d] - mean[d]
+        aug_row[d] = c
+        acc += np.float64(c) * np.float64(c)
+    aug_row[q.shape[0]] = np.float32(1.0)
+    return math.sqrt(acc)
 
 
 @numba.njit(parallel=True, cache=True)

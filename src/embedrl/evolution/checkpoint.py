@@ -30,9 +30,19 @@ def config_difference(old: dict, new: dict) -> list[str]:
     """Top-level keys in which two resolved configs differ as runs: those that make one
     folder's run another's (``max_evals`` only extends a run)."""
     ignored = set(RESUMABLE_CHANGES)
+    old, new = _with_defaults(old), _with_defaults(new)
     if old.get("embedding") == new.get("embedding"):
         ignored.add("dim")  # only the embedding uses dim (identity ignores it)
     return sorted(k for k in set(old) | set(new) if k not in ignored and old.get(k) != new.get(k))
+
+
+def _with_defaults(config: dict) -> dict:
+    """Keys added since a folder's run was written, at the value that run had: folders
+    written before ``policy.kind`` existed ran the IBP (issue 10)."""
+    policy = config.get("policy")
+    if isinstance(policy, dict) and "kind" not in policy:
+        config = {**config, "policy": {**policy, "kind": "ibp"}}
+    return config
 
 
 class RunFolder:

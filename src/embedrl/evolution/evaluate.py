@@ -19,6 +19,7 @@ import torch
 
 from embedrl.embedding import Embedding
 from embedrl.policy import IBP
+from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics, run_episodes
 
 ENGINES = ("auto", "fast", "reference")
@@ -33,12 +34,16 @@ class Evaluation:
     search: object = None     # fast.SearchStats of the fast loop (None otherwise)
 
 
-def resolve_engine(engine: str, embedding: Embedding, device) -> str:
-    """``fast`` or ``reference``: what ``engine`` means for this embedding and device."""
+def resolve_engine(engine: str, embedding: Embedding | None, device) -> str:
+    """``fast`` or ``reference``: what ``engine`` means for this embedding (None: the raw
+    readings, as an ``Allocation`` policy takes them) and device."""
     from embedrl.evolution.fast import supports
     if engine not in ENGINES:
         raise ValueError(f"engine.kind = {engine!r}: expected one of {', '.join(ENGINES)}")
     ok = supports(embedding, torch.device(device))
+    if engine == "fast" and not ok and embedding is None:
+        raise ValueError(f"engine.kind = fast does not run on {device}; use engine.kind=auto "
+                         "or reference")
     if engine == "fast" and not ok:
         raise ValueError(f"engine.kind = fast does not serve {type(embedding).__name__} "
                          f"(projection={embedding.projection}, neighbors={embedding.neighbors})"
@@ -46,29 +51,37 @@ def resolve_engine(engine: str, embedding: Embedding, device) -> str:
     return "fast" if engine == "fast" or (engine == "auto" and ok) else "reference"
 
 
-def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embedding,
-             policy: IBP, physics: Physics, record: bool = False, engine: str = "auto",
-             cached: int = 64) -> Evaluation:
+def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embedding | None,
+             policy: IBP | Allocation, physics: Physics, record: bool = False,
+             engine: str = "auto", cached: int = 64) -> Evaluation:
     """Fitness of ``genomes`` [G, n_params] (on the simulation's device).
 
     ``record`` keeps every pose (for pictures); ``cached`` is the fast loop's K
-    (neighbours kept per robot)."""
+    (neighbours kept per robot).  An ``Allocation`` policy takes the raw readings of its
+    genomes' own sensor directions (``embedding`` None, ``sensors`` its k)."""
     starts = arena.starts.to(genomes.device)
     S = starts.shape[0]
     G = genomes.shape[0]
     robot_starts = starts.repeat(G, 1)
     owner = torch.arange(G * S, device=genomes.device) // S
+    directions = None
+    if isinstance(policy, Allocation):
+        embedding, sensors = None, policy.k
+        directions = policy.directions(genomes)[owner]                  # [G * S, k]
     engine = resolve_engine(engine, embedding, genomes.device)
     search = None
     if engine == "fast":
         from embedrl.evolution.fast import run_episodes_fast
         episodes, search = run_episodes_fast(arena, sensors, robot_starts, genomes, owner,
-                                             policy, embedding, physics, cached, record)
+                                             policy, embedding, physics, cached, record,
+                                             directions)
     else:
         def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
-            return policy.act_per_robot(genomes, owner[robots], embedding.transform(sonar))
+            y = sonar if embedding is None else embedding.transform(sonar)
+            return policy.act_per_robot(genomes, owner[robots], y)
 
-        episodes = run_episodes(arena, sensors, robot_starts, act, physics, record=record)
+        episodes = run_episodes(arena, sensors, robot_starts, act, physics, record=record,
+                                directions=directions)
     fitness = episodes.reward.double().view(G, S).sum(dim=1)
     return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes, engine,
                       search)

@@ -21,7 +21,8 @@ whose reading sits on a decision edge can end a few steps apart; tests count how
 
 Which embeddings it serves: identity, and any embedding whose ``transform`` is the base
 class's line projection with exact neighbours (Isomap, Kernel PCA, the plugins that write
-only ``_embed``).  Others (``projection=native``, ``neighbors=approx``, a ``transform`` of
+only ``_embed``); and raw readings from each robot's own sensor directions (an evolved
+``Allocation``).  Others (``projection=native``, ``neighbors=approx``, a ``transform`` of
 its own) and CUDA go to the reference loop: ``supports`` says which.
 """
 
@@ -42,12 +43,14 @@ from embedrl.embedding.incremental import (
     CentredScores,
     DistinctReadings,
     adopt,
+    centre,
     check,
     refill,
     scan_threshold,
     to_pair,
 )
 from embedrl.policy import IBP
+from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics
 from embedrl.sim.sonar import rect_distance, sensor_offsets
 from embedrl.sim.world import evaluation
@@ -59,7 +62,7 @@ def supports(embedding: Embedding, device: torch.device) -> bool:
     """Whether the fast loop computes what ``embedding.transform`` would (on ``device``)."""
     if torch.device(device).type != "cpu":
         return False
-    if isinstance(embedding, Identity):
+    if embedding is None or isinstance(embedding, Identity):   # None: raw readings
         return True
     return (type(embedding).transform is Embedding.transform
             and embedding.projection == "line" and embedding.neighbors == "exact")
@@ -152,13 +155,13 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
           rects, goal_x, dt, speed_free, speed_sensing, cos_o, sin_o, radius, max_range,
           tiny, reach, identity, X, Y, XS, first, second, clip, genomes, owner, n_inst,
           anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx, kept_d, kept_q, kept_r, n_kept,
-          d32, ray_buf, y_buf, readings, counts, pending):
+          d32, ray_buf, y_buf, readings, counts, pending, mean, aug, q_norms):
     """One step for every running robot.  At t >= 1: move with the action of step t, then
     bump, goal, time-out (the episode ends at step t).  Then, for the robots still running,
     read the sonars and act for step t + 1: identity at once, a reduction where the kept
     neighbours certify the pair (or those of the nearest training reading, ``adopt``); the
-    others are listed in ``pending`` for a scan.
-    Returns (robots still running, count in pending)."""
+    others are listed in ``pending`` for a scan, with their rows of the scan's GEMM
+    (``aug``) and |qc| (``q_norms``).  Returns (robots still running, count in pending)."""
     half_pi, pi, two_pi = F32(math.pi / 2), F32(math.pi), F32(2 * math.pi)
     for i in numba.prange(running.shape[0]):
         b = running[i]
@@ -187,7 +190,8 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
             counts[b, 3] = 1                      # ended at this step
             continue
         counts[b, 3] = 0
-        f = _sonar(pose[b, 0], pose[b, 2], pose[b, 1], rects, rect_dist[b], cos_o, sin_o,
+        o = b if cos_o.shape[0] > 1 else 0        # each robot's own directions, or shared
+        f = _sonar(pose[b, 0], pose[b, 2], pose[b, 1], rects, rect_dist[b], cos_o[o], sin_o[o],
                    radius, max_range, tiny, reach, ray_buf[b, 0], ray_buf[b, 1],
                    ray_buf[b, 2], readings[b])
         fires[b] = f
@@ -222,6 +226,7 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
             n_alive += 1
             if counts[b, 4] == 1:
                 pending[n_pending] = b
+                q_norms[n_pending] = centre(readings[b], mean, aug[n_pending])
                 n_pending += 1
     return alive[:n_alive], n_pending
 
@@ -265,7 +270,7 @@ _SEARCHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 def _search_of(embedding: Embedding, n_sensors: int, cached: int):
     """(X, Y, distinct readings, their scan's operands, their anchor sets) of an embedding,
     built once per fitted embedding and K (the anchor sets are a scan per training reading)."""
-    if isinstance(embedding, Identity):
+    if embedding is None or isinstance(embedding, Identity):
         X = np.zeros((1, n_sensors), F32)
         distinct = DistinctReadings(X)
         return X, X, distinct, None, _NoAnchors()
@@ -290,9 +295,9 @@ class _NoAnchors:
 
 
 def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
-                      owner: torch.Tensor, policy: IBP, embedding: Embedding,
-                      physics: Physics | None = None, cached: int = 64, record: bool = False
-                      ) -> tuple[Episodes, SearchStats]:
+                      owner: torch.Tensor, policy: IBP | Allocation, embedding: Embedding | None,
+                      physics: Physics | None = None, cached: int = 64, record: bool = False,
+                      directions: torch.Tensor | None = None) -> tuple[Episodes, SearchStats]:
     """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
 
     Parameters
@@ -305,6 +310,9 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         Neighbours kept per robot by the incremental search (``K``).
     record : bool
         Keep every pose, [T+1, B, 3] with ended robots held (for pictures of a few robots).
+    directions : Tensor [B, n_sensors], optional
+        Each robot's own sensor angles from its heading (an ``Allocation`` policy's);
+        ``embedding`` is then None (the raw readings are the policy's input).
 
     Returns the same ``Episodes`` (reward, steps, reached, bumped, final_pose, robot_steps)
     and the neighbour search's statistics.
@@ -317,8 +325,15 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         raise ValueError(f"cached = {cached!r}: expected an integer >= 2")
     B = starts.shape[0]
     rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=F32)
-    offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()
-    identity = isinstance(embedding, Identity)
+    if directions is None:
+        offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()[None, :]
+    else:
+        offsets = np.ascontiguousarray(directions.detach().cpu().numpy(), dtype=np.float64)
+        if offsets.shape != (B, n_sensors):
+            raise ValueError(f"directions of shape {list(offsets.shape)}: expected "
+                             f"[{B}, {n_sensors}]")
+    identity = embedding is None or isinstance(embedding, Identity)
+    clip = bool(getattr(embedding, "clip_alpha", False))
     X, Y, distinct, search, anchors = _search_of(embedding, n_sensors, cached)
     K = anchors.idx.shape[1]
     if policy.state_dim != Y.shape[1]:
@@ -338,7 +353,15 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     readings = np.empty((B, n_sensors), F32)
     counts = np.zeros((B, 6), np.int64)   # sensing, answered, brute, 2 flags, adopted
     pending = np.empty(B, np.int64)
-    scores_out = None if identity else torch.empty(B, distinct.X.shape[0])
+    # the scan's operands, filled by _step for the robots it lists: [q - mean, 1] and |qc|
+    aug = np.zeros((K_rows, n_sensors + 1), F32)
+    q_norms = np.zeros(K_rows)
+    mean = np.zeros(n_sensors, F32) if identity else search.mean
+    aug_t = torch.from_numpy(aug)
+    scores_t = torch.empty(K_rows, 1 if identity else distinct.X.shape[0])
+    scores = scores_t.numpy()
+    if isinstance(policy, Allocation):        # the kernels see the IBP part of each genome
+        genomes = policy.ibp_genomes(genomes)
     genomes_np = np.ascontiguousarray(genomes.detach().cpu().numpy(), dtype=F32)
     owner_np = np.ascontiguousarray(owner.cpu().numpy(), dtype=np.int64)
     consts = (rects, F32(arena.goal_x), F32(physics.dt), F32(physics.speed_free),
@@ -347,7 +370,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
               F32(torch.finfo(torch.float32).tiny ** 0.25),
               F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
               identity, X, Y, distinct.X, distinct.first, distinct.second,
-              bool(embedding.clip_alpha),
+              clip,
               genomes_np, owner_np, policy.n_instances, anchors.idx, anchors.d, anchors.r,
               anchors.n)
     # the first distances, for the first step's culling (later steps keep the bump test's)
@@ -365,12 +388,12 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
             running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
                                        fires, steps, reached, bumped, *consts, kept_idx, kept_d,
                                        kept_q, kept_r, n_kept, d32, ray_buf, y_buf, readings,
-                                       counts, pending)
+                                       counts, pending, mean, aug, q_norms)
             if n_pending:
                 who = pending[:n_pending]
-                scores, norms = search.scores(readings[who], out=scores_out[:n_pending])
-                _scan_and_act(who, scores, norms, search.x_norm_max, distinct.X, distinct.first,
-                              distinct.second, X, Y, bool(embedding.clip_alpha), readings,
+                torch.mm(aug_t[:n_pending], search.aug_t, out=scores_t[:n_pending])
+                _scan_and_act(who, scores, q_norms, search.x_norm_max, distinct.X, distinct.first,
+                              distinct.second, X, Y, clip, readings,
                               genomes_np, owner_np, policy.n_instances, kept_idx, kept_d, kept_q,
                               kept_r, n_kept, y_buf, action, counts)
             if record and t >= 1:

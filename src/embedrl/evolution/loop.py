@@ -28,6 +28,7 @@ from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.evaluate import evaluate
 from embedrl.policy import IBP
+from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
 
 log = logging.getLogger("embedrl")
@@ -81,8 +82,8 @@ class Result:
     best_genome: list[np.ndarray]
     generations: int
     evaluations: int
-    embedding: Embedding      # what the runs were evaluated with, for the pictures
-    policy: IBP
+    embedding: Embedding | None   # what the runs were evaluated with (None: raw readings)
+    policy: IBP | Allocation
     arena: Arena
     physics: Physics
 
@@ -92,8 +93,12 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
     device = torch.device(cfg.device)
     physics = physics_of(cfg)
     arena = Arena.from_config(cfg.arena, device)
-    embedding, _ = fitted_embedding(cfg)          # stage 1 and 2, shared through the cache
-    policy = IBP(int(cfg.policy.n_instances), embedding.dim)
+    if cfg.policy.get("kind", "ibp") == "allocation":
+        # evolved sensor directions over raw readings: no collection, no embedding
+        embedding, policy = None, Allocation(int(cfg.policy.k), int(cfg.policy.n_instances))
+    else:
+        embedding, _ = fitted_embedding(cfg)      # stage 1 and 2, shared through the cache
+        policy = IBP(int(cfg.policy.n_instances), embedding.dim)
     folder = RunFolder(out_dir)
     with folder.locked():
         folder.prepare(cfg)

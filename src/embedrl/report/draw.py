@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import matplotlib
 
 matplotlib.use("Agg")  # headless: every picture is written to a file
@@ -62,8 +64,11 @@ def arena_figure(arena: Arena, sensors: int = 72, title: str | None = None):
     return fig
 
 
-def trajectory_figure(arena: Arena, trajectories, reached, title: str):
-    """Paths of one policy from each start pose. trajectories: list of [T_i, 3] arrays."""
+def trajectory_figure(arena: Arena, trajectories, reached, title: str, directions=None,
+                      reach: float = 1.8):
+    """Paths of one policy from each start pose. trajectories: list of [T_i, 3] arrays;
+    ``directions`` [k] (rad from the heading): an evolved allocation's sensors, drawn as
+    rays of length ``reach`` at each start."""
     bx0, by0, bx1, by1 = arena.bounds
     w = 8.0
     fig, ax = plt.subplots(figsize=(w, max(2.5, w * (by1 - by0) / (bx1 - bx0)) + 0.6))
@@ -75,6 +80,12 @@ def trajectory_figure(arena: Arena, trajectories, reached, title: str):
                 label=f"start {i}: {'goal' if ok else 'failed'} ({len(path) - 1} steps)")
         ax.add_patch(Circle((path[-1, 0].item(), path[-1, 1].item()), 0.3, fill=False,
                             edgecolor=colors[i]))
+        if directions is not None:
+            x0, y0, h0 = (float(v) for v in path[0])
+            for a in torch.as_tensor(directions).tolist():
+                ax.plot([x0, x0 + reach * math.cos(h0 + a)], [y0, y0 + reach * math.sin(h0 + a)],
+                        color=colors[i], linewidth=0.7, linestyle="--",
+                        label="evolved sensors" if i == 0 and a == directions[0] else None)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(title, fontsize=9)
     fig.tight_layout()

@@ -69,7 +69,10 @@ def write_run_pictures(cfg, result) -> None:
                   cached=int(cfg.engine.cached))  # the loop whose fitness it shows
     traj, steps = ev.episodes.trajectory.cpu(), ev.episodes.steps.cpu()
     paths = [traj[: int(steps[b]) + 1, b] for b in range(traj.shape[1])]
+    directions = getattr(result.policy, "directions", None)    # an evolved allocation
     fig = trajectory_figure(arena.to("cpu"), paths, ev.reached[0].tolist(),
                             f"{title}: best policy (run {best_run}, fitness "
-                            f"{ev.fitness[0].item():.4f})")
+                            f"{ev.fitness[0].item():.4f})",
+                            None if directions is None else directions(genome.cpu())[0],
+                            result.physics.radius + result.physics.max_range)
     save(fig, folder.path / "trajectories.png")

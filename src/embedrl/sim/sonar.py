@@ -59,6 +59,7 @@ def cast_sonar(
     n_sensors: int,
     radius: float = ROBOT_RADIUS,
     max_range: float = MAX_RANGE,
+    directions: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Sonar readings of a batch of robots.
 
@@ -74,6 +75,10 @@ def cast_sonar(
     radius, max_range : float
         One ray per sensor is cast from the centre; the reading is the distance from
         the body surface to the first obstacle (``t_hit - radius``).
+    directions : Tensor [B, n_sensors], optional
+        Each robot's own sensor angles relative to its heading (rad), instead of the
+        equiangular ones (an evolved sensor allocation); given the equiangular angles, the
+        readings are the same bits.
 
     Returns
     -------
@@ -82,14 +87,21 @@ def cast_sonar(
     """
     rects = arena.rects.to(device=pos.device, dtype=pos.dtype)
     return sonar_from_distances(rects, pos, heading, n_sensors, rect_distance(rects, pos),
-                                radius, max_range)
+                                radius, max_range, directions)
 
 
 def sonar_from_distances(rects, pos, heading, n_sensors, distances, radius=ROBOT_RADIUS,
-                         max_range=MAX_RANGE):
+                         max_range=MAX_RANGE, directions=None):
     """``cast_sonar`` given the [B, R] centre-to-rectangle distances, which the episode
     loop already has from the previous step's bump test."""
-    angles = heading[:, None] + sensor_offsets(n_sensors, pos.device, pos.dtype)
+    if directions is None:
+        offsets = sensor_offsets(n_sensors, pos.device, pos.dtype)
+    else:
+        if directions.ndim != 2 or directions.shape != (pos.shape[0], n_sensors):
+            raise ValueError(f"directions of shape {list(directions.shape)}: expected "
+                             f"[robots, sensors] = [{pos.shape[0]}, {n_sensors}]")
+        offsets = directions.to(device=pos.device, dtype=pos.dtype)
+    angles = heading[:, None] + offsets
     t_hit = _first_hit(rects, pos, torch.cos(angles), torch.sin(angles),
                        distances <= radius + max_range)
     return torch.clamp(t_hit - radius, 0.0, max_range)

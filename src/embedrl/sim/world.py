@@ -102,7 +102,8 @@ ActFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 
 def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
                  physics: Physics = Physics(), record: bool = False,
-                 on_step: Callable[[int, int], None] | None = None) -> Episodes:
+                 on_step: Callable[[int, int], None] | None = None,
+                 directions: torch.Tensor | None = None) -> Episodes:
     """Run a batch of episodes to their end.
 
     Parameters
@@ -118,6 +119,8 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
         Keep every pose (for pictures); off in evolution.
     on_step : callable ``(step, running)``, optional
         Progress hook.
+    directions : Tensor [B, n_sensors], optional
+        Each robot's own sensor angles relative to its heading (``cast_sonar``).
 
     Order inside a step (SPEC): read sonars, act, move, then test bump, goal, time-out.
     """
@@ -137,7 +140,8 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
     robot_steps = 0
     for t in range(1, physics.max_steps + 1):
         readings = sonar_from_distances(rects, p[:, :2], p[:, 2], n_sensors, distances,
-                                        physics.radius, physics.max_range)
+                                        physics.radius, physics.max_range,
+                                        None if directions is None else directions[running])
         fires = (readings < physics.max_range).any(dim=1)
         sensing = torch.nonzero(fires).squeeze(1)
         if sensing.numel():
