@@ -7,6 +7,7 @@ defaults:
   - sim: default
   - collect: default
   - engine: default
+  - online: "off"
   - _self_
 
 sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)
@@ -17,7 +18,7 @@ seed: 0
 device: cpu          # or cuda
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0}}
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode}}
 paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
 sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
 

@@ -49,6 +49,10 @@ def test_help_and_cfg(tmp_path):
     (["policy=allocation", "policy.k=0"], "policy.k = 0: expected an integer from 1 to 72"),
     (["policy=allocation", "policy.k=73"], "policy.k = 73: expected an integer from 1 to 72"),
     (["policy=alloc"], "Could not find 'policy/alloc'; accepted: allocation, ibp"),
+    (["online=align", "online.every=0"], "online.every = 0: expected an integer >= 1"),
+    (["online=maybe"], "Could not find 'online/maybe'; accepted: align, off, raw"),
+    (["online=raw", "embedding=identity"], "online=raw refits an embedding"),
+    (["online=align", "online.fresh=5000"], "online.fresh = 5000: expected an integer from 1"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, message):
     r = run(args, tmp_path)

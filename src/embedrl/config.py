@@ -19,8 +19,8 @@ def _register_resolvers() -> None:
 
     from embedrl.app.names import method_name
     OmegaConf.register_new_resolver(
-        "method", lambda e, s, d, policy="ibp", k=0: method_name(str(e), int(s), int(d),
-                                                                 str(policy), k),
+        "method", lambda e, s, d, policy="ibp", k=0, online="off": method_name(
+            str(e), int(s), int(d), str(policy), k, str(online)),
         replace=True)
 
 
@@ -151,6 +151,8 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
         if not 0 < c.hold_min <= c.hold_max:
             raise UserError(f"collect.hold_min = {c.hold_min}, hold_max = {c.hold_max}: "
                             "expected 0 < hold_min <= hold_max (seconds)")
+    if "online" in cfg:
+        _validate_online(cfg, allocation)
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
         from embedrl.embedding.stage import build_embedding
@@ -165,6 +167,36 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             raise UserError(f"engine.cached = {cached!r}: expected an integer >= 2")
         if emb is not None or allocation:
             resolve_engine(kind, emb, cfg.get("device", "cpu"))  # fast where it cannot serve
+
+
+ONLINE_MODES = ("off", "align", "raw")
+
+
+def _validate_online(cfg: DictConfig, allocation: bool) -> None:
+    o = cfg.online
+    mode = o.get("mode")
+    mode = "off" if mode is False else mode       # YAML reads a bare off as False
+    if mode not in ONLINE_MODES:
+        raise UserError(f"online.mode = {mode!r}: expected one of {', '.join(ONLINE_MODES)} "
+                        "(choose with online=off, online=align or online=raw)")
+    if mode == "off":
+        return
+    every, fresh = o.get("every"), o.get("fresh")
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise UserError(f"online.every = {every!r}: expected an integer >= 1 (generations "
+                        "between refits)")
+    n_d = cfg.collect.n_d if "collect" in cfg else None
+    top = (n_d - 2) if isinstance(n_d, int) else None
+    if isinstance(fresh, bool) or not isinstance(fresh, int) or fresh < 1 \
+            or (top is not None and fresh > top):
+        raise UserError(f"online.fresh = {fresh!r}: expected an integer from 1 to "
+                        f"collect.n_d - 2 = {top} (readings replaced at each refit)")
+    if allocation or cfg.get("embedding", {}).get("_target_", "").endswith("Identity"):
+        raise UserError(f"online={mode} refits an embedding: use it with isomap, kpca or a "
+                        "plugin, not with identity or policy=allocation")
+    if cfg.embedding.get("projection", "line") != "line":
+        raise UserError(f"online={mode} needs embedding.projection=line (the alignment "
+                        "moves the training images that the line projection uses)")
 
 
 def run_cli(main, argv: Sequence[str] | None = None) -> int:

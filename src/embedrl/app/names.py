@@ -11,14 +11,17 @@ PAPER_SENSORS_REDUCED = (72, 24, 12, 6)
 PAPER_DIMS = (10, 5, 2)
 
 
-def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0) -> str:
+def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0,
+                online: str = "off") -> str:
     """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``, ``Alloc.4`` (evolved sensor
-    allocation: no embedding); a plugin keeps its own name."""
+    allocation: no embedding), ``Isomap.72.2+align`` (refitted online); a plugin keeps its
+    own name."""
     if policy == "allocation":
         return f"Alloc.{k}"
     if embedding == "identity":
         return f"IBP.{sensors}"
-    return f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
+    name = f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
+    return name if online in ("off", "False") else f"{name}+{online}"
 
 
 def is_condition(embedding: str, sensors, dim) -> bool:

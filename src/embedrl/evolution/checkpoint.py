@@ -133,6 +133,12 @@ class RunFolder:
                                               strict=True)):
             lines.append(f"{r},{fit!r}," + ",".join(repr(float(g)) for g in genome))
         atomic_write_bytes(self.genomes, ("\n".join(lines) + "\n").encode())
+        if state.get("online_rows"):       # online refits: how far the images moved
+            from embedrl.evolution.online import ONLINE_COLUMNS
+            rows = [",".join(ONLINE_COLUMNS)] + [
+                ",".join(fmt(row[c]) if isinstance(row[c], float) else str(row[c])
+                         for c in ONLINE_COLUMNS) for row in state["online_rows"]]
+            atomic_write_bytes(self.path / "online.csv", ("\n".join(rows) + "\n").encode())
 
 
 def fmt(x: float) -> str:

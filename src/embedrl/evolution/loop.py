@@ -86,6 +86,7 @@ class Result:
     policy: IBP | Allocation
     arena: Arena
     physics: Physics
+    run_embeddings: list | None = None   # each run's last embedding, after online refits
 
 
 def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) -> Result:
@@ -120,14 +121,19 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     popsize = strategies[0].popsize
     total_generations = math.ceil(cfg.max_evals / popsize)
     progress = Progress(total_generations, state["generation"], show_progress)
+    online = online_mode(cfg)
+    state.setdefault("embeddings", None)          # None: every run uses ``embedding``
+    state.setdefault("online_rows", [])
 
     while state["evaluations"] < cfg.max_evals:
         t0 = time.perf_counter()
         genomes, flat = ask_genomes(strategies, device)
-        result = evaluate(flat, arena, int(cfg.sensors), embedding, policy, physics,
-                          engine=str(cfg.engine.kind), cached=int(cfg.engine.cached))
-        fitness = result.fitness.numpy().reshape(cfg.runs, popsize)
-        successes = result.reached.sum(dim=1).numpy().reshape(cfg.runs, popsize)
+        refit_now = online != "off" and (state["generation"] + 1) % cfg.online.every == 0
+        results = evaluate_runs(flat, state["embeddings"] or [embedding], arena, cfg, policy,
+                                physics, refit_now)
+        fitness = torch.cat([r.fitness for r in results]).numpy().reshape(cfg.runs, popsize)
+        successes = torch.cat([r.reached for r in results]).sum(dim=1).numpy().reshape(
+            cfg.runs, popsize)
 
         state["generation"] += 1
         state["evaluations"] += popsize
@@ -143,14 +149,55 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
                          "mean": fmt(fitness[r].mean()), "worst": fmt(fitness[r].min()),
                          "best_so_far": fmt(state["best_so_far"][r]), "sigma": fmt(es.sigma),
                          "successes": int(successes[r, best])})
+        if refit_now:
+            state["embeddings"] = refit_runs(results, state["embeddings"] or [embedding] * cfg.runs,
+                                             state, arena, cfg, physics, online)
         state["csv_bytes"] = folder.append_rows(rows)
         folder.save(state)
-        steps_per_s = result.episodes.robot_steps / (time.perf_counter() - t0)
+        steps_per_s = sum(r.episodes.robot_steps for r in results) / (time.perf_counter() - t0)
         progress.update(state, float(np.mean(state["best_so_far"])), steps_per_s)
 
     progress.close()
     return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
-                  state["evaluations"], embedding, policy, arena, physics)
+                  state["evaluations"], embedding, policy, arena, physics, state["embeddings"])
+
+
+def online_mode(cfg) -> str:
+    """off, align or raw (YAML reads a bare off as False)."""
+    mode = cfg.online.mode if "online" in cfg else "off"
+    return "off" if mode is False else str(mode)
+
+
+def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record):
+    """One batch while the runs share an embedding; one per run once online refits gave
+    each its own.  ``record`` keeps the poses (the refits sample readings from them)."""
+    kw = dict(record=record, engine=str(cfg.engine.kind), cached=int(cfg.engine.cached))
+    if len(embeddings) == 1:
+        return [evaluate(flat, arena, int(cfg.sensors), embeddings[0], policy, physics, **kw)]
+    per_run = flat.shape[0] // len(embeddings)
+    return [evaluate(flat[r * per_run:(r + 1) * per_run], arena, int(cfg.sensors), emb, policy,
+                     physics, **kw) for r, emb in enumerate(embeddings)]
+
+
+def refit_runs(results, embeddings, state, arena, cfg, physics, mode):
+    """Each run's embedding refitted on readings its robots saw this generation."""
+    from embedrl.evolution.online import refit, refit_stream, sample_readings
+    runs = len(embeddings)
+    new = []
+    for r, emb in enumerate(embeddings):
+        ev = results[r] if len(results) == runs else results[0]
+        robots = ev.episodes.steps.shape[0] // (runs if len(results) == 1 else 1)
+        cols = slice(r * robots, (r + 1) * robots) if len(results) == 1 else slice(None)
+        draw = np.random.default_rng(refit_stream(cfg.seed, r, state["generation"], 0))
+        fresh = sample_readings(ev.episodes.trajectory[:, cols], ev.episodes.steps[cols], arena,
+                                int(cfg.sensors), physics, int(cfg.online.fresh), draw)
+        done = refit(emb, fresh, mode, refit_stream(cfg.seed, r, state["generation"], 1))
+        new.append(done.embedding)
+        state["online_rows"].append({"run": r, "generation": state["generation"], **done.row})
+        log.info("refit run %d after generation %d: %d fresh readings, images moved %.4f "
+                 "(%.4f after alignment)", r, state["generation"], done.row["fresh"],
+                 done.row["moved_before"], done.row["moved_after"])
+    return new
 
 
 class Progress:

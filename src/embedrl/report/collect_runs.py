@@ -34,7 +34,9 @@ class Job:
 
 
 def parse_method(method: str) -> tuple[str, int, int | None]:
-    parts = method.split(".")
+    """``Isomap.24.2`` -> (Isomap, 24, 2); ``IBP.6`` and ``Alloc.4`` -> (family, count,
+    None); a variant (``Isomap.72.2+align``, refitted online) parses as its base."""
+    parts = method.split("+", 1)[0].split(".")
     if len(parts) == 2:
         return parts[0], int(parts[1]), None
     return ".".join(parts[:-2]), int(parts[-2]), int(parts[-1])

@@ -64,7 +64,9 @@ def write_run_pictures(cfg, result) -> None:
     best_run = int(np.argmax(result.best_so_far))
     genome = torch.as_tensor(np.asarray(result.best_genome[best_run])[None], dtype=torch.float32,
                              device=device)
-    ev = evaluate(genome, arena, int(cfg.sensors), result.embedding, result.policy,
+    embedding = (result.run_embeddings[best_run] if result.run_embeddings  # refitted online
+                 else result.embedding)
+    ev = evaluate(genome, arena, int(cfg.sensors), embedding, result.policy,
                   result.physics, record=True, engine=str(cfg.engine.kind),
                   cached=int(cfg.engine.cached))  # the loop whose fitness it shows
     traj, steps = ev.episodes.trajectory.cpu(), ev.episodes.steps.cpu()
