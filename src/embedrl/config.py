@@ -151,13 +151,13 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
         if not 0 < c.hold_min <= c.hold_max:
             raise UserError(f"collect.hold_min = {c.hold_min}, hold_max = {c.hold_max}: "
                             "expected 0 < hold_min <= hold_max (seconds)")
-    if "online" in cfg:
-        _validate_online(cfg, allocation)
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
         from embedrl.embedding.stage import build_embedding
         emb = build_embedding(cfg)          # no fit: checks the parameters only
         emb._check_params(sensors)
+    if "online" in cfg:
+        _validate_online(cfg, emb)
     if "engine" in cfg:
         from embedrl.evolution.evaluate import ENGINES, resolve_engine
         kind, cached = cfg.engine.get("kind"), cfg.engine.get("cached")
@@ -172,10 +172,18 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
 ONLINE_MODES = ("off", "align", "raw")
 
 
-def _validate_online(cfg: DictConfig, allocation: bool) -> None:
+def online_mode(cfg: DictConfig) -> str:
+    """``online.mode``: off (also when absent, and where YAML read a bare off as False),
+    align or raw."""
+    mode = cfg.online.get("mode", "off") if "online" in cfg else "off"
+    return "off" if mode is False else mode
+
+
+def _validate_online(cfg: DictConfig, emb) -> None:
+    """``emb``: the embedding built from the config (None with policy=allocation)."""
+    from embedrl.embedding.identity import Identity
     o = cfg.online
-    mode = o.get("mode")
-    mode = "off" if mode is False else mode       # YAML reads a bare off as False
+    mode = online_mode(cfg)
     if mode not in ONLINE_MODES:
         raise UserError(f"online.mode = {mode!r}: expected one of {', '.join(ONLINE_MODES)} "
                         "(choose with online=off, online=align or online=raw)")
@@ -191,10 +199,10 @@ def _validate_online(cfg: DictConfig, allocation: bool) -> None:
             or (top is not None and fresh > top):
         raise UserError(f"online.fresh = {fresh!r}: expected an integer from 1 to "
                         f"collect.n_d - 2 = {top} (readings replaced at each refit)")
-    if allocation or cfg.get("embedding", {}).get("_target_", "").endswith("Identity"):
+    if emb is None or isinstance(emb, Identity):
         raise UserError(f"online={mode} refits an embedding: use it with isomap, kpca or a "
                         "plugin, not with identity or policy=allocation")
-    if cfg.embedding.get("projection", "line") != "line":
+    if emb.projection != "line":
         raise UserError(f"online={mode} needs embedding.projection=line (the alignment "
                         "moves the training images that the line projection uses)")
 

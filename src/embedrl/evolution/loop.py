@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from embedrl.config import validate
+from embedrl.config import online_mode, validate
 from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
@@ -162,12 +162,6 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
                   state["evaluations"], embedding, policy, arena, physics, state["embeddings"])
 
 
-def online_mode(cfg) -> str:
-    """off, align or raw (YAML reads a bare off as False)."""
-    mode = cfg.online.mode if "online" in cfg else "off"
-    return "off" if mode is False else str(mode)
-
-
 def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record):
     """One batch while the runs share an embedding; one per run once online refits gave
     each its own.  ``record`` keeps the poses (the refits sample readings from them)."""
@@ -182,15 +176,13 @@ def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record):
 def refit_runs(results, embeddings, state, arena, cfg, physics, mode):
     """Each run's embedding refitted on readings its robots saw this generation."""
     from embedrl.evolution.online import refit, refit_stream, sample_readings
-    runs = len(embeddings)
     new = []
-    for r, emb in enumerate(embeddings):
-        ev = results[r] if len(results) == runs else results[0]
-        robots = ev.episodes.steps.shape[0] // (runs if len(results) == 1 else 1)
-        cols = slice(r * robots, (r + 1) * robots) if len(results) == 1 else slice(None)
+    for r, (emb, (trajectory, steps)) in enumerate(zip(embeddings,
+                                                       _per_run_paths(results, len(embeddings)),
+                                                       strict=True)):
         draw = np.random.default_rng(refit_stream(cfg.seed, r, state["generation"], 0))
-        fresh = sample_readings(ev.episodes.trajectory[:, cols], ev.episodes.steps[cols], arena,
-                                int(cfg.sensors), physics, int(cfg.online.fresh), draw)
+        fresh = sample_readings(trajectory, steps, arena, int(cfg.sensors), physics,
+                                int(cfg.online.fresh), draw)
         done = refit(emb, fresh, mode, refit_stream(cfg.seed, r, state["generation"], 1))
         new.append(done.embedding)
         state["online_rows"].append({"run": r, "generation": state["generation"], **done.row})
@@ -198,6 +190,17 @@ def refit_runs(results, embeddings, state, arena, cfg, physics, mode):
                  "(%.4f after alignment)", r, state["generation"], done.row["fresh"],
                  done.row["moved_before"], done.row["moved_after"])
     return new
+
+
+def _per_run_paths(results, runs):
+    """(trajectory [T + 1, robots, 3], steps [robots]) of each run's robots, from one
+    evaluation per run or one shared batch (robots of run r are a contiguous block)."""
+    if len(results) == runs:
+        return [(ev.episodes.trajectory, ev.episodes.steps) for ev in results]
+    episodes = results[0].episodes
+    n = episodes.steps.shape[0] // runs
+    return [(episodes.trajectory[:, r * n:(r + 1) * n], episodes.steps[r * n:(r + 1) * n])
+            for r in range(runs)]
 
 
 class Progress:

@@ -47,11 +47,11 @@ def sample_readings(trajectory: torch.Tensor, steps: torch.Tensor, arena: Arena,
     steps = steps.cpu().numpy()
     robots = np.repeat(np.arange(len(steps)), steps)             # one entry per robot-step
     times = np.concatenate([np.arange(n) for n in steps]) if len(steps) else robots
-    found = []
+    found, arena = [], arena.to("cpu")
     for _ in range(8):          # most passed poses fire; a few draws collect enough
         pick = rng.choice(len(robots), size=min(4 * count, len(robots)), replace=False)
         pose = trajectory[torch.from_numpy(times[pick]), torch.from_numpy(robots[pick])].cpu()
-        seen = cast_sonar(arena.to("cpu"), pose[:, :2], pose[:, 2], sensors, physics.radius,
+        seen = cast_sonar(arena, pose[:, :2], pose[:, 2], sensors, physics.radius,
                           physics.max_range)
         found.append(seen[(seen < physics.max_range).any(dim=1)] / physics.max_range)
         if sum(len(f) for f in found) >= count:

@@ -82,10 +82,10 @@ def trajectory_figure(arena: Arena, trajectories, reached, title: str, direction
                             edgecolor=colors[i]))
         if directions is not None:
             x0, y0, h0 = (float(v) for v in path[0])
-            for a in torch.as_tensor(directions).tolist():
+            for j, a in enumerate(torch.as_tensor(directions).tolist()):
                 ax.plot([x0, x0 + reach * math.cos(h0 + a)], [y0, y0 + reach * math.sin(h0 + a)],
                         color=colors[i], linewidth=0.7, linestyle="--",
-                        label="evolved sensors" if i == 0 and a == directions[0] else None)
+                        label="evolved sensors" if i == j == 0 else None)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
