@@ -101,14 +101,13 @@ def _f32_error(D):
 
 
 @numba.njit(cache=True)
-def check(q, X, kept_idx, kept_d, kept_q, r, n_kept, d32):
+def check(q, X, kept_idx, kept_q, r, n_kept, d32):
     """The exact nearest pair from the kept readings: (i1, i2, ok), where ok says the
     certificate holds (else a scan is needed, and i1 is the nearest kept reading).
 
-    q [D] float32; X [n, D] the training readings; kept_idx [K] the kept readings' rows,
-    kept_d [K] their distances to kept_q [D] (the reading of the last scan), ascending;
-    r the bound on every other reading's distance to kept_q; n_kept (0: no scan yet);
-    d32 [K] float32 scratch.
+    q [D] float32; X [n, D] the training readings; kept_idx [K] the kept readings' rows
+    (in no order); kept_q [D] the reading of the last scan; r the bound on every other
+    reading's distance to kept_q; n_kept (0: no scan yet); d32 [K] float32 scratch.
 
     The certificate: at shift s = |q - q0|, every reading not kept is at least r - s away,
     so if the second nearest kept one is closer than that, the kept pair is the answer.
@@ -151,11 +150,11 @@ def check(q, X, kept_idx, kept_d, kept_q, r, n_kept, d32):
 
 
 @numba.njit(cache=True)
-def adopt(q, X, i1, anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx, kept_d, kept_q, d32):
+def adopt(q, X, i1, anchor_idx, anchor_r, anchor_n, kept_idx, kept_q, d32):
     """After a failed ``check``: take the kept set that a scan from the nearest kept reading
     x_a would give (``AnchorSets``, precomputed), as if the robot had scanned there, and
     check again; if the nearest changes and fails again, once more from the new nearest.
-    Returns (i1, i2, ok, r, n_kept); kept_* hold the last set taken.
+    Returns (i1, i2, ok, r, n_kept); kept_* and d32 hold the last set taken and checked.
 
     Why: a robot that drifts out of its kept set mostly drifts along the training readings,
     and the kept set of the training reading it reached is then as good as a fresh scan,
@@ -165,10 +164,9 @@ def adopt(q, X, i1, anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx, kept_d, 
         a = i1
         n_kept = anchor_n[a]
         kept_idx[:n_kept] = anchor_idx[a, :n_kept]
-        kept_d[:n_kept] = anchor_d[a, :n_kept]
         kept_q[:] = X[a]
         r = anchor_r[a]
-        i1, i2, ok = check(q, X, kept_idx, kept_d, kept_q, r, n_kept, d32)
+        i1, i2, ok = check(q, X, kept_idx, kept_q, r, n_kept, d32)
         if ok or i1 == a:
             break
     return i1, i2, ok, r, n_kept
@@ -218,68 +216,85 @@ def smallest(scores, threshold, m, cand_v, cand_i):
 
 
 @numba.njit(cache=True)
-def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_d, kept_q):
+def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q):
     """After a full scan from q: keep the K best-scored readings; returns (i1, i2, r,
-    n_kept, brute), the exact pair and the new bound (brute: even the fresh kept set could
-    not certify the pair, so ``brute_nearest_two`` answered).
+    n_kept, brute): the exact pair, the bound r on every reading not kept (from q), and
+    brute: even the fresh kept set could not certify the pair, so ``brute_nearest_two``
+    answered.
 
     scores [n] float32 ``|Xc_j|^2 - 2 qc.Xc_j`` of the centred readings (one row of the
     scan's GEMM, ``CentredScores``); q_centred_norm = |qc|; x_norm_max = max_j |Xc_j|;
     threshold: only scores <= threshold can be kept (``inf``, or what ``scan_threshold``
-    knows from the readings kept before).  Fills kept_idx, kept_d (sorted by exact
-    distance, ties to the lower index) and kept_q."""
+    knows from the readings kept before).  Fills kept_idx (in no order) and kept_q.
+
+    Every bound here is the score plus |qc|^2, widened by the rounding of the float32 scores
+    and of the centring, eps = 8 (D + 2) u (|qc| + max|Xc|)^2 (about twice the textbook
+    bounds together).  Only the kept readings whose score is within 2 eps of the second
+    smallest can be the nearest two: those alone are measured exactly."""
     n, D = X.shape
     K = min(kept_idx.shape[0], n)
     m = K + 1 if K < n else K
     cand_v, cand_i = np.empty(n, np.float32), np.empty(n, np.int64)
     found = smallest(scores, np.float32(threshold), m, cand_v, cand_i)
     n_kept = min(K, found)
-    # every reading not kept scores >= min(cand_v[K], threshold) (inf where all are kept);
-    # its squared distance is its score + |qc|^2 up to the rounding of the float32 scores
-    # and of the centring, bounded by eps = 8 (D + 2) u (|qc| + max|Xc|)^2 (about twice the
-    # textbook bounds together)
+    qq = q_centred_norm * q_centred_norm
+    scale = q_centred_norm + x_norm_max
+    eps = 8.0 * (D + 2) * _U32 * scale * scale
+    # every reading not kept scores >= min(cand_v[K], threshold) (inf where all are kept)
     lowest = np.float64(cand_v[K]) if K < n and found > K else math.inf
     lowest = min(lowest, np.float64(threshold))
     r = math.inf
     if lowest < math.inf:
-        scale = q_centred_norm + x_norm_max
-        eps = 8.0 * (D + 2) * _U32 * scale * scale
-        r2 = lowest + q_centred_norm * q_centred_norm - eps
+        r2 = lowest + qq - eps
         r = math.sqrt(r2) if r2 > 0 else 0.0
-    for k in range(n_kept):               # exact distances, insertion-sorted by (d^2, index)
+    v1, v2 = math.inf, math.inf           # the two smallest kept scores
+    for k in range(n_kept):
+        v = np.float64(cand_v[k])
+        kept_idx[k] = cand_i[k]
+        if v < v1:
+            v1, v2 = v, v1
+        elif v < v2:
+            v2 = v
+    if n_kept == 1:
+        v2 = v1
+    cut = v2 + 2.0 * eps
+    j1, j2, e1, e2 = -1, -1, math.inf, math.inf   # exact two nearest, ties to the lower index
+    for k in range(n_kept):
+        if np.float64(cand_v[k]) > cut:
+            continue
         j = cand_i[k]
         e = _sqdist(q, X, j)
-        at = k
-        while at > 0 and (kept_d[at - 1] > e or (kept_d[at - 1] == e and kept_idx[at - 1] > j)):
-            kept_d[at] = kept_d[at - 1]
-            kept_idx[at] = kept_idx[at - 1]
-            at -= 1
-        kept_d[at] = e
-        kept_idx[at] = j
-    for k in range(n_kept):
-        kept_d[k] = math.sqrt(kept_d[k])  # monotone: the order stands
+        if j1 < 0 or e < e1 or (e == e1 and j < j1):
+            j2, e2 = j1, e1
+            j1, e1 = j, e
+        elif j2 < 0 or e < e2 or (e == e2 and j < j2):
+            j2, e2 = j, e
+    if j2 < 0:
+        j2, e2 = j1, e1
     kept_q[:] = q
-    i1 = kept_idx[0]
-    i2 = kept_idx[1] if n_kept > 1 else i1
-    second = kept_d[1] if n_kept > 1 else kept_d[0]
-    if r == math.inf or second * (1 + _SLACK) + _SLACK < r:
-        return i1, i2, r, n_kept, False
-    i1, i2 = brute_nearest_two(q, X)
-    return i1, i2, r, n_kept, True
+    if r == math.inf or math.sqrt(e2) * (1 + _SLACK) + _SLACK < r:
+        return j1, j2, r, n_kept, False
+    j1, j2 = brute_nearest_two(q, X)
+    return j1, j2, r, n_kept, True
 
 
 @numba.njit(cache=True)
-def scan_threshold(q, kept_d, kept_q, n_kept, q_centred_norm, x_norm_max, D):
-    """A score below which the K nearest must lie, from the readings kept before: those
-    n_kept readings are within d0_max + |q - q0| of q, so the K nearest are too, and their
-    scores are below (d0_max + |q - q0|)^2 - |qc|^2 + eps.  Makes the scan's selection a
-    filter.  ``inf`` with nothing kept yet."""
-    if n_kept == 0:
+def scan_threshold(d32, n_kept, K, q_centred_norm, x_norm_max, D):
+    """A score that the K nearest readings to q cannot exceed, from the failed ``check``
+    that sent q to a scan: it measured (float32, in d32 [n_kept]) the distances from q to
+    the n_kept = K readings kept, so the K nearest are within the largest of them, and their
+    scores are below its square (widened by float32's error) - |qc|^2 + eps.  Makes the
+    scan's selection a filter that some K to K + 20 scores pass, not hundreds.  ``inf``
+    while fewer than K are kept (before the first scan)."""
+    if n_kept < K:
         return np.float32(np.inf)
-    top = (kept_d[n_kept - 1] + _shift(q, kept_q)) * (1 + _SLACK) + _SLACK
+    top = np.float32(0.0)
+    for k in range(n_kept):
+        top = max(top, d32[k])
+    top2 = np.float64(top) * (1.0 + 3.0 * _f32_error(D)) + 1e-37
     scale = q_centred_norm + x_norm_max
     eps = 8.0 * (D + 2) * _U32 * scale * scale
-    return np.float32(top * top - q_centred_norm * q_centred_norm + eps)
+    return np.float32(top2 - q_centred_norm * q_centred_norm + eps)
 
 
 @numba.njit(cache=True, inline="always")
@@ -346,30 +361,29 @@ def centre(q, mean, aug_row):
 
 
 @numba.njit(parallel=True, cache=True)
-def _fill_anchors(start, scores, norms, x_norm_max, X, idx, d, r, n, q_scratch):
+def _fill_anchors(start, scores, norms, x_norm_max, X, idx, r, n, q_scratch):
     for m in numba.prange(scores.shape[0]):
         a = start + m
         _, _, r[a], n[a], _ = refill(X[a], scores[m], norms[m], x_norm_max, X,
-                                     np.float32(np.inf), idx[a], d[a], q_scratch[m])
+                                     np.float32(np.inf), idx[a], q_scratch[m])
 
 
 class AnchorSets:
     """For every training reading x_a [n, D], the kept set that a full scan from x_a gives:
-    ``idx`` [n, K] rows sorted by ``d`` [n, K] (exact distances from x_a), ``r`` [n] the
-    bound on every other reading's distance, ``n`` [n] how many are kept.  A robot whose
+    ``idx`` [n, K] rows (in no order), ``r`` [n] the bound on every other reading's
+    distance, ``n`` [n] how many are kept.  A robot whose
     kept set fails takes the set of the training reading nearest to it (``adopt``).
     One scan per training reading, once per embedding (n = 3,000: ~0.1 s)."""
 
     def __init__(self, X: np.ndarray, scores: CentredScores, K: int, rows: int = 512):
         n, D = X.shape
         self.idx = np.zeros((n, K), np.int64)
-        self.d = np.zeros((n, K))
         self.r = np.zeros(n)
         self.n = np.zeros(n, np.int64)
         q_scratch = np.empty((rows, D), np.float32)
         for start in range(0, n, rows):
             s, norms = scores.scores(np.ascontiguousarray(X[start:start + rows]))
-            _fill_anchors(start, s, norms, scores.x_norm_max, X, self.idx, self.d, self.r,
+            _fill_anchors(start, s, norms, scores.x_norm_max, X, self.idx, self.r,
                           self.n, q_scratch)
 
 
@@ -397,7 +411,6 @@ class IncrementalNearestTwo:
         self.scores = CentredScores(torch.from_numpy(self.X))
         self.anchors = AnchorSets(self.X, self.scores, K) if anchors else None
         self.kept_idx = np.zeros((n_robots, K), np.int64)
-        self.kept_d = np.zeros((n_robots, K))
         self.kept_q = np.zeros((n_robots, D), np.float32)
         self.r = np.zeros(n_robots)
         self.n_kept = np.zeros(n_robots, np.int64)
@@ -407,16 +420,15 @@ class IncrementalNearestTwo:
         """robots [M] ints, x [M, D] readings -> [M, 2] indices into X."""
         x = np.ascontiguousarray(x, dtype=np.float32)
         pairs = np.empty((len(robots), 2), np.int64)
-        d32 = np.empty(self.K, np.float32)
+        d32 = np.empty((len(robots), self.K), np.float32)   # each robot's check, for its scan
         misses = []
         A = self.anchors
         for m, b in enumerate(robots):
-            i1, i2, ok = check(x[m], self.X, self.kept_idx[b], self.kept_d[b], self.kept_q[b],
-                               self.r[b], self.n_kept[b], d32)
+            i1, i2, ok = check(x[m], self.X, self.kept_idx[b], self.kept_q[b], self.r[b],
+                               self.n_kept[b], d32[m])
             if not ok and i1 >= 0 and A is not None:
                 i1, i2, ok, self.r[b], self.n_kept[b] = adopt(
-                    x[m], self.X, i1, A.idx, A.d, A.r, A.n, self.kept_idx[b], self.kept_d[b],
-                    self.kept_q[b], d32)
+                    x[m], self.X, i1, A.idx, A.r, A.n, self.kept_idx[b], self.kept_q[b], d32[m])
                 self.adopted += int(ok)
             pairs[m] = (i1, i2)
             if not ok:
@@ -434,11 +446,11 @@ class IncrementalNearestTwo:
             D = self.X.shape[1]
             for row, m in enumerate(misses):
                 b = robots[m]
-                threshold = scan_threshold(x[m], self.kept_d[b], self.kept_q[b],
-                                           self.n_kept[b], norms[row], s.x_norm_max, D)
+                threshold = scan_threshold(d32[m], self.n_kept[b], self.K, norms[row],
+                                           s.x_norm_max, D)
                 i1, i2, self.r[b], self.n_kept[b], brute = refill(
                     x[m], scores[row], norms[row], s.x_norm_max, self.X, threshold,
-                    self.kept_idx[b], self.kept_d[b], self.kept_q[b])
+                    self.kept_idx[b], self.kept_q[b])
                 self.brute += int(brute)
                 pairs[m] = to_pair(i1, i2, first, second)
         return pairs

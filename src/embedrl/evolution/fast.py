@@ -154,7 +154,7 @@ def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny,
 def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached, bumped,
           rects, goal_x, dt, speed_free, speed_sensing, cos_o, sin_o, radius, max_range,
           tiny, reach, identity, X, Y, XS, first, second, clip, genomes, owner, n_inst,
-          anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx, kept_d, kept_q, kept_r, n_kept,
+          anchor_idx, anchor_r, anchor_n, kept_idx, kept_q, kept_r, n_kept,
           d32, ray_buf, y_buf, readings, counts, pending, mean, aug, q_norms):
     """One step for every running robot.  At t >= 1: move with the action of step t, then
     bump, goal, time-out (the episode ends at step t).  Then, for the robots still running,
@@ -203,12 +203,12 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
         if identity:
             action[b] = _ibp_action(genome, readings[b], n_inst, readings.shape[1])
             continue
-        i1, i2, ok = check(readings[b], XS, kept_idx[b], kept_d[b], kept_q[b], kept_r[b],
-                           n_kept[b], d32[b])
+        i1, i2, ok = check(readings[b], XS, kept_idx[b], kept_q[b], kept_r[b], n_kept[b],
+                           d32[b])
         if not ok and i1 >= 0:
             i1, i2, ok, kept_r[b], n_kept[b] = adopt(
-                readings[b], XS, i1, anchor_idx, anchor_d, anchor_r, anchor_n, kept_idx[b],
-                kept_d[b], kept_q[b], d32[b])
+                readings[b], XS, i1, anchor_idx, anchor_r, anchor_n, kept_idx[b], kept_q[b],
+                d32[b])
             counts[b, 5] += ok
         if not ok:
             counts[b, 4] = 1
@@ -233,18 +233,18 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
 
 @numba.njit(parallel=True, cache=True)
 def _scan_and_act(pending, scores, q_norms, x_norm_max, XS, first, second, X, Y, clip, readings,
-                  genomes, owner, n_inst, kept_idx, kept_d, kept_q, kept_r, n_kept, y_buf,
+                  genomes, owner, n_inst, kept_idx, kept_q, kept_r, n_kept, d32, y_buf,
                   action, counts):
     """The robots that needed a scan this step: refill their kept neighbours from the
-    scan's scores (one GEMM row each), then translate and act."""
-    D = X.shape[1]
+    scan's scores (one GEMM row each), then translate and act.  d32 [B, K] still holds
+    each robot's failed check: the distances that bound the scan's selection."""
+    D, K = X.shape[1], kept_idx.shape[1]
     for m in numba.prange(pending.shape[0]):
         b = pending[m]
-        threshold = scan_threshold(readings[b], kept_d[b], kept_q[b], n_kept[b], q_norms[m],
-                                   x_norm_max, D)
+        threshold = scan_threshold(d32[b], n_kept[b], K, q_norms[m], x_norm_max, D)
         u1, u2, kept_r[b], n_kept[b], fell_back = refill(
             readings[b], scores[m], q_norms[m], x_norm_max, XS, threshold, kept_idx[b],
-            kept_d[b], kept_q[b])
+            kept_q[b])
         counts[b, 2] += fell_back
         i1, i2 = to_pair(u1, u2, first, second)
         _translate(readings[b], X, Y, i1, i2, clip, y_buf[b])
@@ -290,7 +290,7 @@ def _search_of(embedding: Embedding, n_sensors: int, cached: int):
 
 class _NoAnchors:
     """Identity needs no search: one-row placeholders for the kernels' arguments."""
-    idx, d = np.zeros((1, 1), np.int64), np.zeros((1, 1))
+    idx = np.zeros((1, 1), np.int64)
     r, n = np.zeros(1), np.zeros(1, np.int64)
 
 
@@ -347,7 +347,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     kept_idx = np.zeros((K_rows, K), np.int64)
     kept_q = np.zeros((K_rows, n_sensors), F32)
     kept_r, n_kept = np.zeros(K_rows), np.zeros(K_rows, np.int64)
-    kept_d, d32 = np.zeros((K_rows, K)), np.zeros((K_rows, K), F32)
+    d32 = np.zeros((K_rows, K), F32)
     ray_buf = np.empty((B, 3, n_sensors), F32)
     y_buf = np.empty((B, Y.shape[1]), F32)
     readings = np.empty((B, n_sensors), F32)
@@ -371,7 +371,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
               F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
               identity, X, Y, distinct.X, distinct.first, distinct.second,
               clip,
-              genomes_np, owner_np, policy.n_instances, anchors.idx, anchors.d, anchors.r,
+              genomes_np, owner_np, policy.n_instances, anchors.idx, anchors.r,
               anchors.n)
     # the first distances, for the first step's culling (later steps keep the bump test's)
     rect_dist[:] = rect_distance(torch.from_numpy(rects), torch.from_numpy(pose[:, :2])).numpy()
@@ -386,16 +386,16 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         for t in range(0, physics.max_steps + 1):
             # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
             running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
-                                       fires, steps, reached, bumped, *consts, kept_idx, kept_d,
-                                       kept_q, kept_r, n_kept, d32, ray_buf, y_buf, readings,
+                                       fires, steps, reached, bumped, *consts, kept_idx, kept_q,
+                                       kept_r, n_kept, d32, ray_buf, y_buf, readings,
                                        counts, pending, mean, aug, q_norms)
             if n_pending:
                 who = pending[:n_pending]
                 torch.mm(aug_t[:n_pending], search.aug_t, out=scores_t[:n_pending])
                 _scan_and_act(who, scores, q_norms, search.x_norm_max, distinct.X, distinct.first,
                               distinct.second, X, Y, clip, readings,
-                              genomes_np, owner_np, policy.n_instances, kept_idx, kept_d, kept_q,
-                              kept_r, n_kept, y_buf, action, counts)
+                              genomes_np, owner_np, policy.n_instances, kept_idx, kept_q,
+                              kept_r, n_kept, d32, y_buf, action, counts)
             if record and t >= 1:
                 trajectory.append(pose.copy())
             if running.shape[0] == 0:
