@@ -101,6 +101,28 @@ def _f32_error(D):
 
 
 @numba.njit(cache=True)
+def _exact_two(q, X, rows, approx, n, cut):
+    """The exact nearest two of X[rows[:n]] to q (float64 distances, ties to the lower row),
+    measuring only the rows whose approximate value ``approx[k]`` is <= cut (the caller's
+    bound: no other row can be one of the two).  Returns (j1, j2, e2), e2 the squared
+    distance of the second."""
+    j1, j2, e1, e2 = -1, -1, math.inf, math.inf
+    for k in range(n):
+        if np.float64(approx[k]) > cut:
+            continue
+        j = rows[k]
+        e = _sqdist(q, X, j)
+        if j1 < 0 or e < e1 or (e == e1 and j < j1):
+            j2, e2 = j1, e1
+            j1, e1 = j, e
+        elif j2 < 0 or e < e2 or (e == e2 and j < j2):
+            j2, e2 = j, e
+    if j2 < 0:
+        j2, e2 = j1, e1
+    return j1, j2, e2
+
+
+@numba.njit(cache=True)
 def check(q, X, kept_idx, kept_q, r, n_kept, d32):
     """The exact nearest pair from the kept readings: (i1, i2, ok), where ok says the
     certificate holds (else a scan is needed, and i1 is the nearest kept reading).
@@ -131,22 +153,9 @@ def check(q, X, kept_idx, kept_q, r, n_kept, d32):
     # the exact two nearest are among the readings whose float32 distance is at most the
     # second smallest's, widened by float32's error both ways (and by underflow)
     cut = np.float64(v2) * (1.0 + 3.0 * _f32_error(D)) + 1e-37
-    k1, k2 = -1, -1                       # exact two smallest, ties to the lower index
-    e1, e2 = math.inf, math.inf
-    for k in range(n_kept):
-        if np.float64(d32[k]) > cut:
-            continue
-        j = kept_idx[k]
-        e = _sqdist(q, X, j)
-        if k1 < 0 or e < e1 or (e == e1 and j < kept_idx[k1]):
-            k2, e2 = k1, e1
-            k1, e1 = k, e
-        elif k2 < 0 or e < e2 or (e == e2 and j < kept_idx[k2]):
-            k2, e2 = k, e
-    if k2 < 0:
-        k2, e2 = k1, e1
+    j1, j2, e2 = _exact_two(q, X, kept_idx, d32, n_kept, cut)
     ok = r == math.inf or (math.sqrt(e2) + s) * (1 + _SLACK) + _SLACK < r
-    return kept_idx[k1], kept_idx[k2], ok
+    return j1, j2, ok
 
 
 @numba.njit(cache=True)
@@ -257,20 +266,7 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q
             v2 = v
     if n_kept == 1:
         v2 = v1
-    cut = v2 + 2.0 * eps
-    j1, j2, e1, e2 = -1, -1, math.inf, math.inf   # exact two nearest, ties to the lower index
-    for k in range(n_kept):
-        if np.float64(cand_v[k]) > cut:
-            continue
-        j = cand_i[k]
-        e = _sqdist(q, X, j)
-        if j1 < 0 or e < e1 or (e == e1 and j < j1):
-            j2, e2 = j1, e1
-            j1, e1 = j, e
-        elif j2 < 0 or e < e2 or (e == e2 and j < j2):
-            j2, e2 = j, e
-    if j2 < 0:
-        j2, e2 = j1, e1
+    j1, j2, e2 = _exact_two(q, X, cand_i, cand_v, n_kept, v2 + 2.0 * eps)
     kept_q[:] = q
     if r == math.inf or math.sqrt(e2) * (1 + _SLACK) + _SLACK < r:
         return j1, j2, r, n_kept, False
