@@ -170,3 +170,22 @@ def test_namesakes_are_told_apart_by_their_folders(tmp_path):
     rows = summary_rows(jobs)
     assert [(r["method"], r["final_mean"]) for r in rows] == [
         ("IBP.24 [seed0]", pytest.approx(0.3)), ("IBP.24 [seed1]", pytest.approx(0.4))]
+
+
+def test_allocation_and_online_variants_get_their_own_lines(tmp_path):
+    # Alloc.k has no reduction but is not IBP: a panel of its own; the online variants of one
+    # condition share a panel and a colour, so their line styles must tell them apart
+    from embedrl.report.curves import arena_figure
+    root = tmp_path / "multirun" / "future"
+    two = [[(12, 0.2, 0.2, 2), (24, 0.4, 0.4, 4)]]
+    for method in ("IBP.4", "Alloc.4", "Isomap.72.2", "Isomap.72.2+align", "Isomap.72.2+raw"):
+        make_job(root, "one_obstacle", method, two, max_evals=24)
+    fig = arena_figure("one_obstacle", find_jobs(root))
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["no reduction (IBP)", "evolved sensor directions (Alloc)",
+                      "Isomap, 2 dims"]
+    def curves(ax):
+        return [line for line in ax.lines if not line.get_label().startswith("_")]
+    assert [line.get_label() for line in curves(fig.axes[1])] == ["Alloc.4 (1 runs)"]
+    styles = {line.get_label().split()[0]: line.get_linestyle() for line in curves(fig.axes[2])}
+    assert styles == {"Isomap.72.2": "-", "Isomap.72.2+align": "--", "Isomap.72.2+raw": ":"}

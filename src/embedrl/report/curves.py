@@ -1,6 +1,8 @@
 """Learning curves laid out like the paper's Figures 9 to 11: one figure per arena; a panel
-for no reduction on top, then one column per reduction (Isomap, Kernel PCA, plugins) and one
-row per dimension; one line per sensor count, the mean over runs with a 95 % band."""
+for no reduction on top (and one for evolved sensor directions, ``Alloc.k``, where a sweep
+has them), then one column per reduction (Isomap, Kernel PCA, plugins) and one row per
+dimension; one line per sensor count, the mean over runs with a 95 % band, dashed for an
+embedding refitted online with alignment (``+align``) and dotted without (``+raw``)."""
 
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ from embedrl.report.collect_runs import Job
 from embedrl.report.summary import mean_ci
 
 FAMILY_ORDER = {"Isomap": 0, "KernelPCA": 1}
+UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (Alloc)"}
+VARIANT_STYLES = {"": "-", "align": "--", "raw": ":"}
 SENSOR_COLORS = {72: "tab:blue", 24: "tab:orange", 12: "tab:green", 6: "tab:red",
                  4: "tab:purple", 3: "tab:brown"}
 
@@ -30,29 +34,33 @@ def arena_figure(arena: str, jobs: list[Job]):
     reduced = sorted({j.family for j in jobs if j.dim is not None},
                      key=lambda f: (FAMILY_ORDER.get(f, 9), f))
     dims = sorted({j.dim for j in jobs if j.dim is not None})
+    # IBP's panel always (the paper's top row), Alloc's where the sweep has it
+    unreduced = ["IBP"] + sorted({j.family for j in jobs if j.dim is None} - {"IBP"})
     ncols = max(1, len(reduced))
-    nrows = 1 + len(dims)
+    nrows = len(unreduced) + len(dims)
     fig = plt.figure(figsize=(5.2 * ncols, 2.9 * nrows))
     grid = fig.add_gridspec(nrows, ncols)
-    panels = {("IBP", None): fig.add_subplot(grid[0, :])}
+    panels = {(fam, None): fig.add_subplot(grid[r, :]) for r, fam in enumerate(unreduced)}
     lowest = min((c["best_so_far"].min() for j in jobs for c in j.metrics.values()), default=0)
     for c, fam in enumerate(reduced):
         for r, d in enumerate(dims):
-            panels[(fam, d)] = fig.add_subplot(grid[1 + r, c])
+            panels[(fam, d)] = fig.add_subplot(grid[len(unreduced) + r, c])
     for (fam, d), ax in panels.items():
         members = sorted((j for j in jobs if j.family == fam and j.dim == d),
-                         key=lambda j: -j.sensors)
+                         key=lambda j: (-j.sensors, j.method))
         for j in members:
             x, m, lo, hi = curve(j)
             color = SENSOR_COLORS.get(j.sensors)
+            variant = j.method.partition("+")[2]
             label = f"{j.label} ({len(j.metrics)} runs)"
             if len(x) == 1:  # one generation so far: a line and a band need two points
                 ax.errorbar(x, m, yerr=[m - lo, hi - m], fmt="o", color=color, markersize=4,
                             capsize=3, label=label)
                 continue
-            ax.plot(x, m, color=color, linewidth=1.6, label=label)
+            ax.plot(x, m, color=color, linewidth=1.6, label=label,
+                    linestyle=VARIANT_STYLES.get(variant, "-."))
             ax.fill_between(x, lo, hi, color=color, alpha=0.15, linewidth=0)
-        title = "no reduction (IBP)" if fam == "IBP" else f"{fam}, {d} dims"
+        title = UNREDUCED.get(fam, fam) if d is None else f"{fam}, {d} dims"
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("fitness evaluations", fontsize=8)
         ax.set_ylabel("fitness", fontsize=8)
