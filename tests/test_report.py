@@ -189,3 +189,6 @@ def test_allocation_and_online_variants_get_their_own_lines(tmp_path):
     assert [line.get_label() for line in curves(fig.axes[1])] == ["Alloc.4 (1 runs)"]
     styles = {line.get_label().split()[0]: line.get_linestyle() for line in curves(fig.axes[2])}
     assert styles == {"Isomap.72.2": "-", "Isomap.72.2+align": "--", "Isomap.72.2+raw": ":"}
+    # a sweep of reductions only (the online experiment) has no empty IBP panel
+    fig = arena_figure("one_obstacle", [j for j in find_jobs(root) if j.dim is not None])
+    assert [ax.get_title() for ax in fig.axes] == ["Isomap, 2 dims"]

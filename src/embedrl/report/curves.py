@@ -34,8 +34,10 @@ def arena_figure(arena: str, jobs: list[Job]):
     reduced = sorted({j.family for j in jobs if j.dim is not None},
                      key=lambda f: (FAMILY_ORDER.get(f, 9), f))
     dims = sorted({j.dim for j in jobs if j.dim is not None})
-    # IBP's panel always (the paper's top row), Alloc's where the sweep has it
-    unreduced = ["IBP"] + sorted({j.family for j in jobs if j.dim is None} - {"IBP"})
+    # the no-reduction families the sweep has (IBP first, as the paper's top row); IBP's
+    # empty panel only where there is nothing else to draw
+    unreduced = sorted({j.family for j in jobs if j.dim is None},
+                       key=lambda f: (f != "IBP", f)) or ([] if reduced else ["IBP"])
     ncols = max(1, len(reduced))
     nrows = len(unreduced) + len(dims)
     fig = plt.figure(figsize=(5.2 * ncols, 2.9 * nrows))
