@@ -99,18 +99,25 @@ def test_other_config_in_the_same_folder_is_refused(tmp_path):
         evolve(compose(QUICK + ["seed=3"]), tmp_path / "r", show_progress=False)
 
 
-def test_a_folder_written_before_policy_kind_resumes(tmp_path):
-    """Folders from before issue 10 have no policy.kind: they ran the IBP, and resume."""
+def test_a_folder_written_before_policy_kind_and_online_resumes(tmp_path):
+    """Folders from before issue 10 have no policy.kind and no online: they ran the IBP
+    on an embedding fitted once, and resume (round 250 of the grid continues round 100's
+    folders, written by commit 3228450)."""
     import yaml
     evolve(compose(QUICK), tmp_path / "r", show_progress=False)
     path = tmp_path / "r/config.yaml"
     old = yaml.safe_load(path.read_text())
     del old["policy"]["kind"]
+    del old["online"]
     path.write_text(yaml.safe_dump(old))
     longer = [o if not o.startswith("max_evals") else "max_evals=70" for o in QUICK]
     evolve(compose(longer), tmp_path / "r", show_progress=False)       # no refusal
+    path.write_text(yaml.safe_dump(old))
     with pytest.raises(UserError, match="differs in: method, policy"):
         evolve(compose(longer + ["policy=allocation"]), tmp_path / "r", show_progress=False)
+    with pytest.raises(UserError, match="differs in: embedding, method, online"):
+        evolve(compose(longer + ["embedding=isomap", "online=align"]), tmp_path / "r",
+               show_progress=False)
 
 
 def test_damaged_checkpoint_is_a_clear_error_and_keeps_metrics(tmp_path):
