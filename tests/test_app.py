@@ -100,6 +100,12 @@ def test_basic_sweep_two_jobs(tmp_path):
     assert r.returncode == 0, r.stderr
     for method in ("IBP.3", "IBP.4"):
         assert (tmp_path / f"multirun/t/one_obstacle/{method}/seed0/metrics.csv").is_file()
+    # a job that failed once (its FAILED marker) and then got through is not failed any more
+    stale = tmp_path / "multirun/t/one_obstacle/IBP.3/seed0/FAILED"
+    stale.write_text("output folder ... holds a run of another config\n")
+    r = run(["-m", *TINY, "sensors=3,4", "hydra.sweep.dir=multirun/t"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert not stale.exists()
 
 
 def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):

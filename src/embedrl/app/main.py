@@ -88,15 +88,17 @@ def _skip_reason(cfg: DictConfig, name: str, in_sweep: bool) -> str | None:
 @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
 def app(cfg: DictConfig):
     multirun = _in_sweep()
+    failed = Path(HydraConfig.get().runtime.output_dir) / "FAILED"
     try:
         torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
-        return run_experiment(cfg)
+        result = run_experiment(cfg)
+        failed.unlink(missing_ok=True)  # an earlier attempt's marker: this one got through
+        return result
     except (UserError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         if multirun:  # the sweep goes on; the job is marked so reports can say what failed
-            out = Path(HydraConfig.get().runtime.output_dir)
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "FAILED").write_text(f"{exc}\n")
+            failed.parent.mkdir(parents=True, exist_ok=True)
+            failed.write_text(f"{exc}\n")
             return None
         sys.exit(2)
     except KeyboardInterrupt:
