@@ -100,6 +100,14 @@ def _f32_error(D):
     return 2.0 * (D + 2) * _U32
 
 
+@numba.njit(cache=True, inline="always")
+def _keep_two(v, v1, v2):
+    """The two smallest of (v1, v2) and v, smallest first."""
+    if v < v1:
+        return v, v1
+    return v1, min(v, v2)
+
+
 @numba.njit(cache=True)
 def _exact_two(q, X, rows, approx, n, cut):
     """The exact nearest two of X[rows[:n]] to q (float64 distances, ties to the lower row),
@@ -144,10 +152,7 @@ def check(q, X, kept_idx, kept_q, r, n_kept, d32):
     for k in range(n_kept):
         v = _sqdist32(q, X, kept_idx[k])
         d32[k] = v
-        if v < v1:
-            v1, v2 = v, v1
-        elif v < v2:
-            v2 = v
+        v1, v2 = _keep_two(v, v1, v2)
     if n_kept == 1:
         v2 = v1
     # the exact two nearest are among the readings whose float32 distance is at most the
@@ -258,12 +263,8 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q
         r = math.sqrt(r2) if r2 > 0 else 0.0
     v1, v2 = math.inf, math.inf           # the two smallest kept scores
     for k in range(n_kept):
-        v = np.float64(cand_v[k])
         kept_idx[k] = cand_i[k]
-        if v < v1:
-            v1, v2 = v, v1
-        elif v < v2:
-            v2 = v
+        v1, v2 = _keep_two(np.float64(cand_v[k]), v1, v2)
     if n_kept == 1:
         v2 = v1
     j1, j2, e2 = _exact_two(q, X, cand_i, cand_v, n_kept, v2 + 2.0 * eps)
