@@ -120,6 +120,53 @@ def test_a_folder_written_before_policy_kind_and_online_resumes(tmp_path):
                show_progress=False)
 
 
+def _longer(budget):
+    return [o if not o.startswith("max_evals") else f"max_evals={budget}" for o in QUICK]
+
+
+def test_fitness_record_holds_every_evaluation_of_metrics(tmp_path):
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    record = np.load(tmp_path / "r/fitness.npy")
+    assert record.shape == (3, 2, 14) and record.dtype == np.float64
+    rows = [ln.split(",") for ln in (tmp_path / "r/metrics.csv").read_text().splitlines()[1:]]
+    for row in rows:             # best, mean and worst of each row are the record's
+        f = record[int(row[1]) - 1, int(row[0])]
+        assert (float(row[3]), float(row[5])) == (f.max(), f.min())
+        assert float(row[4]) == f.mean()
+
+
+@pytest.mark.parametrize("cut", [0, 1])
+def test_a_folder_without_checkpoint_replays_its_record_and_continues_bytewise(tmp_path, cut):
+    """A committed round keeps metrics.csv, best_genomes.csv, config.yaml and fitness.npy:
+    continued from them alone it ends with the bytes of a run never stopped (``cut``: a
+    kill after the metrics rows of a generation but before its record)."""
+    import shutil
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    for name in ("metrics.csv", "best_genomes.csv", "config.yaml", "fitness.npy"):
+        shutil.copy(tmp_path / "r" / name, kept / name)
+    if cut:                      # one generation more in metrics.csv than in the record
+        record = np.load(kept / "fitness.npy")
+        np.save(kept / "fitness.npy", record[:2])
+    evolve(compose(_longer(70)), kept, show_progress=False)
+    evolve(compose(_longer(70)), tmp_path / "fresh", show_progress=False)
+    for name in ("metrics.csv", "best_genomes.csv", "fitness.npy"):
+        assert (kept / name).read_bytes() == (tmp_path / "fresh" / name).read_bytes(), name
+    with pytest.raises(UserError, match="holds a run of another config.*seed"):
+        (kept / "checkpoint.pkl").unlink()
+        evolve(compose(_longer(70) + ["seed=3"]), kept, show_progress=False)
+
+
+def test_a_record_that_does_not_fit_the_config_is_a_clear_error(tmp_path):
+    evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+    (tmp_path / "r/checkpoint.pkl").unlink()
+    record = np.load(tmp_path / "r/fitness.npy")
+    np.save(tmp_path / "r/fitness.npy", record[:, :, :5])
+    with pytest.raises(UserError, match="records 2 runs of population 5.*2 of 14"):
+        evolve(compose(QUICK), tmp_path / "r", show_progress=False)
+
+
 def test_damaged_checkpoint_is_a_clear_error_and_keeps_metrics(tmp_path):
     evolve(compose(QUICK), tmp_path / "r", show_progress=False)
     metrics = (tmp_path / "r/metrics.csv").read_bytes()

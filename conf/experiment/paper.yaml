@@ -12,6 +12,9 @@ paper_grid: true
 sweep_name: paper
 hydra:
   mode: MULTIRUN
+  # the committed grid: the same command continues it on any machine (results/README.md)
+  sweep:
+    dir: results/paper
   sweeper:
     params:
       arena: empty,one_obstacle,two_obstacles

@@ -1,9 +1,17 @@
 """What a run folder holds, written so that a killed run resumes and loses nothing.
 
 Order of writes each generation: append the generation's rows to ``metrics.csv`` (and
-fsync), then replace ``checkpoint.pkl`` atomically; the checkpoint records the CSV's
-length.  On resume the CSV is cut back to that length, so rows of a generation that was
-written but not checkpointed are recomputed, identically, instead of duplicated.
+fsync), then ``fitness.npy``, then replace ``checkpoint.pkl`` atomically; the checkpoint
+records the CSV's length.  On resume the CSV is cut back to that length, so rows of a
+generation that was written but not checkpointed are recomputed, identically, instead of
+duplicated.
+
+``fitness.npy`` [generations, runs, popsize] (float64) is every fitness CMA-ES was told.
+The strategies are a deterministic function of it (each run draws from a stream of its
+own), so a folder without ``checkpoint.pkl`` (a few hundred KB to 2 MB) resumes by
+replaying it: ask, tell the recorded fitness, no simulation (``loop.replay``).  That is
+what a committed round keeps (``results/``): metrics.csv, best_genomes.csv, config.yaml
+and fitness.npy, 3 to 160 KB a job.
 """
 
 from __future__ import annotations
@@ -14,6 +22,7 @@ import io
 import os
 from pathlib import Path
 
+import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from embedrl.cache import atomic_write_bytes, dumps, loads
@@ -61,6 +70,7 @@ class RunFolder:
         self.checkpoint = self.path / "checkpoint.pkl"
         self.genomes = self.path / "best_genomes.csv"
         self.config = self.path / "config.yaml"
+        self.fitness = self.path / "fitness.npy"
 
     def prepare(self, cfg: DictConfig) -> None:
         """Create the folder (or check it can be written) and check a resumed config."""
@@ -73,7 +83,7 @@ class RunFolder:
             raise UserError(f"output folder {self.path} is not writable ({exc.strerror}); "
                             "choose another with hydra.run.dir=PATH") from None
         resolved = OmegaConf.to_container(cfg, resolve=True)
-        if self.config.is_file() and self.checkpoint.is_file():
+        if self.config.is_file() and (self.checkpoint.is_file() or self.fitness.is_file()):
             old = OmegaConf.to_container(OmegaConf.load(self.config), resolve=True)
             diff = config_difference(old, resolved)
             if diff:
@@ -100,8 +110,13 @@ class RunFolder:
                 fcntl.flock(handle, fcntl.LOCK_UN)
 
     def load(self) -> dict | None:
-        """The last checkpoint, with metrics.csv cut back to match it; None to start fresh."""
+        """The last checkpoint, with metrics.csv cut back to match it; ``{"replay":
+        fitness}`` where only the fitness record is left (a committed round); None to
+        start fresh."""
         if not self.checkpoint.is_file():
+            record = self.fitness_record()
+            if record is not None:
+                return {"replay": record}
             if self.metrics.exists():
                 self.metrics.unlink()  # rows without a checkpoint: the first generation reruns
             return None
@@ -120,6 +135,33 @@ class RunFolder:
             f.truncate(size)
         return state
 
+    def fitness_record(self) -> np.ndarray | None:
+        """fitness.npy [generations, runs, popsize], if the folder has one."""
+        if not self.fitness.is_file():
+            return None
+        try:
+            record = np.load(self.fitness, allow_pickle=False)
+            if record.ndim != 3:
+                raise ValueError(f"shape {list(record.shape)}")
+        except Exception as exc:
+            raise UserError(f"{self.fitness} is damaged ({exc}); delete the folder to start "
+                            "this run again") from None
+        return record
+
+    def cut_metrics(self, rows: int) -> int:
+        """Keep the header and the first ``rows`` rows of metrics.csv; returns its length."""
+        if not self.metrics.is_file():
+            raise UserError(f"{self.path} has {self.fitness.name} but no {self.metrics.name}; "
+                            "delete the folder to start this run again")
+        with open(self.metrics, "rb") as f:
+            lines = f.read().split(b"\n")
+        if len(lines) < rows + 1:
+            raise UserError(f"{self.metrics} has {max(len(lines) - 2, 0)} rows, fewer than the "
+                            f"{rows} that {self.fitness.name} records; delete the folder to "
+                            "start this run again")
+        atomic_write_bytes(self.metrics, b"\n".join(lines[:rows + 1]) + b"\n")
+        return self.metrics.stat().st_size
+
     def append_rows(self, rows: list[dict]) -> int:
         """Append rows (header first if new), fsync; returns the CSV's length in bytes."""
         buf = io.StringIO()
@@ -134,6 +176,10 @@ class RunFolder:
         return self.metrics.stat().st_size
 
     def save(self, state: dict) -> None:
+        if state.get("fitness") is not None:        # None: resumed from a folder without it
+            buf = io.BytesIO()
+            np.save(buf, np.stack(state["fitness"]), allow_pickle=False)
+            atomic_write_bytes(self.fitness, buf.getvalue())
         atomic_write_bytes(self.checkpoint, dumps({**state, "version": CHECKPOINT_VERSION}))
         lines = ["run,fitness," + ",".join(f"g{i}" for i in range(len(state["best_genome"][0])))]
         for r, (fit, genome) in enumerate(zip(state["best_so_far"], state["best_genome"],

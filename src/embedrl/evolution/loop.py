@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from embedrl.config import online_mode, validate
+from embedrl.config import UserError, online_mode, validate
 from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
@@ -111,12 +111,16 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
                     show_progress) -> Result:
     """From the folder's checkpoint (or the start) until every run has ``max_evals``."""
     state = folder.load()
-    if state is None:
-        state = {"generation": 0, "evaluations": 0, "csv_bytes": 0,
+    if state is None or "replay" in state:
+        recorded = None if state is None else state["replay"]
+        state = {"generation": 0, "evaluations": 0, "csv_bytes": 0, "fitness": [],
                  "strategies": [new_strategy(policy.n_params, cfg.es, cfg.seed, r)
                                 for r in range(cfg.runs)],
                  "best_so_far": [-math.inf] * cfg.runs,
                  "best_genome": [np.full(policy.n_params, float(cfg.es.x0))] * cfg.runs}
+        if recorded is not None:
+            replay(state, recorded, cfg, folder)
+    state.setdefault("fitness", None)     # None: a folder written before fitness.npy
     strategies = state["strategies"]
     popsize = strategies[0].popsize
     total_generations = math.ceil(cfg.max_evals / popsize)
@@ -135,15 +139,9 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
         successes = torch.cat([r.reached for r in results]).sum(dim=1).numpy().reshape(
             cfg.runs, popsize)
 
-        state["generation"] += 1
-        state["evaluations"] += popsize
         rows = []
-        for r, es in enumerate(strategies):
-            es.tell(list(genomes[r]), list(-fitness[r]))              # pycma minimises
+        for r, es in enumerate(tell(state, genomes, fitness)):
             best = int(np.argmax(fitness[r]))
-            if fitness[r, best] > state["best_so_far"][r]:
-                state["best_so_far"][r] = float(fitness[r, best])
-                state["best_genome"][r] = genomes[r, best].copy()
             rows.append({"run": r, "generation": state["generation"],
                          "evaluations": state["evaluations"], "best": fmt(fitness[r, best]),
                          "mean": fmt(fitness[r].mean()), "worst": fmt(fitness[r].min()),
@@ -160,6 +158,43 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     progress.close()
     return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
                   state["evaluations"], embedding, policy, arena, physics, state["embeddings"])
+
+
+def tell(state: dict, genomes: np.ndarray, fitness: np.ndarray) -> list:
+    """One generation's fitness [runs, popsize] to every run's CMA-ES, and the best so far
+    updated; returns the strategies.  The loop and ``replay`` share it, so a replayed run
+    is the run itself."""
+    state["generation"] += 1
+    state["evaluations"] += fitness.shape[1]
+    if state["fitness"] is not None:
+        state["fitness"].append(np.array(fitness, dtype=np.float64))
+    for r, es in enumerate(state["strategies"]):
+        es.tell(list(genomes[r]), list(-fitness[r]))              # pycma minimises
+        best = int(np.argmax(fitness[r]))
+        if fitness[r, best] > state["best_so_far"][r]:
+            state["best_so_far"][r] = float(fitness[r, best])
+            state["best_genome"][r] = genomes[r, best].copy()
+    return state["strategies"]
+
+
+def replay(state: dict, recorded: np.ndarray, cfg: DictConfig, folder: RunFolder) -> None:
+    """Rebuild a run's state from its fitness record [generations, runs, popsize] alone:
+    ask each generation's genomes, tell the recorded fitness (no simulation; pycma is a
+    deterministic function of its seed and what it was told).  metrics.csv is cut to the
+    replayed generations, so the run continues exactly where the record ends."""
+    if online_mode(cfg) != "off":
+        raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={cfg.online.mode}"
+                        " refits its embeddings from its robots' paths and cannot be replayed "
+                        "from fitness.npy")
+    popsize = state["strategies"][0].popsize
+    if recorded.shape[1:] != (cfg.runs, popsize):
+        raise UserError(f"{folder.fitness} records {recorded.shape[1]} runs of population "
+                        f"{recorded.shape[2]}, but the config asks for {cfg.runs} of {popsize}")
+    for fitness in recorded:
+        genomes = np.stack([np.array(es.ask()) for es in state["strategies"]])
+        tell(state, genomes, fitness)
+    state["csv_bytes"] = folder.cut_metrics(len(recorded) * cfg.runs)
+    log.info("replayed %d generations from %s", len(recorded), folder.fitness.name)
 
 
 def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record):
