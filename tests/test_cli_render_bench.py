@@ -42,3 +42,19 @@ def test_bench_evolve_prints_both_loops():
     for text in ("IBP.72", "Isomap.72.2", "KernelPCA.24.5", "fast / reference",
                  "neighbour hit rate", "reference us / step", "the three conditions together"):
         assert text in r.stdout, text
+
+
+def test_bench_evolve_after_splits_a_late_generation(tmp_path):
+    import os
+    env = {**os.environ, "EMBEDRL_CACHE": str(tmp_path)}
+    args = [sys.executable, "-m", "embedrl.bench", "evolve", "--after", "14", "--runs", "1",
+            "sim.max_steps=150", "collect.pool=3000", "collect.n_d=300"]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stderr
+    for text in ("after 14 evaluations", "Isomap.72.2 one_obstacle",
+                 "KernelPCA.24.5 two_obstacles", "in time-outs", "of it sonar us",
+                 "scan GEMM us", "Python us", "0 of 60"):
+        assert text in r.stdout, text
+    rows = [ln for ln in r.stdout.splitlines() if ln.startswith("| Isomap.72.2")]
+    assert rows[0].split("|")[2].strip() == "3"    # 14 evaluations: 2 generations of 12
+    assert list(tmp_path.glob("bench/*Isomap.72.2*/fitness.npy"))   # the runs it continued

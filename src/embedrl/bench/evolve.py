@@ -6,7 +6,13 @@ generations from CMA-ES's start) both loops evaluate every generation's genomes;
 gives seconds per generation, robot-steps per second, the speed-up, the incremental
 neighbour search's hit rate, and how many episodes ended differently.  The second table
 is the cost of a step with few robots (one genome's five examinations): the fixed cost per
-step that dominates a generation's long tail."""
+step that dominates a generation's long tail.
+
+``--after N`` times instead one generation after N evaluations, continuing the fast loop's
+own runs (evolved once into ``$EMBEDRL_CACHE/bench/``), and splits it: robot-steps in
+episodes that run to the time-out against the others; the fast loop's step kernel (and, of
+it, the sonar alone, replayed over the generation's recorded poses), the scans' GEMM and
+kernel, and the Python loop around them."""
 
 from __future__ import annotations
 
@@ -24,6 +30,11 @@ from embedrl.evolution.loop import ask_genomes, new_strategy
 from embedrl.policy import IBP
 from embedrl.sim import Arena
 
+# a late generation's two conditions (the grid's slowest kinds of tail)
+LATE = [
+    ["arena=one_obstacle", "embedding=isomap", "sensors=72", "dim=2"],
+    ["arena=two_obstacles", "embedding=kpca", "sensors=24", "dim=5"],
+]
 CONDITIONS = [
     ["arena=one_obstacle", "embedding=identity", "sensors=72"],
     ["arena=one_obstacle", "embedding=isomap", "sensors=72", "dim=2"],
@@ -91,15 +102,100 @@ def per_step_cost(method, genomes, arena, sensors, embedding, policy, physics) -
     return out
 
 
+def late_generation(overrides: list[str], after: int) -> dict:
+    """One generation after ``after`` evaluations, both loops, the fast one taken apart."""
+    from embedrl.evolution import evolve
+    from embedrl.evolution.checkpoint import RunFolder
+    from embedrl.paths import cache_dir
+    cfg = compose(overrides + [f"max_evals={after}"])
+    folder = cache_dir() / "bench" / f"{cfg.arena.name}_{cfg.method}_runs{cfg.runs}_{after}"
+    result = evolve(cfg, folder, show_progress=False)      # resumes: cheap the second time
+    state = RunFolder(folder).load()
+    genomes, flat = ask_genomes(state["strategies"], torch.device(cfg.device))
+    args = (flat, result.arena, int(cfg.sensors), result.embedding, result.policy,
+            result.physics)
+    timing: dict = {}
+    t0 = time.perf_counter()
+    fast = evaluate(*args, engine="fast", record=True, timing=timing)
+    t_fast = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    ref = evaluate(*args, engine="reference")
+    t_ref = time.perf_counter() - t0
+    e = fast.episodes
+    steps = int(e.robot_steps)
+    timeout = (e.steps == result.physics.max_steps) & ~e.reached & ~e.bumped
+    sonar = sonar_alone(e, result.arena, int(cfg.sensors), result.physics)
+    per = 1e6 / steps
+    differ = int(((ref.episodes.steps != e.steps) | (ref.episodes.reached != e.reached)).sum())
+    return {"condition": f"{cfg.method} {cfg.arena.name}",
+            "generation": state["generation"] + 1, "episodes": e.steps.numel(),
+            "robot-steps": steps,
+            "in time-outs": f"{float(e.steps[timeout].sum()) / steps:.0%}",
+            "reference s": t_ref, "fast s": t_fast, "fast / reference": t_ref / t_fast,
+            "fast us / robot-step": t_fast * per,
+            "step kernel us": timing["step"] * per, "of it sonar us": sonar * per,
+            "scans": int(timing["scans"]), "scan GEMM us": timing["gemm"] * per,
+            "scan kernel us": timing["scan"] * per,
+            "Python us": (t_fast - timing["step"] - timing["gemm"] - timing["scan"]) * per,
+            "hit rate": f"{fast.search.hit_rate:.3f}" if fast.search and fast.search.queries
+            else "-",
+            "episodes differing": f"{differ} of {e.steps.numel()}"}
+
+
+def sonar_alone(episodes, arena, n_sensors, physics) -> float:
+    """Seconds the fast loop's sonar kernel takes over a generation's recorded poses (every
+    robot at every step it ran), one thread, as in the step kernel."""
+    import numba
+
+    from embedrl.evolution import fast
+    from embedrl.sim.sonar import sensor_offsets
+    traj = np.ascontiguousarray(episodes.trajectory.numpy())
+    rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=np.float32)
+    offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()
+    B = traj.shape[1]
+    buffers = (np.empty((B, rects.shape[0]), np.float32), np.empty((B, 3, n_sensors), np.float32),
+               np.empty((B, n_sensors), np.float32))
+    consts = (rects, np.cos(offsets)[None, :], np.sin(offsets)[None, :], np.float32(physics.radius),
+              np.float32(physics.max_range), np.float32(torch.finfo(torch.float32).tiny ** 0.25),
+              np.float32(physics.radius + physics.max_range + 1e-3))
+    steps = episodes.steps.numpy()
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        fast.sonar_pass(traj, steps, 0, *consts, *buffers)           # compile
+        t0 = time.perf_counter()
+        for t in range(int(steps.max())):
+            fast.sonar_pass(traj, steps, t, *consts, *buffers)
+        return time.perf_counter() - t0
+    finally:
+        numba.set_num_threads(threads)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m embedrl.bench evolve", description=__doc__)
     ap.add_argument("--generations", type=int, default=2)
+    ap.add_argument("--after", type=int, default=0,
+                    help="time one generation after this many evaluations (0: from the start)")
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--device", default="cpu")
     ap.add_argument("overrides", nargs="*", help="config overrides for every condition "
                     "(sim.max_steps=200 collect.n_d=400 for a smoke run)")
     args = ap.parse_args(argv)
     extra = [f"runs={args.runs}", f"device={args.device}", *args.overrides]
+    if args.after:
+        late = [LATE[0] + extra, LATE[1] + extra]
+        rows = []
+        for overrides in late:
+            rows.append(late_generation(overrides, args.after))
+            print(f"  {rows[-1]['condition']}: {rows[-1]['fast s']:.1f} s", flush=True)
+        print(f"evolution bench: one generation after {args.after} evaluations, continuing the "
+              f"fast loop's runs; both loops on its genomes, device {args.device}, numba "
+              f"threads {_numba_threads()}; us are per robot-step")
+        cols = list(rows[0])
+        print(table(rows, cols[:9]))
+        print()
+        print(table(rows, [cols[0]] + cols[9:]))
+        return
     rows, steps = [], []
     for overrides in CONDITIONS:
         row, step = bench_condition(overrides + extra, args.generations)
@@ -117,6 +213,11 @@ def main(argv=None):
     mean = np.mean([r["fast / reference"] for r in rows])
     print(f"\nthe three conditions together: reference {total_ref:.3g} s, fast "
           f"{total_fast:.3g} s a generation: {total_ref / total_fast:.1f}x (mean {mean:.1f}x)")
+
+
+def _numba_threads() -> int:
+    import numba
+    return numba.get_num_threads()
 
 
 if __name__ == "__main__":

@@ -53,12 +53,14 @@ def resolve_engine(engine: str, embedding: Embedding | None, device) -> str:
 
 def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embedding | None,
              policy: IBP | Allocation, physics: Physics, record: bool = False,
-             engine: str = "auto", cached: int = 64) -> Evaluation:
+             engine: str = "auto", cached: int = 64, timing: dict | None = None
+             ) -> Evaluation:
     """Fitness of ``genomes`` [G, n_params] (on the simulation's device).
 
     ``record`` keeps every pose (for pictures); ``cached`` is the fast loop's K
-    (neighbours kept per robot).  An ``Allocation`` policy takes the raw readings of its
-    genomes' own sensor directions (``embedding`` None, ``sensors`` its k)."""
+    (neighbours kept per robot); ``timing`` collects the fast loop's split (``bench``).  An
+    ``Allocation`` policy takes the raw readings of its genomes' own sensor directions
+    (``embedding`` None, ``sensors`` its k)."""
     starts = arena.starts.to(genomes.device)
     S = starts.shape[0]
     G = genomes.shape[0]
@@ -74,7 +76,7 @@ def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embed
         from embedrl.evolution.fast import run_episodes_fast
         episodes, search = run_episodes_fast(arena, sensors, robot_starts, genomes, owner,
                                              policy, embedding, physics, cached, record,
-                                             directions)
+                                             directions, timing)
     else:
         def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
             y = sonar if embedding is None else embedding.transform(sonar)

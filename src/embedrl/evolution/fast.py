@@ -29,6 +29,7 @@ its own) and CUDA go to the reference loop: ``supports`` says which.
 from __future__ import annotations
 
 import math
+import time
 import weakref
 from dataclasses import dataclass
 
@@ -251,6 +252,22 @@ def _scan_and_act(pending, scores, q_norms, x_norm_max, XS, first, second, X, Y,
         action[b] = _ibp_action(genomes[owner[b]], y_buf[b], n_inst, Y.shape[1])
 
 
+@numba.njit(cache=True)
+def sonar_pass(trajectory, steps, t, rects, cos_o, sin_o, radius, max_range, tiny, reach,
+               rect_dist, ray_buf, readings):
+    """The step kernel's sonar (and bump distances) alone, for every robot still running at
+    step t of a recorded generation (trajectory [T + 1, B, 3]): ``bench evolve`` times it."""
+    fires = 0
+    for b in range(trajectory.shape[1]):
+        if t >= steps[b]:
+            continue
+        x, y, h = trajectory[t, b, 0], trajectory[t, b, 1], trajectory[t, b, 2]
+        _rect_distances(rects, x, y, radius, rect_dist[b])
+        fires += _sonar(x, h, y, rects, rect_dist[b], cos_o[0], sin_o[0], radius, max_range,
+                        tiny, reach, ray_buf[b, 0], ray_buf[b, 1], ray_buf[b, 2], readings[b])
+    return fires
+
+
 @numba.njit(cache=True, inline="always")
 def _rect_distances(rects, x, y, radius, out):
     """``sonar.rect_distance`` of one robot into out [R]; returns the bump test."""
@@ -264,6 +281,10 @@ def _rect_distances(rects, x, y, radius, out):
 
 
 # -- the loop --------------------------------------------------------------------------------
+def _no_clock() -> float:
+    return 0.0
+
+
 _SEARCHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -297,7 +318,8 @@ class _NoAnchors:
 def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
                       owner: torch.Tensor, policy: IBP | Allocation, embedding: Embedding | None,
                       physics: Physics | None = None, cached: int = 64, record: bool = False,
-                      directions: torch.Tensor | None = None) -> tuple[Episodes, SearchStats]:
+                      directions: torch.Tensor | None = None, timing: dict | None = None
+                      ) -> tuple[Episodes, SearchStats]:
     """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
 
     Parameters
@@ -313,6 +335,10 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     directions : Tensor [B, n_sensors], optional
         Each robot's own sensor angles from its heading (an ``Allocation`` policy's);
         ``embedding`` is then None (the raw readings are the policy's input).
+    timing : dict, optional
+        Adds the seconds spent in the step kernel, the scans' GEMM and the scan kernel
+        (keys ``step``, ``gemm``, ``scan``; the rest of the loop is Python), and the scans'
+        count (``scans``), for ``bench evolve --after``.
 
     Returns the same ``Episodes`` (reward, steps, reached, bumped, final_pose, robot_steps)
     and the neighbour search's statistics.
@@ -382,20 +408,27 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     # ~20 % slower (Isomap.72.2, 2 cores: 6.9 s against 5.6 s)
     torch_threads = torch.get_num_threads()
     torch.set_num_threads(1)
+    clock = time.perf_counter if timing is not None else _no_clock
+    spent = np.zeros(4)                    # step kernel, GEMM, scan kernel, scans
     try:
         for t in range(0, physics.max_steps + 1):
             # t = 0 only senses and acts for step 1; step t moves, tests, senses for t + 1
+            t0 = clock()
             running, n_pending = _step(running, t, physics.max_steps, pose, rect_dist, action,
                                        fires, steps, reached, bumped, *consts, kept_idx, kept_q,
                                        kept_r, n_kept, d32, ray_buf, y_buf, readings,
                                        counts, pending, mean, aug, q_norms)
+            t1 = clock()
+            spent[0] += t1 - t0
             if n_pending:
                 who = pending[:n_pending]
                 torch.mm(aug_t[:n_pending], search.aug_t, out=scores_t[:n_pending])
+                t2 = clock()
                 _scan_and_act(who, scores, q_norms, search.x_norm_max, distinct.X, distinct.first,
                               distinct.second, X, Y, clip, readings,
                               genomes_np, owner_np, policy.n_instances, kept_idx, kept_q,
                               kept_r, n_kept, d32, y_buf, action, counts)
+                spent += (0.0, t2 - t1, clock() - t2, n_pending)
             if record and t >= 1:
                 trajectory.append(pose.copy())
             if running.shape[0] == 0:
@@ -408,6 +441,9 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         raise
     finally:
         torch.set_num_threads(torch_threads)
+    if timing is not None:
+        for key, value in zip(("step", "gemm", "scan", "scans"), spent, strict=True):
+            timing[key] = timing.get(key, 0) + value
     final = pose
     final_t, steps_t, reached_t = torch.from_numpy(final), torch.from_numpy(steps), \
         torch.from_numpy(reached)
