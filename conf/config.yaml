@@ -16,6 +16,7 @@ runs: 3              # independent CMA-ES runs (each (seed, run) has a stream of
 max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
+objective: mean_best # what a run returns to an optimizing sweeper: mean_best, median_best, mean_last_best
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k
 method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode}}

@@ -40,7 +40,9 @@ def test_short_run_end_to_end(tmp_path):
         assert bsf == sorted(bsf)
     genomes = (run / "best_genomes.csv").read_text().splitlines()
     assert len(genomes) == 3 and len(genomes[1].split(",")) == 2 + 35
-    assert summary["method"] == "IBP.6"
+    # what an optimizing sweeper maximises: the mean over runs of their best fitness
+    final = {r[0]: float(r[6]) for r in rows if r[1] == "3"}
+    assert summary == sum(final.values()) / 2
 
 
 def test_same_seed_same_bytes_other_seed_differs(tmp_path):

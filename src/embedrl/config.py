@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import sys
 from collections.abc import Sequence
 
@@ -18,6 +19,8 @@ def _register_resolvers() -> None:
     from omegaconf import OmegaConf
 
     from embedrl.app.names import method_name
+    OmegaConf.register_new_resolver(
+        "digest", lambda text: hashlib.sha1(str(text).encode()).hexdigest()[:8], replace=True)
     OmegaConf.register_new_resolver(
         "method", lambda e, s, d, policy="ibp", k=0, online="off": method_name(
             str(e), int(s), int(d), str(policy), k, str(online)),
@@ -92,6 +95,11 @@ def validate(cfg: DictConfig, embedding: str | None = None) -> None:
     for key in ("runs", "max_evals"):
         if key in cfg:
             integer(key)
+    if "objective" in cfg:
+        from embedrl.app.objective import OBJECTIVES
+        if cfg.objective not in OBJECTIVES:
+            raise UserError(f"objective = {cfg.objective!r}: expected one of "
+                            f"{', '.join(OBJECTIVES)}")
     if "seed" in cfg:
         integer("seed", low=0)
     device = str(cfg.get("device", "cpu"))

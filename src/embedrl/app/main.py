@@ -17,6 +17,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from embedrl.app.names import in_paper_grid, is_condition
+from embedrl.app.objective import objective
 from embedrl.config import UserError, compose, run_cli, validate
 from embedrl.embedding.stage import embedding_name
 from embedrl.paths import conf_dir
@@ -28,8 +29,9 @@ _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "-
                "--shell-completion", "-sc", "--resolve", "--package", "-p"}
 
 
-def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
-    """Evolve, then draw; returns a summary (None for a job outside the paper's grid)."""
+def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None:
+    """Evolve, then draw; returns the run's ``objective`` (what an optimizing sweeper
+    maximises: ``objective.py``), None for a job outside the paper's grid."""
     from embedrl.evolution import evolve
     from embedrl.report.run_plots import write_run_pictures
 
@@ -43,11 +45,12 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> dict | None:
         return None
     result = evolve(cfg, out_dir)
     write_run_pictures(cfg, result)
-    best = max(result.best_so_far)
-    log.info("%s in %s: best fitness %.4f over %d runs after %d evaluations each; results in %s",
-             cfg.method, cfg.arena.name, best, len(result.best_so_far), result.evaluations,
-             out_dir)
-    return {"method": cfg.method, "best": best, "out_dir": str(out_dir)}
+    value = objective(str(cfg.get("objective", "mean_best")), result.folder.metrics)
+    log.info("%s in %s: best fitness %.4f over %d runs after %d evaluations each, %s %.4f; "
+             "results in %s", cfg.method, cfg.arena.name, max(result.best_so_far),
+             len(result.best_so_far), result.evaluations, cfg.get("objective", "mean_best"),
+             value, out_dir)
+    return value
 
 
 def _remove_empty_job_folder(folder: Path) -> None:
@@ -107,8 +110,17 @@ def app(cfg: DictConfig):
         sys.exit(130)
 
 
-def check_command_line(argv: list[str]) -> None:
-    """Compose and validate every value a sweep would take, before Hydra runs anything."""
+# Each trial of an optimizing sweeper (Optuna, Nevergrad) gets a folder of its own, named by
+# its trial number and a digest of its values (the values themselves are in its config.yaml):
+# trials that draw the same values are still two trials, and no trial resumes another's run.
+TRIAL_SUBDIR = ("${hydra:runtime.choices.arena}/${method}/"
+                "trial${hydra:job.num}_${digest:${hydra:job.override_dirname}}")
+
+
+def check_command_line(argv: list[str]) -> list[str]:
+    """Compose and validate every value a sweep would take, before Hydra runs anything.
+    Returns overrides to add: the per-trial folder under an optimizing sweeper (unless the
+    command names its own ``hydra.sweep.subdir``)."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
 
@@ -123,7 +135,11 @@ def check_command_line(argv: list[str]) -> None:
         if o.is_sweep_override():
             if not multirun:
                 raise UserError(f"{text}: a list of values needs -m (multirun)")
-            values = list(o.sweep_string_iterator())
+            if o.is_interval_sweep():       # an optimizer draws from it: check its ends
+                interval = o.value()
+                values = [str(interval.start), str(interval.end)]
+            else:
+                values = list(o.sweep_string_iterator())
             sweeps.append((o.get_key_element(), values))
             base.append(f"{o.get_key_element()}={values[0]}")
         else:
@@ -132,20 +148,40 @@ def check_command_line(argv: list[str]) -> None:
     variants = [(base, None)] + [
         ([f"{key}={v}" if b.split("=")[0] == key else b for b in base], (key, v, values[0]))
         for key, values in sweeps for v in values[1:]]
-    base_job = None
+    base_job, optimizing = None, False
     for overrides_, change in variants:
         cfg = compose(overrides_, keep_hydra=True)
+        # an experiment may sweep without -m (hydra.mode: MULTIRUN, the sweeper's own params)
+        sweeping = multirun or str(cfg.hydra.get("mode")) == "RunMode.MULTIRUN"
+        optimizing = sweeping and _optimizing(cfg)
         name = cfg.hydra.runtime.choices.get("embedding")
         if _skip_reason(cfg, name, multirun):  # the job would end at once: nothing to check
             continue
         validate(cfg, name)
-        _check_writable(Path(cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir))
-        if multirun:
+        _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
+        if multirun and not optimizing:     # an optimizer's trials each have a folder
             job = _folder_and_config(cfg)
             if change is None:
                 base_job = job
             elif base_job is not None:
                 _check_not_shared(base_job, job, *change)
+    own_subdir = any(o.get_key_element() == "hydra.sweep.subdir" for o in parsed)
+    if optimizing and not own_subdir and "job.num" not in _unresolved_subdir(cfg):
+        return [f"hydra.sweep.subdir='{TRIAL_SUBDIR}'"]
+    return []
+
+
+def _optimizing(cfg: DictConfig) -> bool:
+    """Whether the composed sweeper chooses its jobs' values itself (Optuna, Nevergrad...):
+    anything but Hydra's basic sweeper, which enumerates them."""
+    target = str(cfg.hydra.sweeper.get("_target_", ""))
+    return bool(target) and not target.endswith("BasicSweeper")
+
+
+def _unresolved_subdir(cfg: DictConfig) -> str:
+    """hydra.sweep.subdir as written (an experiment may name its trials' folders itself)."""
+    from omegaconf import OmegaConf
+    return str(OmegaConf.to_container(cfg.hydra.sweep, resolve=False).get("subdir", ""))
 
 
 def _folder_and_config(cfg: DictConfig) -> tuple[Path, dict]:
@@ -183,8 +219,10 @@ def _check_writable(folder: Path) -> None:
 def cli(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if not _INFO_FLAGS.intersection(a.split("=")[0] for a in argv):
-        status = run_cli(check_command_line, argv)
+        added: list[str] = []
+        status = run_cli(lambda a: added.extend(check_command_line(a)), argv)
         if status:
             return status
+        sys.argv = [sys.argv[0], *argv, *added]      # Hydra reads its overrides from argv
     app()
     return 0

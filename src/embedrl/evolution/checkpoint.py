@@ -32,7 +32,7 @@ COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so
            "successes"]
 CHECKPOINT_VERSION = 1
 # keys that may change between a run and its resumption (a larger budget continues it)
-RESUMABLE_CHANGES = {"max_evals"}
+RESUMABLE_CHANGES = {"max_evals", "objective"}   # objective: what the run returns, not what it is
 
 
 def config_difference(old: dict, new: dict) -> list[str]:
