@@ -22,8 +22,9 @@ def _register_resolvers() -> None:
     OmegaConf.register_new_resolver(
         "digest", lambda text: hashlib.sha1(str(text).encode()).hexdigest()[:8], replace=True)
     OmegaConf.register_new_resolver(
-        "method", lambda e, s, d, policy="ibp", k=0, online="off": method_name(
-            str(e), int(s), int(d), str(policy), k, str(online)),
+        "method", lambda e, s, d, policy="ibp", k=0, online="off", fault="none", p=0, fk=None,
+        sigma=0: method_name(str(e), int(s), int(d), str(policy), k, str(online), fault, p, fk,
+                             sigma),
         replace=True)
 
 
@@ -166,6 +167,8 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
         emb._check_params(sensors)
     if "online" in cfg:
         _validate_online(cfg, emb)
+    if "faults" in cfg:
+        faults_of(cfg).check_sensors(int(cfg.policy.k) if allocation else sensors)
     if "engine" in cfg:
         from embedrl.evolution.evaluate import ENGINES, resolve_engine
         kind, cached = cfg.engine.get("kind"), cfg.engine.get("cached")
@@ -175,6 +178,20 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             raise UserError(f"engine.cached = {cached!r}: expected an integer >= 2")
         if emb is not None or allocation:
             resolve_engine(kind, emb, cfg.get("device", "cpu"))  # fast where it cannot serve
+
+
+def faults_of(cfg: DictConfig):
+    """The ``faults`` group as a ``sim.faults.Faults`` (none where the config has none); a
+    bad value is a UserError naming it."""
+    from embedrl.sim.faults import Faults
+    if "faults" not in cfg:
+        return Faults()
+    f = cfg.faults
+    try:
+        return Faults(str(f.get("kind", "none")), f.get("p", 0.0), f.get("k"),
+                      f.get("sigma", 0.0))
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
 
 
 ONLINE_MODES = ("off", "align", "raw")

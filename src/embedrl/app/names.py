@@ -12,16 +12,30 @@ PAPER_DIMS = (10, 5, 2)
 
 
 def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0,
-                online: str = "off") -> str:
+                online: str = "off", fault: str = "none", p=0.0, fault_k=None,
+                sigma=0.0) -> str:
     """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``, ``Alloc.4`` (evolved sensor
-    allocation: no embedding), ``Isomap.72.2+align`` (refitted online); a plugin keeps its
-    own name."""
+    allocation: no embedding), ``Isomap.72.2+align`` (refitted online),
+    ``Isomap.72.2+noise0.05`` (evolved under sonar faults); a plugin keeps its own name."""
     if policy == "allocation":
-        return f"Alloc.{k}"
-    if embedding == "identity":
-        return f"IBP.{sensors}"
-    name = f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
-    return name if online in ("off", "False") else f"{name}+{online}"
+        name = f"Alloc.{k}"
+    elif embedding == "identity":
+        name = f"IBP.{sensors}"
+    else:
+        name = f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
+    if online not in ("off", "False"):
+        name = f"{name}+{online}"
+    return name + fault_legend(fault, p, fault_k, sigma)
+
+
+def fault_legend(kind: str, p, k, sigma) -> str:
+    """+noise0.05, +dead0.1, +deadk3 (exactly k sonars), +dropout0.05; none: nothing."""
+    try:
+        from embedrl.sim.faults import Faults
+        return Faults(str(kind), float(p), None if k in (None, "None") else int(k),
+                      float(sigma)).legend()
+    except (ValueError, TypeError):
+        return f"+{kind}"             # a bad value: validate() names it before any run
 
 
 def is_condition(embedding: str, sensors, dim) -> bool:

@@ -45,19 +45,23 @@ def config_difference(old: dict, new: dict) -> list[str]:
     return sorted(k for k in set(old) | set(new) if k not in ignored and old.get(k) != new.get(k))
 
 
-# ``conf/online/off.yaml``: what every run did before the online group existed
+# ``conf/online/off.yaml`` and ``conf/faults/none.yaml``: what every run did before the
+# online and faults groups existed
 _ONLINE_BEFORE = {"mode": "off", "every": 5, "fresh": 300}
+_FAULTS_BEFORE = {"kind": "none", "p": 0.0, "k": None, "sigma": 0.0}
 
 
 def _with_defaults(config: dict) -> dict:
     """Keys added since a folder's run was written, at the value that run had: folders
-    written before ``policy.kind`` existed ran the IBP, and before ``online`` existed they
-    fitted the embedding once (both issue 10)."""
+    written before ``policy.kind`` existed ran the IBP, before ``online`` existed they
+    fitted the embedding once, and before ``faults`` their sonars never failed."""
     policy = config.get("policy")
     if isinstance(policy, dict) and "kind" not in policy:
         config = {**config, "policy": {**policy, "kind": "ibp"}}
     if "policy" in config and "online" not in config:
         config = {**config, "online": dict(_ONLINE_BEFORE)}
+    if "policy" in config and "faults" not in config:
+        config = {**config, "faults": dict(_FAULTS_BEFORE)}
     return config
 
 

@@ -21,6 +21,7 @@ from embedrl.embedding import Embedding
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics, run_episodes
+from embedrl.sim.faults import Faults, episode_key
 
 ENGINES = ("auto", "fast", "reference")
 
@@ -53,12 +54,14 @@ def resolve_engine(engine: str, embedding: Embedding | None, device) -> str:
 
 def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embedding | None,
              policy: IBP | Allocation, physics: Physics, record: bool = False,
-             engine: str = "auto", cached: int = 64, timing: dict | None = None
+             engine: str = "auto", cached: int = 64, timing: dict | None = None,
+             faults: Faults | None = None, fault_keys: torch.Tensor | None = None
              ) -> Evaluation:
     """Fitness of ``genomes`` [G, n_params] (on the simulation's device).
 
     ``record`` keeps every pose (for pictures); ``cached`` is the fast loop's K
-    (neighbours kept per robot); ``timing`` collects the fast loop's split (``bench``).  An
+    (neighbours kept per robot); ``timing`` collects the fast loop's split (``bench``);
+    ``faults`` with ``fault_keys`` [G * S] (``fault_keys``) the sonar faults.  An
     ``Allocation`` policy takes the raw readings of its genomes' own sensor directions
     (``embedding`` None, ``sensors`` its k)."""
     starts = arena.starts.to(genomes.device)
@@ -76,14 +79,24 @@ def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embed
         from embedrl.evolution.fast import run_episodes_fast
         episodes, search = run_episodes_fast(arena, sensors, robot_starts, genomes, owner,
                                              policy, embedding, physics, cached, record,
-                                             directions, timing)
+                                             directions, timing, faults, fault_keys)
     else:
         def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
             y = sonar if embedding is None else embedding.transform(sonar)
             return policy.act_per_robot(genomes, owner[robots], y)
 
         episodes = run_episodes(arena, sensors, robot_starts, act, physics, record=record,
-                                directions=directions)
+                                directions=directions, faults=faults, fault_keys=fault_keys)
     fitness = episodes.reward.double().view(G, S).sum(dim=1)
     return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes, engine,
                       search)
+
+
+def fault_keys(seed: int, generation: int, runs: int, popsize: int, starts: int,
+               device="cpu") -> torch.Tensor:
+    """[runs * popsize * starts] the episode keys of a generation's batch (robot b: genome
+    b // starts of the flat population, run genome // popsize): the faults of an episode
+    depend on its indices only."""
+    b = torch.arange(runs * popsize * starts, device=device)
+    genome = b // starts
+    return episode_key(seed, genome // popsize, generation, genome % popsize, b % starts)

@@ -53,6 +53,7 @@ from embedrl.embedding.incremental import (
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics
+from embedrl.sim.faults import Faults, chosen_nb, fault_nb
 from embedrl.sim.sonar import rect_distance, sensor_offsets
 from embedrl.sim.world import evaluation
 
@@ -119,9 +120,10 @@ def _translate(q, X, Y, i1, i2, clip, y):
 
 @numba.njit(cache=True, inline="always")
 def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny, reach,
-           inv_c, inv_s, t_hit, out):
+           inv_c, inv_s, t_hit, out, fault, p, sigma, key, index, chosen):
     """Readings / range of one robot into ``out`` [N]; returns whether a sensor fires.
-    The slab test of ``sim.sonar._first_hit`` on the rectangles within reach."""
+    The slab test of ``sim.sonar._first_hit`` on the rectangles within reach, then the
+    fault (``sim.faults``: code ``fault``, 0 none) of reading ``index`` of its episode."""
     N = out.shape[0]
     ch, sh = math.cos(np.float64(h)), math.sin(np.float64(h))
     for k in range(N):
@@ -146,6 +148,8 @@ def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny,
     fires = False
     for k in range(N):
         reading = min(max(t_hit[k] - radius, np.float32(0.0)), max_range)
+        if fault:
+            reading = fault_nb(fault, p, sigma, key, index, k, chosen[k], reading, max_range)
         fires |= reading < max_range
         out[k] = reading / max_range
     return fires
@@ -155,8 +159,9 @@ def _sonar(x, h, pos_y, rects, rect_dist, cos_o, sin_o, radius, max_range, tiny,
 def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached, bumped,
           rects, goal_x, dt, speed_free, speed_sensing, cos_o, sin_o, radius, max_range,
           tiny, reach, identity, X, Y, XS, first, second, clip, genomes, owner, n_inst,
-          anchor_idx, anchor_r, anchor_n, kept_idx, kept_q, kept_r, n_kept,
-          d32, ray_buf, y_buf, readings, counts, pending, mean, aug, q_norms):
+          anchor_idx, anchor_r, anchor_n, fault, fault_p, fault_sigma, fault_keys, chosen,
+          kept_idx, kept_q, kept_r, n_kept, d32, ray_buf, y_buf, readings, counts, pending,
+          mean, aug, q_norms):
     """One step for every running robot.  At t >= 1: move with the action of step t, then
     bump, goal, time-out (the episode ends at step t).  Then, for the robots still running,
     read the sonars and act for step t + 1: identity at once, a reduction where the kept
@@ -194,7 +199,8 @@ def _step(running, t, max_steps, pose, rect_dist, action, fires, steps, reached,
         o = b if cos_o.shape[0] > 1 else 0        # each robot's own directions, or shared
         f = _sonar(pose[b, 0], pose[b, 2], pose[b, 1], rects, rect_dist[b], cos_o[o], sin_o[o],
                    radius, max_range, tiny, reach, ray_buf[b, 0], ray_buf[b, 1],
-                   ray_buf[b, 2], readings[b])
+                   ray_buf[b, 2], readings[b], fault, fault_p, fault_sigma, fault_keys[b], t,
+                   chosen[b])
         fires[b] = f
         counts[b, 4] = 0                          # 1: waits for a scan
         if not f:
@@ -264,7 +270,8 @@ def sonar_pass(trajectory, steps, t, rects, cos_o, sin_o, radius, max_range, tin
         x, y, h = trajectory[t, b, 0], trajectory[t, b, 1], trajectory[t, b, 2]
         _rect_distances(rects, x, y, radius, rect_dist[b])
         fires += _sonar(x, h, y, rects, rect_dist[b], cos_o[0], sin_o[0], radius, max_range,
-                        tiny, reach, ray_buf[b, 0], ray_buf[b, 1], ray_buf[b, 2], readings[b])
+                        tiny, reach, ray_buf[b, 0], ray_buf[b, 1], ray_buf[b, 2], readings[b],
+                        0, 0.0, 0.0, 0, 0, ray_buf[b, 0] < 0)
     return fires
 
 
@@ -309,6 +316,18 @@ def _search_of(embedding: Embedding, n_sensors: int, cached: int):
     return built[1]
 
 
+def _fault_operands(faults: Faults | None, keys: torch.Tensor | None, B: int, n_sensors: int):
+    """(code, p, sigma, keys [B], chosen [B, N]) for the kernels (code 0: no faults)."""
+    if faults is None or not faults.active:
+        return 0, 0.0, 0.0, np.zeros(B, np.int64), np.zeros((B, n_sensors), np.bool_)
+    keys = np.ascontiguousarray(keys.cpu().numpy(), dtype=np.int64)
+    chosen = np.zeros((B, n_sensors), np.bool_)
+    k = -1 if faults.k is None else int(faults.k)
+    for b in range(B):
+        chosen_nb(faults.code, float(faults.p), k, keys[b], n_sensors, chosen[b])
+    return faults.code, float(faults.p), float(faults.sigma), keys, chosen
+
+
 class _NoAnchors:
     """Identity needs no search: one-row placeholders for the kernels' arguments."""
     idx = np.zeros((1, 1), np.int64)
@@ -318,7 +337,8 @@ class _NoAnchors:
 def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
                       owner: torch.Tensor, policy: IBP | Allocation, embedding: Embedding | None,
                       physics: Physics | None = None, cached: int = 64, record: bool = False,
-                      directions: torch.Tensor | None = None, timing: dict | None = None
+                      directions: torch.Tensor | None = None, timing: dict | None = None,
+                      faults: Faults | None = None, fault_keys: torch.Tensor | None = None
                       ) -> tuple[Episodes, SearchStats]:
     """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
 
@@ -335,6 +355,9 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     directions : Tensor [B, n_sensors], optional
         Each robot's own sensor angles from its heading (an ``Allocation`` policy's);
         ``embedding`` is then None (the raw readings are the policy's input).
+    faults, fault_keys : Faults and Tensor [B] int64, optional
+        Sonar faults drawn from each episode's key (``sim.faults``; the same draws as
+        ``run_episodes``).
     timing : dict, optional
         Adds the seconds spent in the step kernel, the scans' GEMM and the scan kernel
         (keys ``step``, ``gemm``, ``scan``; the rest of the loop is Python), and the scans'
@@ -398,7 +421,7 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
               identity, X, Y, distinct.X, distinct.first, distinct.second,
               clip,
               genomes_np, owner_np, policy.n_instances, anchors.idx, anchors.r,
-              anchors.n)
+              anchors.n, *_fault_operands(faults, fault_keys, B, n_sensors))
     # the first distances, for the first step's culling (later steps keep the bump test's)
     rect_dist[:] = rect_distance(torch.from_numpy(rects), torch.from_numpy(pose[:, :2])).numpy()
     running = np.arange(B, dtype=np.int64)

@@ -22,11 +22,11 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from embedrl.config import UserError, online_mode, validate
+from embedrl.config import UserError, faults_of, online_mode, validate
 from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
-from embedrl.evolution.evaluate import evaluate
+from embedrl.evolution.evaluate import evaluate, fault_keys
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
@@ -134,7 +134,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
         genomes, flat = ask_genomes(strategies, device)
         refit_now = online != "off" and (state["generation"] + 1) % cfg.online.every == 0
         results = evaluate_runs(flat, state["embeddings"] or [embedding], arena, cfg, policy,
-                                physics, refit_now)
+                                physics, refit_now, state["generation"] + 1)
         fitness = torch.cat([r.fitness for r in results]).numpy().reshape(cfg.runs, popsize)
         successes = torch.cat([r.reached for r in results]).sum(dim=1).numpy().reshape(
             cfg.runs, popsize)
@@ -197,15 +197,28 @@ def replay(state: dict, recorded: np.ndarray, cfg: DictConfig, folder: RunFolder
     log.info("replayed %d generations from %s", len(recorded), folder.fitness.name)
 
 
-def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record):
+def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record, generation):
     """One batch while the runs share an embedding; one per run once online refits gave
-    each its own.  ``record`` keeps the poses (the refits sample readings from them)."""
-    kw = dict(record=record, engine=str(cfg.engine.kind), cached=int(cfg.engine.cached))
+    each its own.  ``record`` keeps the poses (the refits sample readings from them); the
+    sonar faults of ``cfg.faults`` are drawn from each episode's indices (``generation``:
+    the one being evaluated)."""
+    faults = faults_of(cfg)
+    keys = None
+    if faults.active:
+        S = arena.starts.shape[0]
+        keys = fault_keys(int(cfg.seed), generation, cfg.runs, flat.shape[0] // cfg.runs, S,
+                          flat.device)
+    kw = dict(record=record, engine=str(cfg.engine.kind), cached=int(cfg.engine.cached),
+              faults=faults)
     if len(embeddings) == 1:
-        return [evaluate(flat, arena, int(cfg.sensors), embeddings[0], policy, physics, **kw)]
+        return [evaluate(flat, arena, int(cfg.sensors), embeddings[0], policy, physics,
+                         fault_keys=keys, **kw)]
     per_run = flat.shape[0] // len(embeddings)
+    robots = per_run * arena.starts.shape[0]
     return [evaluate(flat[r * per_run:(r + 1) * per_run], arena, int(cfg.sensors), emb, policy,
-                     physics, **kw) for r, emb in enumerate(embeddings)]
+                     physics, fault_keys=None if keys is None
+                     else keys[r * robots:(r + 1) * robots], **kw)
+            for r, emb in enumerate(embeddings)]
 
 
 def refit_runs(results, embeddings, state, arena, cfg, physics, mode):

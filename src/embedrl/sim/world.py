@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import torch
 
 from embedrl.sim.arena import ROBOT_RADIUS, Arena
+from embedrl.sim.faults import Faults
 from embedrl.sim.sonar import MAX_RANGE, rect_distance, sonar_from_distances
 
 
@@ -103,7 +104,8 @@ ActFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
                  physics: Physics = Physics(), record: bool = False,
                  on_step: Callable[[int, int], None] | None = None,
-                 directions: torch.Tensor | None = None) -> Episodes:
+                 directions: torch.Tensor | None = None, faults: Faults | None = None,
+                 fault_keys: torch.Tensor | None = None) -> Episodes:
     """Run a batch of episodes to their end.
 
     Parameters
@@ -121,6 +123,9 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
         Progress hook.
     directions : Tensor [B, n_sensors], optional
         Each robot's own sensor angles relative to its heading (``cast_sonar``).
+    faults, fault_keys : Faults and Tensor [B] int64, optional
+        Sonar faults, drawn from each episode's key (``sim.faults``), applied to the
+        readings before the fires test and the policy.
 
     Order inside a step (SPEC): read sonars, act, move, then test bump, goal, time-out.
     """
@@ -142,6 +147,8 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
         readings = sonar_from_distances(rects, p[:, :2], p[:, 2], n_sensors, distances,
                                         physics.radius, physics.max_range,
                                         None if directions is None else directions[running])
+        if faults is not None and faults.active:        # reading t - 1: after t - 1 moves
+            readings = faults.apply(readings, fault_keys[running], t - 1, physics.max_range)
         fires = (readings < physics.max_range).any(dim=1)
         sensing = torch.nonzero(fires).squeeze(1)
         if sensing.numel():

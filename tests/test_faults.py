@@ -1,0 +1,189 @@
+"""Sonar faults: the rules against an independent reference, the same draws on both loops
+and any batch layout, and the one-line errors."""
+
+import math
+import subprocess
+import sys
+
+import numba
+import numpy as np
+import pytest
+import torch
+
+from embedrl.config import compose
+from embedrl.embedding.stage import fitted_embedding
+from embedrl.evolution.evaluate import evaluate, fault_keys
+from embedrl.evolution.loop import ask_genomes, new_strategy
+from embedrl.policy import IBP
+from embedrl.sim import Arena, Physics
+from embedrl.sim import faults as F
+from embedrl.sim.faults import Faults
+
+SMALL = ["collect.pool=3000", "collect.n_d=400"]
+RANGE = 1.5
+
+
+# -- an independent reference of the rules: plain Python ints and floats ------------------------
+def ref_fmix(h):
+    h ^= h >> 16
+    h = (h * 0x85EBCA6B) % 2**32
+    h ^= h >> 13
+    h = (h * 0xC2B2AE35) % 2**32
+    return h ^ (h >> 16)
+
+
+def ref_mix(h, v):
+    return ref_fmix(((h ^ ((v * 0x9E3779B1) % 2**32)) + 0x7F4A7C15) % 2**32)
+
+
+def ref_uniform(key, salt, index, sensor):
+    return (ref_mix(ref_mix(ref_mix(key, salt), index), sensor) >> 8) / 2**24
+
+
+def ref_key(seed, run, generation, genome, start):
+    h = 0x2545F491
+    for v in (seed, run, generation, genome, start):
+        h = ref_mix(h, v)
+    return h
+
+
+def ref_reading(kind, p, k, sigma, key, index, sensor, n, reading):
+    """SPEC's rule for one reading (metres) of sensor ``sensor`` of n."""
+    u = [ref_uniform(key, F.CHOOSE, 0, s) for s in range(n)]
+    if k is None:
+        chosen = u[sensor] < p
+    else:
+        chosen = sensor in sorted(range(n), key=lambda s: (u[s], s))[:k]
+    if kind == "dead":
+        return RANGE if chosen else reading
+    if kind == "stuck":
+        return np.float32(ref_uniform(key, F.STUCK, 0, sensor) * RANGE) if chosen else reading
+    if kind == "dropout":
+        return RANGE if ref_uniform(key, F.DROP, index, sensor) < p else reading
+    r = ref_uniform(key, F.NOISE_R, index, sensor) + 2**-24
+    a = ref_uniform(key, F.NOISE_A, index, sensor)
+    z = math.sqrt(-2 * math.log(r)) * math.cos(2 * math.pi * a)
+    return min(max(np.float32(reading) + np.float32(sigma * z), np.float32(0)), np.float32(RANGE))
+
+
+def test_the_hash_is_the_reference_on_torch_and_in_numba():
+    rng = np.random.default_rng(0)
+    idx = rng.integers(0, 2**20, size=(200, 5))
+    keys = F.episode_key(*[torch.from_numpy(idx[:, i]) for i in range(5)])
+    compiled = numba.njit(lambda a, b, c, d, e: F.episode_key(a, b, c, d, e))
+    for row, key in zip(idx, keys.tolist(), strict=True):
+        assert key == ref_key(*row.tolist()) == compiled(*row.tolist())
+    u = F.uniform(keys[:, None], F.NOISE_A, 77, torch.arange(9)).double()
+    u_nb = numba.njit(lambda k, s: F.uniform(k, F.NOISE_A, 77, s))
+    for b in range(0, 200, 17):
+        for s in range(9):
+            assert float(u[b, s]) == ref_uniform(int(keys[b]), F.NOISE_A, 77, s) \
+                == u_nb(int(keys[b]), s)
+
+
+@pytest.mark.parametrize("faults", [Faults("dead", p=0.3), Faults("dead", k=4),
+                                    Faults("stuck", p=0.3), Faults("stuck", k=2),
+                                    Faults("noise", sigma=0.2), Faults("dropout", p=0.25)])
+def test_faulty_readings_follow_the_rules(faults):
+    n, B = 12, 40
+    keys = F.episode_key(3, torch.arange(B) % 4, 9, torch.arange(B) // 4, 2)
+    readings = torch.rand(B, n, generator=torch.Generator().manual_seed(1)) * RANGE
+    readings[:, ::5] = RANGE                      # some sonars see nothing
+    for index in (0, 7):
+        out = faults.apply(readings, keys, index, RANGE)
+        for b in range(0, B, 7):
+            for s in range(n):
+                want = ref_reading(faults.kind, faults.p, faults.k, faults.sigma, int(keys[b]),
+                                   index, s, n, float(readings[b, s]))
+                assert float(out[b, s]) == pytest.approx(float(want), abs=2e-7), (b, s)
+        if faults.k is not None:                  # exactly k sonars, the same every step
+            assert ((out != readings).sum(dim=1) <= faults.k).all()
+            assert (faults.chosen(keys, n).sum(dim=1) == faults.k).all()
+
+
+def test_fault_rates_and_persistence():
+    n, B = 24, 4000
+    keys = F.episode_key(0, 0, 1, torch.arange(B), 0)
+    readings = torch.full((B, n), 0.75)
+    dead = Faults("dead", p=0.1)
+    a, b = dead.apply(readings, keys, 0, RANGE), dead.apply(readings, keys, 500, RANGE)
+    assert torch.equal(a, b)                      # dead for the whole episode
+    assert abs(float((a == RANGE).float().mean()) - 0.1) < 0.01
+    drop = Faults("dropout", p=0.1)
+    a, b = drop.apply(readings, keys, 0, RANGE), drop.apply(readings, keys, 1, RANGE)
+    assert abs(float((a == RANGE).float().mean()) - 0.1) < 0.01
+    assert not torch.equal(a, b)                  # drawn again every step
+    noisy = Faults("noise", sigma=0.05).apply(readings, keys, 3, RANGE) - 0.75
+    assert abs(float(noisy.mean())) < 0.002 and abs(float(noisy.std()) - 0.05) < 0.002
+    stuck = Faults("stuck", p=1.0).apply(readings, keys, 3, RANGE)
+    assert abs(float(stuck.mean()) - 0.75) < 0.01 and float(stuck.min()) >= 0
+
+
+def _setup(arena, embedding, sensors, runs=3):
+    cfg = compose([f"arena={arena}", f"embedding={embedding}", f"sensors={sensors}", "dim=2",
+                   f"runs={runs}", *SMALL])
+    emb, _ = fitted_embedding(cfg)
+    policy = IBP(5, emb.dim)
+    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(runs)]
+    _, genomes = ask_genomes(strategies, torch.device("cpu"))
+    return Arena.from_config(cfg.arena), emb, policy, genomes, strategies[0].popsize
+
+
+@pytest.mark.parametrize("faults", [Faults("dead", p=0.15), Faults("stuck", k=2),
+                                    Faults("noise", sigma=0.05), Faults("dropout", p=0.1)])
+@pytest.mark.parametrize("embedding, sensors", [("isomap", 24), ("identity", 6)])
+def test_both_loops_give_the_same_episodes_under_faults(faults, embedding, sensors):
+    arena, emb, policy, genomes, popsize = _setup("two_obstacles", embedding, sensors)
+    physics = Physics(max_steps=800)
+    keys = fault_keys(0, 1, 3, popsize, 5)
+    ref = evaluate(genomes, arena, sensors, emb, policy, physics, engine="reference",
+                   faults=faults, fault_keys=keys).episodes
+    fast = evaluate(genomes, arena, sensors, emb, policy, physics, engine="fast",
+                    faults=faults, fault_keys=keys).episodes
+    differ = (ref.steps != fast.steps) | (ref.reached != fast.reached) | \
+        (ref.bumped != fast.bumped)
+    assert int(differ.sum()) <= 2, int(differ.sum())
+    clean = evaluate(genomes, arena, sensors, emb, policy, physics, engine="fast").episodes
+    assert not torch.equal(clean.steps, fast.steps)      # the faults changed something
+
+
+def test_faults_depend_on_the_episode_not_on_the_batch():
+    arena, emb, policy, genomes, popsize = _setup("one_obstacle", "isomap", 24)
+    physics, faults = Physics(max_steps=600), Faults("dropout", p=0.2)
+    keys = fault_keys(0, 4, 3, popsize, 5)
+    whole = evaluate(genomes, arena, 24, emb, policy, physics, faults=faults, fault_keys=keys)
+    order = torch.randperm(genomes.shape[0], generator=torch.Generator().manual_seed(0))
+    robots = (order[:, None] * 5 + torch.arange(5)).reshape(-1)
+    part = evaluate(genomes[order], arena, 24, emb, policy, physics, faults=faults,
+                    fault_keys=keys[robots], engine="reference")
+    assert torch.equal(part.episodes.steps, whole.episodes.steps[robots]) or \
+        int((part.episodes.steps != whole.episodes.steps[robots]).sum()) <= 2
+
+
+def test_evolving_under_noise_repeats_and_is_named(tmp_path):
+    from embedrl.evolution import evolve
+    run = ["arena=one_obstacle", "embedding=identity", "sensors=6", "runs=2", "max_evals=28",
+           "sim.max_steps=500", "faults=noise", "faults.sigma=0.05", *SMALL]
+    a = evolve(compose(run), tmp_path / "a", show_progress=False)
+    b = evolve(compose(run), tmp_path / "b", show_progress=False)
+    assert (tmp_path / "a/metrics.csv").read_bytes() == (tmp_path / "b/metrics.csv").read_bytes()
+    clean = evolve(compose([o for o in run if not o.startswith("faults")]), tmp_path / "c",
+                   show_progress=False)
+    assert a.best_so_far != clean.best_so_far and b.best_so_far == a.best_so_far
+    assert compose(run).method == "IBP.6+noise0.05"
+
+
+@pytest.mark.parametrize("override, message", [
+    ("faults.p=1.5", "faults.p = 1.5: expected a probability in [0, 1]"),
+    ("faults.k=-1", "faults.k = -1: expected null (use faults.p) or an integer >= 0"),
+    ("faults.k=7", "faults.k = 7: more than the 6 sonars"),
+    ("faults.sigma=-0.1", "faults.sigma = -0.1: expected a number >= 0 (metres)"),
+    ("faults.kind=melted", "faults.kind = 'melted': expected one of none, dead, stuck"),
+])
+def test_bad_fault_values_are_one_line(tmp_path, override, message):
+    r = subprocess.run([sys.executable, "-m", "embedrl", "faults=dead", override,
+                        "embedding=identity", "sensors=6", f"hydra.run.dir={tmp_path / 'r'}"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert r.stderr.strip().count("\n") == 0 and message in r.stderr
+    assert not (tmp_path / "r").exists()
