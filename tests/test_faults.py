@@ -187,3 +187,54 @@ def test_bad_fault_values_are_one_line(tmp_path, override, message):
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
     assert r.stderr.strip().count("\n") == 0 and message in r.stderr
     assert not (tmp_path / "r").exists()
+
+
+def _evaluate(*args):
+    return subprocess.run([sys.executable, "-m", "embedrl.evaluate", *map(str, args)],
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
+    import csv
+
+    from embedrl.evolution import evolve
+    run = ["arena=one_obstacle", "embedding=isomap", "sensors=24", "runs=3", "max_evals=24",
+           "sim.max_steps=600", *SMALL]
+    evolve(compose(run), tmp_path / "sweep/one_obstacle/Isomap.24.2/seed0", show_progress=False)
+    folder = tmp_path / "sweep"
+    r = _evaluate(folder, "faults=none")
+    assert r.returncode == 0, r.stderr
+    recorded = [float(line.split(",")[1]) for line in
+                (folder / "one_obstacle/Isomap.24.2/seed0/best_genomes.csv").read_text()
+                .splitlines()[1:]]
+    rows = list(csv.DictReader(open(folder / "robustness.csv")))
+    assert [float(r["fitness"]) for r in rows] == recorded          # exactly, run by run
+    r = _evaluate(folder, "faults=dead", "faults.p=0,0.3,1", "draws=4")
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(folder / "robustness.csv")))
+    dead = [r for r in rows if r["kind"] == "dead"]
+    assert len(dead) == 9 and {r["draws"] for r in dead} == {"4"}
+    assert len([r for r in rows if r["kind"] == "none"]) == 3      # the earlier rows kept
+    by_level = {lv: [float(r["fitness"]) for r in dead if float(r["level"]) == lv]
+                for lv in (0.0, 0.3, 1.0)}
+    assert by_level[0.0] == recorded       # p = 0: no sonar dies, whatever the draw
+    assert all(float(r["successes"]) == 0 for r in dead if float(r["level"]) == 1.0)
+    assert (folder / "robustness_dead.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, message", [
+    (["faults=dead", "faults.p=0,1.5"], "faults.p = 1.5: expected a probability in [0, 1]"),
+    (["faults=stuck", "faults.k=30"], "faults.k = 30: more than the 6 sonars"),
+    (["faults=noise", "faults.sigma=-1"], "faults.sigma = -1.0: expected a number >= 0"),
+    (["faults=rust", "faults.p=0.1"], "faults = 'rust': expected one of none, dead"),
+    (["faults=dead", "faults.p=0.1", "methods=IBP.72"], "no finished run under"),
+])
+def test_evaluate_refuses_bad_values_and_writes_nothing(tmp_path, args, message):
+    from embedrl.evolution import evolve
+    run = ["arena=empty", "embedding=identity", "sensors=6", "runs=1", "max_evals=12",
+           "sim.max_steps=200", *SMALL]
+    evolve(compose(run), tmp_path / "r", show_progress=False)
+    r = _evaluate(tmp_path / "r", *args)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert message in r.stderr and r.stderr.strip().count("\n") == 0
+    assert not (tmp_path / "r/robustness.csv").exists()

@@ -62,11 +62,13 @@ def main(argv: list[str]) -> None:
     shown = []
     for j in done:
         src = j.path / "trajectories.png"
+        dst = traj / (re.sub(r"[^\w.=-]+", "_", f"{j.arena}_{j.label}").strip("_") + ".png")
+        traj.mkdir(exist_ok=True)
         if src.is_file():
-            traj.mkdir(exist_ok=True)
-            dst = traj / (re.sub(r"[^\w.=-]+", "_", f"{j.arena}_{j.label}").strip("_") + ".png")
             shutil.copyfile(src, dst)
-            shown.append(f"![{j.arena} {j.label}](trajectories/{dst.name})")
+        elif not _draw_best_policy(j, dst):     # a committed round keeps no pictures
+            continue
+        shown.append(f"![{j.arena} {j.label}](trajectories/{dst.name})")
     if shown:
         lines += ["## Best policies", ""] + shown + [""]
     if not args.no_embeddings:
@@ -99,6 +101,29 @@ def _problems(folder: Path, jobs) -> list[str]:
         found = {(j.arena, j.method) for j in jobs}
         out += [f"{a} {m}: missing (no folder yet)" for a, m in expected if (a, m) not in found]
     return out
+
+
+def _draw_best_policy(job, path: Path) -> bool:
+    """The best run's five paths, from best_genomes.csv and config.yaml alone."""
+    import numpy as np
+    import torch
+
+    from embedrl.evolution.rebuild import best_genomes, condition_of
+    from embedrl.report.draw import save
+    from embedrl.report.run_plots import best_policy_figure
+    if not (job.path / "best_genomes.csv").is_file():
+        return False
+    try:
+        condition = condition_of(job.path)
+    except UserError:
+        return False
+    fitness, genomes = best_genomes(job.path)
+    run = int(np.argmax(fitness))
+    genome = torch.as_tensor(genomes[run:run + 1], dtype=torch.float32)
+    ev = condition.evaluate(genome, record=True)
+    save(best_policy_figure(ev, condition.arena, condition.physics, condition.policy, genome,
+                            f"{job.method} in '{job.arena}'", run), path)
+    return True
 
 
 def _embedding_pictures(jobs, folder: Path) -> list[Path]:

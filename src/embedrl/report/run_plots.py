@@ -69,12 +69,17 @@ def write_run_pictures(cfg, result) -> None:
     ev = evaluate(genome, arena, int(cfg.sensors), embedding, result.policy,
                   result.physics, record=True, engine=str(cfg.engine.kind),
                   cached=int(cfg.engine.cached))  # the loop whose fitness it shows
+    save(best_policy_figure(ev, arena, result.physics, result.policy, genome, title, best_run),
+         folder.path / "trajectories.png")
+
+
+def best_policy_figure(ev, arena, physics, policy, genome: torch.Tensor, title: str, run: int):
+    """The five paths of one genome's recorded evaluation ``ev`` (``record=True``)."""
     traj, steps = ev.episodes.trajectory.cpu(), ev.episodes.steps.cpu()
     paths = [traj[: int(steps[b]) + 1, b] for b in range(traj.shape[1])]
-    directions = getattr(result.policy, "directions", None)    # an evolved allocation
-    fig = trajectory_figure(arena.to("cpu"), paths, ev.reached[0].tolist(),
-                            f"{title}: best policy (run {best_run}, fitness "
-                            f"{ev.fitness[0].item():.4f})",
-                            None if directions is None else directions(genome.cpu())[0],
-                            result.physics.radius + result.physics.max_range)
-    save(fig, folder.path / "trajectories.png")
+    directions = getattr(policy, "directions", None)    # an evolved allocation
+    return trajectory_figure(arena.to("cpu"), paths, ev.reached[0].tolist(),
+                             f"{title}: best policy (run {run}, fitness "
+                             f"{ev.fitness[0].item():.4f})",
+                             None if directions is None else directions(genome.cpu())[0],
+                             physics.radius + physics.max_range)

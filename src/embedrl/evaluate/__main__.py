@@ -1,0 +1,49 @@
+"""``python -m embedrl.evaluate FOLDER faults=dead faults.p=0,0.02,0.05,0.1,0.2``
+
+Every finished run below FOLDER (a run folder, a sweep folder, or a committed round such as
+``results/paper``) has its best genome evaluated again at each fault level, over ``draws``
+fault draws (default 20) of the five starts, on the loop and engine it evolved on.  Writes
+into FOLDER ``robustness.csv`` (method, arena, run, kind, level, fitness, successes, draws:
+the mean over the draws of the fitness, summed over the starts, and of the goals reached of
+5; a later call replaces its own rows and keeps the others) and ``robustness_<kind>.png``:
+fitness against level, a line per method with a 95 % band over runs, a panel per arena.
+With ``faults=none`` (one draw) it gives back each run's recorded best fitness.
+
+Options (key=value; a comma list sweeps the level): ``faults=none|dead|stuck|noise|
+dropout``, ``faults.p`` (dead, stuck, dropout), ``faults.k`` (dead, stuck: exactly k
+sonars), ``faults.sigma`` (noise), ``draws=20``, ``methods=IBP.6,Isomap.72.2``,
+``arenas=one_obstacle``.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from embedrl.config import UserError, run_cli
+from embedrl.evaluate.robustness import evaluate_folder
+
+_KEYS = {"faults", "faults.p", "faults.k", "faults.sigma", "draws", "methods", "arenas"}
+
+
+def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
+    if not argv or "=" in argv[0]:
+        raise UserError("usage: python -m embedrl.evaluate FOLDER faults=KIND "
+                        "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]")
+    options = {}
+    for arg in argv[1:]:
+        key, sep, value = arg.partition("=")
+        if not sep or key not in _KEYS:
+            raise UserError(f"{arg}: expected key=value with key one of {', '.join(sorted(_KEYS))}")
+        options[key] = value
+    return Path(argv[0]), options
+
+
+def main(argv: list[str]) -> None:
+    folder, options = parse(argv)
+    written = evaluate_folder(folder, options)
+    print("wrote " + ", ".join(str(p) for p in written))
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))

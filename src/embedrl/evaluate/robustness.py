@@ -1,0 +1,192 @@
+"""Best genomes under sonar faults: the rows of ``robustness.csv`` and its figure."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from embedrl.config import UserError
+from embedrl.sim.faults import KINDS, Faults, episode_key
+
+COLUMNS = ["method", "arena", "run", "kind", "level", "fitness", "successes", "draws"]
+# evaluation draws get generations of their own, far from any evolution's (1, 2, ...)
+DRAW_GENERATION = 2 ** 30
+
+
+def levels_of(options: dict[str, str]) -> tuple[str, list[Faults]]:
+    """(kind, one Faults per level) from the command's options; errors name the bad value."""
+    kind = options.get("faults", "none")
+    if kind not in KINDS:
+        raise UserError(f"faults = {kind!r}: expected one of {', '.join(KINDS)}")
+    key = {"none": None, "noise": "faults.sigma", "dropout": "faults.p"}.get(kind)
+    if kind in ("dead", "stuck"):
+        key = "faults.k" if "faults.k" in options else "faults.p"
+    if key is None:
+        return kind, [Faults()]
+    if key not in options:
+        raise UserError(f"faults={kind} needs its levels: {key}=0,0.05,0.1 (a comma list)")
+    try:
+        values = [int(v) if key == "faults.k" else float(v) for v in options[key].split(",")]
+    except ValueError:
+        raise UserError(f"{key} = {options[key]!r}: expected a comma list of numbers") from None
+    field = key.split(".")[1]
+    try:
+        return kind, [Faults(kind, **{field: v}) for v in values]
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+
+
+def level_of(faults: Faults) -> float:
+    if faults.kind == "noise":
+        return faults.sigma
+    return float(faults.k) if faults.k is not None else faults.p
+
+
+def finished_jobs(folder: Path, options: dict[str, str]):
+    """The job folders below ``folder`` whose runs are finished (best_genomes.csv and every
+    run at its budget), filtered by ``methods`` and ``arenas``."""
+    from embedrl.report.collect_runs import find_jobs
+    methods = set(filter(None, options.get("methods", "").split(",")))
+    arenas = set(filter(None, options.get("arenas", "").split(",")))
+    jobs = [j for j in find_jobs(folder) if j.status == "finished"
+            and (j.path / "best_genomes.csv").is_file()
+            and (not methods or j.method in methods) and (not arenas or j.arena in arenas)]
+    if not jobs:
+        raise UserError(f"no finished run under {folder}" + (
+            f" for methods={options['methods']}" if methods else "") + (
+            f" in arenas={options['arenas']}" if arenas else "") +
+            " (a run folder has config.yaml, metrics.csv and best_genomes.csv)")
+    return jobs
+
+
+def evaluate_job(job, levels: list[Faults], draws: int) -> list[dict]:
+    """Rows of one job: each run's best genome at each level, over ``draws`` draws."""
+    from embedrl.evolution.rebuild import best_genomes, condition_of
+    condition = condition_of(job.path)
+    for faults in levels:
+        faults.check_sensors(condition.sensors)
+    _, genomes = best_genomes(job.path)
+    runs, S = genomes.shape[0], condition.arena.starts.shape[0]
+    seed = int(job.config.get("seed", 0))
+    rows = []
+    for faults in levels:
+        n = 1 if not faults.active else draws
+        batch = torch.as_tensor(np.repeat(genomes, n, axis=0), dtype=torch.float32)
+        b = torch.arange(runs * n * S)
+        genome = b // S                       # run r, draw d: genome r * n + d
+        keys = episode_key(seed, genome // n, DRAW_GENERATION + genome % n, 0, b % S)
+        ev = condition.evaluate(batch, faults=faults, fault_keys=keys)
+        fitness = ev.fitness.numpy().reshape(runs, n)
+        goals = ev.reached.sum(dim=1).numpy().reshape(runs, n)
+        for r in range(runs):
+            rows.append({"method": job.method, "arena": job.arena, "run": r,
+                         "kind": faults.kind, "level": level_of(faults),
+                         "fitness": float(fitness[r].mean()),
+                         "successes": float(goals[r].mean()), "draws": n})
+    return rows
+
+
+def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
+    if not folder.is_dir():
+        raise UserError(f"{folder} is not a folder: give a run folder, a sweep folder or "
+                        "results/paper")
+    kind, levels = levels_of(options)
+    try:
+        draws = int(options.get("draws", 20))
+        if draws < 1:
+            raise ValueError
+    except ValueError:
+        raise UserError(f"draws = {options.get('draws')!r}: expected an integer >= 1") from None
+    jobs = finished_jobs(folder, options)
+    for job in jobs:                          # every sensor count checked before any work
+        for faults in levels:
+            sensors = int(job.config["policy"]["k"]) if job.method.startswith("Alloc.") \
+                else int(job.config["sensors"])
+            try:
+                faults.check_sensors(sensors)
+            except ValueError as exc:
+                raise UserError(f"{job.method}: {exc}") from None
+    from tqdm import tqdm
+    rows = []
+    for job in tqdm(jobs, desc=f"faults={kind}", unit="job", disable=not sys_isatty()):
+        rows += evaluate_job(job, levels, draws)
+    path = folder / "robustness.csv"
+    merged = _merge(_read(path), rows)
+    _write(path, merged)
+    figure = folder / f"robustness_{kind}.png"
+    from embedrl.report.draw import save
+    save(robustness_figure([r for r in merged if r["kind"] == kind], kind), figure)
+    return [path, figure]
+
+
+def sys_isatty() -> bool:
+    import sys
+    return sys.stderr.isatty()
+
+
+def _read(path: Path) -> list[dict]:
+    if not path.is_file():
+        return []
+    with open(path, newline="") as f:
+        return [{**r, "run": int(r["run"]), "level": float(r["level"]),
+                 "fitness": float(r["fitness"]), "successes": float(r["successes"]),
+                 "draws": int(r["draws"])} for r in csv.DictReader(f)]
+
+
+def _merge(old: list[dict], new: list[dict]) -> list[dict]:
+    key = lambda r: (r["method"], r["arena"], r["run"], r["kind"], r["level"])  # noqa: E731
+    fresh = {key(r) for r in new}
+    return sorted([r for r in old if key(r) not in fresh] + new,
+                  key=lambda r: (r["arena"], r["method"], r["kind"], r["level"], r["run"]))
+
+
+def _write(path: Path, rows: list[dict]) -> None:
+    from embedrl.cache import atomic_write_bytes
+    lines = [",".join(COLUMNS)] + [",".join(repr(r[c]) if isinstance(r[c], float) else str(r[c])
+                                            for c in COLUMNS) for r in rows]
+    atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())
+
+
+def summarise(rows: list[dict]) -> dict[tuple[str, str, float], tuple[float, float, int]]:
+    """(arena, method, level) -> (mean fitness over runs, 95 % half-width, runs)."""
+    from scipy import stats
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r["arena"], r["method"], r["level"]), []).append(r["fitness"])
+    out = {}
+    for k, values in groups.items():
+        v = np.asarray(values)
+        half = float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v))) \
+            if len(v) > 1 else 0.0
+        out[k] = (float(v.mean()), half, len(v))
+    return out
+
+
+def robustness_figure(rows: list[dict], kind: str):
+    import matplotlib.pyplot as plt
+    table = summarise(rows)
+    arenas = sorted({a for a, _, _ in table})
+    fig, axes = plt.subplots(1, len(arenas), figsize=(6.5 * len(arenas), 4.6), squeeze=False,
+                             sharey=True)
+    label = {"noise": "noise sigma (m)", "dead": "dead sonars (probability or k)",
+             "stuck": "stuck sonars (probability or k)", "dropout": "dropout probability",
+             "none": "no faults"}[kind]
+    for ax, arena in zip(axes[0], arenas, strict=True):
+        methods = sorted({m for a, m, _ in table if a == arena})
+        for method in methods:
+            pts = sorted((lv, *table[(arena, method, lv)][:2]) for a, m, lv in table
+                         if a == arena and m == method)
+            x, y, h = (np.array(c) for c in zip(*pts, strict=True))
+            line, = ax.plot(x, y, marker="o", ms=3, label=method)
+            ax.fill_between(x, y - h, y + h, color=line.get_color(), alpha=0.15)
+        ax.set_title(f"{arena}: best genomes under {kind}")
+        ax.set_xlabel(label)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("fitness (mean over runs, 95 % band)")
+    axes[0, -1].legend(fontsize=7, ncol=2, loc="best")
+    fig.tight_layout()
+    return fig
