@@ -84,8 +84,11 @@ def test_the_optuna_sweeper_completes_every_trial(tmp_path, space):
 
 
 def _states(db):
-    with sqlite3.connect(db) as con:
-        return [s for (s,) in con.execute("select state from trials order by number")]
+    try:
+        with sqlite3.connect(db) as con:
+            return [s for (s,) in con.execute("select state from trials order by number")]
+    except sqlite3.OperationalError:          # the sweeper is still creating its tables
+        return []
 
 
 @pytest.mark.slow
@@ -123,3 +126,19 @@ def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path):
     assert interrupted[0] in [v for n, s, v in params if s == "COMPLETE"]   # run again
     # 3 trials, and the interrupted run's folder if Hydra had made it before the kill
     assert 3 <= len(trial_folders(tmp_path)) <= 4
+
+
+def test_the_study_report_draws_optunas_figures(tmp_path):
+    import optuna
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(study_name="s", storage=f"sqlite:///{tmp_path}/optuna.db",
+                                direction="maximize", sampler=optuna.samplers.RandomSampler(0))
+    study.optimize(lambda t: -(t.suggest_float("es.sigma0", 0.1, 0.4) - 0.25) ** 2
+                   + t.suggest_int("es.popsize", 6, 20) * 1e-3, n_trials=8)
+    r = subprocess.run([sys.executable, "-m", "embedrl.report.study", str(tmp_path), "--out",
+                        str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    for name in ("optimization_history.png", "param_importances.png", "slice.png"):
+        assert (tmp_path / "out" / name).stat().st_size > 10_000, name
+    table = (tmp_path / "out/trials.md").read_text().splitlines()
+    assert len(table) == 2 + 8 and f"{study.best_value:.4f}" in table[2]
