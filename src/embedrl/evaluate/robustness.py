@@ -74,7 +74,7 @@ def evaluate_job(job, levels: list[Faults], draws: int) -> list[dict]:
     seed = int(job.config.get("seed", 0))
     rows = []
     for faults in levels:
-        n = 1 if not faults.active else draws
+        n = draws if faults.active and level_of(faults) > 0 else 1   # level 0: no draw differs
         batch = torch.as_tensor(np.repeat(genomes, n, axis=0), dtype=torch.float32)
         b = torch.arange(runs * n * S)
         genome = b // S                       # run r, draw d: genome r * n + d
