@@ -9,6 +9,7 @@ defaults:
   - engine: default
   - online: "off"
   - faults: none
+  - logger: none
   - _self_
 
 sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)

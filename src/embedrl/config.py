@@ -169,6 +169,11 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
         _validate_online(cfg, emb)
     if "faults" in cfg:
         faults_of(cfg).check_sensors(int(cfg.policy.k) if allocation else sensors)
+    if "logger" in cfg:
+        from embedrl.evolution.loggers import KINDS
+        if str(cfg.logger.get("kind", "none")) not in KINDS:
+            raise UserError(f"logger.kind = {cfg.logger.get('kind')!r}: expected one of "
+                            f"{', '.join(KINDS)} (choose with logger=...)")
     if "engine" in cfg:
         from embedrl.evolution.evaluate import ENGINES, resolve_engine
         kind, cached = cfg.engine.get("kind"), cfg.engine.get("cached")

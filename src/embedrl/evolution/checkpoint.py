@@ -32,7 +32,8 @@ COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so
            "successes"]
 CHECKPOINT_VERSION = 1
 # keys that may change between a run and its resumption (a larger budget continues it)
-RESUMABLE_CHANGES = {"max_evals", "objective"}   # objective: what the run returns, not what it is
+# objective (what the run returns) and logger (where its numbers also go): not what it is
+RESUMABLE_CHANGES = {"max_evals", "objective", "logger"}
 
 
 def config_difference(old: dict, new: dict) -> list[str]:

@@ -27,6 +27,7 @@ from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.evaluate import evaluate, fault_keys
+from embedrl.evolution.loggers import close_logger, log_generation, make_logger
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
@@ -122,6 +123,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
             replay(state, recorded, cfg, folder)
     state.setdefault("fitness", None)     # None: a folder written before fitness.npy
     strategies = state["strategies"]
+    logger = make_logger(cfg, folder.path) if state["evaluations"] < cfg.max_evals else None
     popsize = strategies[0].popsize
     total_generations = math.ceil(cfg.max_evals / popsize)
     progress = Progress(total_generations, state["generation"], show_progress)
@@ -154,8 +156,10 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
         folder.save(state)
         steps_per_s = sum(r.episodes.robot_steps for r in results) / (time.perf_counter() - t0)
         progress.update(state, float(np.mean(state["best_so_far"])), steps_per_s)
+        log_generation(logger, rows, steps_per_s)
 
     progress.close()
+    close_logger(logger)
     return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
                   state["evaluations"], embedding, policy, arena, physics, state["embeddings"])
 

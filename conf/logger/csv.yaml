@@ -1,0 +1,3 @@
+# torchrl's CSVLogger: one CSV per scalar under <run folder>/logs/.
+kind: csv
+dir: logs

@@ -1,0 +1,3 @@
+# torchrl's TensorboardLogger: event files under <run folder>/logs/ (tensorboard --logdir ...).
+kind: tensorboard
+dir: logs
