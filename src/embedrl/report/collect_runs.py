@@ -35,7 +35,16 @@ class Job:
 
 def parse_method(method: str) -> tuple[str, int, int | None]:
     """``Isomap.24.2`` -> (Isomap, 24, 2); ``IBP.6`` and ``Alloc.4`` -> (family, count,
-    None); a variant (``Isomap.72.2+align``, refitted online) parses as its base."""
+    None); a variant (``Isomap.72.2+align``, refitted online) parses as its base; a
+    learner's prefix stays in the family (``PPO.IBP.72`` -> (PPO.IBP, 72, None))."""
+    learner = ""
+    if method.startswith("PPO."):
+        learner, method = "PPO.", method[4:]
+    family, sensors, dim = _parse_base(method)
+    return learner + family, sensors, dim
+
+
+def _parse_base(method: str) -> tuple[str, int, int | None]:
     parts = method.split("+", 1)[0].split(".")
     if len(parts) == 2:
         return parts[0], int(parts[1]), None
@@ -53,7 +62,7 @@ def find_jobs(folder: Path) -> list[Job]:
             method = config["method"]
             family, sensors, dim = parse_method(method)
             job = Job(cfg_path.parent, config["arena"]["name"], method, family, sensors, dim,
-                      int(config["max_evals"]), config)
+                      int(config.get("max_evals", 0)), config)   # PPO's budget: rl.updates
         except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
             jobs.append(Job(cfg_path.parent, "?", "?", "?", 0, None, 0, {}, status="failed",
                             note=f"unreadable config.yaml ({exc})"))

@@ -13,7 +13,8 @@ from embedrl.report.collect_runs import Job
 from embedrl.report.summary import mean_ci
 
 FAMILY_ORDER = {"Isomap": 0, "KernelPCA": 1}
-UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (Alloc)"}
+UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (Alloc)",
+             "PPO.IBP": "PPO, no reduction"}
 VARIANT_STYLES = {"": "-", "align": "--", "raw": ":"}
 SENSOR_COLORS = {72: "tab:blue", 24: "tab:orange", 12: "tab:green", 6: "tab:red",
                  4: "tab:purple", 3: "tab:brown"}

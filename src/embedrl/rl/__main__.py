@@ -1,0 +1,197 @@
+"""``python -m embedrl.rl embedding=isomap sensors=72 dim=2 arena=one_obstacle``: PPO on the
+paper's robots (``rl/ppo.py``), written like an evolution run so that the report draws its
+curves beside CMA-ES's: ``metrics.csv`` with the same columns (``evaluations`` counts the
+training episodes / 5, the fitness is the deterministic policy's, measured as CMA-ES's;
+``robot_steps`` the frames so far), a checkpoint after every measurement.
+
+A stopped run resumes from its last measurement: the networks, the optimizer, the counters
+and torch's generator are restored; the episodes in flight at the stop are not (a new batch
+starts from the five starts), so a resumed run is not the bytes of one never stopped, as an
+evolution run is.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import sys
+from pathlib import Path
+
+import hydra
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from embedrl.config import UserError, run_cli, validate
+from embedrl.evolution.checkpoint import COLUMNS, fmt
+from embedrl.paths import conf_dir
+
+log = logging.getLogger("embedrl")
+PPO_COLUMNS = [*COLUMNS, "robot_steps"]
+
+
+def validate_rl(cfg: DictConfig) -> None:
+    from embedrl.rl.ppo import REWARDS
+    rl = cfg.rl
+
+    def check(key, ok, want):
+        value = rl.get(key)
+        if isinstance(value, bool) or not isinstance(value, int | float) or not ok(value):
+            raise UserError(f"rl.{key} = {value!r}: expected {want}")
+
+    for key in ("updates", "envs", "epochs", "minibatch", "hidden", "eval_every"):
+        check(key, lambda v: isinstance(v, int) and v >= 1, "an integer >= 1")
+    check("frames_per_batch", lambda v: isinstance(v, int) and v >= rl.envs,
+          f"an integer >= rl.envs = {rl.envs}")
+    for key in ("lr", "clip", "max_grad_norm"):
+        check(key, lambda v: v > 0, "a number > 0")
+    for key in ("gamma", "lmbda"):
+        check(key, lambda v: 0 < v <= 1, "a number in (0, 1]")
+    check("entropy", lambda v: v >= 0, "a number >= 0")
+    check("progress", lambda v: v >= 0, "a number >= 0 (reward per metre)")
+    if rl.get("reward") not in REWARDS:
+        raise UserError(f"rl.reward = {rl.get('reward')!r}: expected one of "
+                        f"{', '.join(REWARDS)}")
+
+
+def train(cfg: DictConfig, folder: Path) -> float:
+    """All of ``cfg.runs`` PPO runs into ``folder``; returns the mean best fitness."""
+    from embedrl.cache import atomic_write_bytes
+    from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
+    from embedrl.evolution.loggers import close_logger, make_logger
+    from embedrl.evolution.loop import run_seed
+    from embedrl.rl.ppo import Trainer, fitness_of, make_agent, make_env
+    from embedrl.sim import Arena
+
+    name = embedding_name(cfg)
+    validate(cfg, name)
+    validate_rl(cfg)
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(folder / "config.yaml",
+                       OmegaConf.to_yaml(OmegaConf.to_container(cfg, resolve=True)).encode())
+    device = torch.device(cfg.device)
+    physics = physics_of(cfg)
+    arena = Arena.from_config(cfg.arena, device)
+    embedding = None if name == "identity" else fitted_embedding(cfg)[0]
+    metrics, checkpoint = folder / "metrics.csv", folder / "checkpoint.pt"
+    state = torch.load(checkpoint, weights_only=False) if checkpoint.is_file() else None
+    if state is None and metrics.exists():
+        metrics.unlink()                    # rows without a checkpoint are measured again
+    if state is not None:
+        with open(metrics, "r+b") as f:
+            f.truncate(state["csv_bytes"])
+    best = state["best"] if state else []
+    logger = make_logger(cfg, folder)
+    for run in range(state["run"] if state else 0, int(cfg.runs)):
+        torch.manual_seed(int(run_seed(int(cfg.seed), run).generate_state(1)[0]))
+        env, obs_key = make_env(arena, int(cfg.sensors), int(cfg.rl.envs), physics, embedding,
+                                str(cfg.rl.reward), float(cfg.rl.progress), device)
+        env.set_seed(int(cfg.seed) * 1000 + run)
+        agent = make_agent(env, obs_key, int(cfg.rl.hidden))
+        trainer = Trainer(env, agent, cfg.rl)
+        best_so_far = -float("inf")
+        if state is not None and state["run"] == run and state["trainer"] is not None:
+            trainer.load_state_dict(state["trainer"])
+            best_so_far = state["best_so_far"]
+        left = int(cfg.rl.updates) - trainer.updates
+        if left > 0:
+            for data in trainer.collector(left):
+                stats = trainer.update(data)
+                if trainer.updates % int(cfg.rl.eval_every) and trainer.updates < cfg.rl.updates:
+                    continue
+                fitness, goals, _ = fitness_of(agent, arena, int(cfg.sensors), physics,
+                                               embedding)
+                best_so_far = max(best_so_far, fitness)
+                row = {"run": run, "generation": trainer.updates,
+                       "evaluations": fmt(trainer.episodes / 5), "best": fmt(fitness),
+                       "mean": fmt(fitness), "worst": fmt(fitness),
+                       "best_so_far": fmt(best_so_far), "sigma": fmt(stats["scale"]),
+                       "successes": goals, "robot_steps": trainer.frames}
+                size = _append(metrics, row)
+                state = {"run": run, "trainer": trainer.state_dict(), "best": best,
+                         "best_so_far": best_so_far, "csv_bytes": size}
+                buf = io.BytesIO()
+                torch.save(state, buf)
+                atomic_write_bytes(checkpoint, buf.getvalue())
+                if logger is not None:
+                    for key in ("best", "best_so_far", "sigma", "successes"):
+                        logger.log_scalar(f"run{run}/{key}", float(row[key]),
+                                          step=trainer.frames)
+                log.info("run %d update %d/%d  episodes %d  fitness %.4f (%d of 5 goals)  "
+                         "best so far %.4f", run, trainer.updates, cfg.rl.updates,
+                         trainer.episodes, fitness, goals, best_so_far)
+        best.append(best_so_far)
+        state = {**(state or {}), "run": run + 1, "best": best, "csv_bytes":
+                 metrics.stat().st_size, "trainer": None}
+        buf = io.BytesIO()
+        torch.save(state, buf)
+        atomic_write_bytes(checkpoint, buf.getvalue())
+    close_logger(logger)
+    from embedrl.report.draw import save
+    from embedrl.report.run_plots import learning_curve_figure, read_metrics
+    save(learning_curve_figure(read_metrics(metrics), f"{cfg.method} in '{cfg.arena.name}'"),
+         folder / "learning_curve.png")
+    value = sum(best) / len(best)
+    log.info("%s in %s: mean best fitness %.4f over %d runs; results in %s", cfg.method,
+             cfg.arena.name, value, len(best), folder)
+    return value
+
+
+def _append(path: Path, row: dict) -> int:
+    import os
+    new = not path.is_file() or path.stat().st_size == 0
+    with open(path, "a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=PPO_COLUMNS, lineterminator="\n")
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+        f.flush()
+        os.fsync(f.fileno())
+    return path.stat().st_size
+
+
+@hydra.main(config_path=str(conf_dir()), config_name="ppo", version_base="1.3")
+def app(cfg: DictConfig):
+    try:
+        torch.set_num_threads(torch.get_num_threads())
+        return train(cfg, Path(HydraConfig.get().runtime.output_dir))
+    except (UserError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        print("stopped: the last measurement is saved; run the same command to resume",
+              file=sys.stderr)
+        sys.exit(130)
+
+
+def check_command_line(argv: list[str]) -> None:
+    """Bad values before Hydra starts: one line, exit status 2, nothing written."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.hydra_config import HydraConfig as H
+    from hydra.errors import HydraException
+    overrides = [a for a in argv if not a.startswith("-")]
+    try:
+        with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+            cfg = compose(config_name="ppo", overrides=overrides, return_hydra_config=True)
+    except HydraException as exc:
+        raise UserError(str(exc).strip().splitlines()[0]) from None
+    H.instance().set_config(cfg)
+    name = cfg.hydra.runtime.choices.get("embedding")
+    validate(cfg, name)
+    validate_rl(cfg)
+
+
+def cli(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if "-m" not in argv and "--multirun" not in argv and not {"--help", "-h", "--cfg", "-c"} \
+            .intersection(a.split("=")[0] for a in argv):
+        status = run_cli(check_command_line, argv)
+        if status:
+            return status
+    app()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(cli())

@@ -1,0 +1,83 @@
+"""python -m embedrl.rl: PPO from torchrl's parts, written like an evolution run."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+QUICK = ["arena=empty", "embedding=identity", "sensors=6", "runs=2", "sim.max_steps=150",
+         "collect.pool=3000", "collect.n_d=400", "rl.updates=4", "rl.eval_every=2",
+         "rl.frames_per_batch=256", "rl.envs=16", "rl.minibatch=128", "rl.epochs=1"]
+
+
+def rl(*args, timeout=600, **kw):
+    return subprocess.run([sys.executable, "-m", "embedrl.rl", *args], capture_output=True,
+                          text=True, timeout=timeout, **kw)
+
+
+def rows(folder):
+    return list(csv.DictReader(open(folder / "metrics.csv")))
+
+
+def test_a_ppo_run_writes_evolution_style_metrics(tmp_path):
+    r = rl(*QUICK, "embedding=isomap", "dim=2", f"hydra.run.dir={tmp_path / 'r'}")
+    assert r.returncode == 0, r.stderr[-2000:]
+    table = rows(tmp_path / "r")
+    assert list(table[0]) == ["run", "generation", "evaluations", "best", "mean", "worst",
+                              "best_so_far", "sigma", "successes", "robot_steps"]
+    assert [(t["run"], t["generation"]) for t in table] == [("0", "2"), ("0", "4"),
+                                                             ("1", "2"), ("1", "4")]
+    for t in table:
+        assert float(t["best"]) <= float(t["best_so_far"]) <= 0.5 + 5 * 1.0 / 1
+        assert int(t["robot_steps"]) in (512, 1024) and 0 <= int(t["successes"]) <= 5
+        assert float(t["evaluations"]) * 5 == int(float(t["evaluations"]) * 5)   # episodes
+    from embedrl.report.collect_runs import find_jobs
+    job, = find_jobs(tmp_path)             # the report reads it as a condition of its own
+    assert (job.method, job.family, job.sensors, job.dim, job.status) == (
+        "PPO.Isomap.6.2", "PPO.Isomap", 6, 2, "finished")
+
+
+def test_same_seed_same_numbers(tmp_path):
+    a = rl(*QUICK, "runs=1", f"hydra.run.dir={tmp_path / 'a'}")
+    b = rl(*QUICK, "runs=1", f"hydra.run.dir={tmp_path / 'b'}")
+    assert a.returncode == b.returncode == 0
+    assert (tmp_path / "a/metrics.csv").read_bytes() == (tmp_path / "b/metrics.csv").read_bytes()
+
+
+def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path):
+    args = [*QUICK, "rl.updates=8", f"hydra.run.dir={tmp_path / 'r'}"]
+    proc = subprocess.Popen([sys.executable, "-m", "embedrl.rl", *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    metrics = tmp_path / "r/metrics.csv"
+    deadline = time.time() + 300
+    while time.time() < deadline and (not metrics.is_file() or len(rows(tmp_path / "r")) < 2):
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    before = rows(tmp_path / "r")
+    assert 2 <= len(before) < 8
+    again = rl(*args)
+    assert again.returncode == 0, again.stderr[-2000:]
+    after = rows(tmp_path / "r")
+    assert after[:len(before)] == before and len(after) == 8      # 2 runs x 4 measurements
+    assert [int(t["generation"]) for t in after] == [2, 4, 6, 8] * 2
+
+
+@pytest.mark.parametrize("override, message", [
+    ("rl.updates=0", "rl.updates = 0: expected an integer >= 1"),
+    ("rl.lr=-1", "rl.lr = -1: expected a number > 0"),
+    ("rl.gamma=1.5", "rl.gamma = 1.5: expected a number in (0, 1]"),
+    ("rl.reward=fun", "rl.reward = 'fun': expected one of paper, progress"),
+    ("rl.frames_per_batch=8", "rl.frames_per_batch = 8: expected an integer >= rl.envs = 16"),
+    ("sensors=5", "sensors = 5: expected a divisor of 72"),
+])
+def test_bad_rl_values_are_one_line(tmp_path, override, message):
+    r = rl(*QUICK, override, f"hydra.run.dir={tmp_path / 'r'}", timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr[-1000:]
+    assert message in r.stderr and r.stderr.strip().count("\n") == 0
+    assert not (tmp_path / "r").exists()
