@@ -238,3 +238,11 @@ def test_evaluate_refuses_bad_values_and_writes_nothing(tmp_path, args, message)
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
     assert message in r.stderr and r.stderr.strip().count("\n") == 0
     assert not (tmp_path / "r/robustness.csv").exists()
+
+
+def test_half_level_interpolates_between_measured_levels():
+    from embedrl.evaluate.robustness import half_level
+    # 0.5 -> 0.3 -> 0.2: half (0.25) is crossed between 0.1 and 0.2, halfway along
+    assert half_level([0, 0.1, 0.2], [0.5, 0.3, 0.2]) == pytest.approx(0.15)
+    assert half_level([0, 0.1, 0.2], [0.5, 0.2, 0.1]) == pytest.approx(0.1 * 0.25 / 0.3)
+    assert half_level([0, 0.1], [0.5, 0.4]) is None            # never falls to half

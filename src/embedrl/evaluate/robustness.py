@@ -119,8 +119,11 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
     _write(path, merged)
     figure = folder / f"robustness_{kind}.png"
     from embedrl.report.draw import save
-    save(robustness_figure([r for r in merged if r["kind"] == kind], kind), figure)
-    return [path, figure]
+    these = [r for r in merged if r["kind"] == kind]
+    save(robustness_figure(these, kind), figure)
+    table = folder / f"robustness_{kind}.md"
+    table.write_text(summary_table(these, kind))
+    return [path, figure, table]
 
 
 def sys_isatty() -> bool:
@@ -164,6 +167,40 @@ def summarise(rows: list[dict]) -> dict[tuple[str, str, float], tuple[float, flo
             if len(v) > 1 else 0.0
         out[k] = (float(v.mean()), half, len(v))
     return out
+
+
+def half_level(levels, means) -> float | None:
+    """The level at which the mean fitness first falls to half its value at the lowest
+    level (linear between measured levels); None if it never does."""
+    half = means[0] / 2
+    for (l0, m0), (l1, m1) in zip(zip(levels, means, strict=True),
+                                  zip(levels[1:], means[1:], strict=True), strict=False):
+        if m1 <= half < m0 or (m1 <= half and m0 <= half):
+            return l0 if m0 <= half else l0 + (l1 - l0) * (m0 - half) / (m0 - m1)
+    return None
+
+
+def summary_table(rows: list[dict], kind: str) -> str:
+    """Markdown: per arena and method, the mean fitness over runs (95 % interval) at each
+    level, and the level at which it falls to half its value at the lowest level."""
+    table = summarise(rows)
+    levels = sorted({lv for _, _, lv in table})
+    head = ["arena", "method"] + [f"{kind} {lv:g}" for lv in levels] + ["half at"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for arena, method in sorted({(a, m) for a, m, _ in table}):
+        cells, means = [], []
+        for lv in levels:
+            if (arena, method, lv) in table:
+                mean, h, _ = table[(arena, method, lv)]
+                cells.append(f"{mean:.3f} ({mean - h:.3f} to {mean + h:.3f})")
+                means.append(mean)
+            else:
+                cells.append("-")
+        half = half_level(levels, means) if len(means) == len(levels) and means[0] > 0 \
+            else None
+        lines.append(f"| {arena} | {method} | " + " | ".join(cells) +
+                     f" | {'-' if half is None else f'{half:.3g}'} |")
+    return "\n".join(lines) + "\n"
 
 
 def robustness_figure(rows: list[dict], kind: str):
