@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -112,7 +113,7 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                 raise UserError(f"{job.method}: {exc}") from None
     from tqdm import tqdm
     rows = []
-    for job in tqdm(jobs, desc=f"faults={kind}", unit="job", disable=not sys_isatty()):
+    for job in tqdm(jobs, desc=f"faults={kind}", unit="job", disable=not sys.stderr.isatty()):
         rows += evaluate_job(job, levels, draws)
     path = folder / "robustness.csv"
     merged = _merge(_read(path), rows)
@@ -124,11 +125,6 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
     table = folder / f"robustness_{kind}.md"
     table.write_text(summary_table(these, kind))
     return [path, figure, table]
-
-
-def sys_isatty() -> bool:
-    import sys
-    return sys.stderr.isatty()
 
 
 def _read(path: Path) -> list[dict]:
