@@ -54,7 +54,26 @@ def test_help_and_cfg(tmp_path):
     (["online=raw", "embedding=identity"], "online=raw refits an embedding"),
     (["online=align", "online.fresh=5000"], "online.fresh = 5000: expected an integer from 1"),
 ])
-def test_bad_input_is_one_line(tmp_path, args, message):
+def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message):
+    # in-process: the command line is checked before Hydra starts (a process each would
+    # spend 4 s importing); test_bad_input_from_a_real_process runs a few as a user does
+    from embedrl.app.main import cli
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["embedrl"])
+    assert cli(list(args)) == 2
+    out = capsys.readouterr()
+    err = out.err.strip()
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    assert err.startswith("error: ") and message in err, err
+    assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["sensors=5"], "sensors = 5: expected a divisor of 72"),
+    (["-m", "sensors=24,5"], "sensors = 5: expected a divisor of 72"),
+    (["embedding=umap"], "Could not find 'embedding/umap'; accepted: identity, isomap, kpca"),
+])
+def test_bad_input_from_a_real_process(tmp_path, args, message):
     r = run(args, tmp_path)
     assert r.returncode == 2, (r.returncode, r.stderr)
     err = r.stderr.strip()

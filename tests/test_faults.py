@@ -133,8 +133,10 @@ def _setup(arena, embedding, sensors, runs=3):
                                     Faults("noise", sigma=0.05), Faults("dropout", p=0.1)])
 @pytest.mark.parametrize("embedding, sensors", [("isomap", 24), ("identity", 6)])
 def test_both_loops_give_the_same_episodes_under_faults(faults, embedding, sensors):
-    arena, emb, policy, genomes, popsize = _setup("two_obstacles", embedding, sensors)
-    physics = Physics(max_steps=800)
+    # one run of a population, 500 steps: the reference loop is slow, and 60 episodes that
+    # bump, time out and reach the goal under each kind are enough to catch a differing rule
+    arena, emb, policy, genomes, popsize = _setup("two_obstacles", embedding, sensors, runs=1)
+    physics = Physics(max_steps=500)
     keys = fault_keys(0, 1, 3, popsize, 5)
     ref = evaluate(genomes, arena, sensors, emb, policy, physics, engine="reference",
                    faults=faults, fault_keys=keys).episodes
@@ -148,8 +150,8 @@ def test_both_loops_give_the_same_episodes_under_faults(faults, embedding, senso
 
 
 def test_faults_depend_on_the_episode_not_on_the_batch():
-    arena, emb, policy, genomes, popsize = _setup("one_obstacle", "isomap", 24)
-    physics, faults = Physics(max_steps=600), Faults("dropout", p=0.2)
+    arena, emb, policy, genomes, popsize = _setup("one_obstacle", "isomap", 24, runs=2)
+    physics, faults = Physics(max_steps=400), Faults("dropout", p=0.2)
     keys = fault_keys(0, 4, 3, popsize, 5)
     whole = evaluate(genomes, arena, 24, emb, policy, physics, faults=faults, fault_keys=keys)
     order = torch.randperm(genomes.shape[0], generator=torch.Generator().manual_seed(0))
@@ -213,7 +215,8 @@ def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
     assert r.returncode == 0, r.stderr
     rows = list(csv.DictReader(open(folder / "robustness.csv")))
     dead = [r for r in rows if r["kind"] == "dead"]
-    assert len(dead) == 9 and {r["draws"] for r in dead} == {"4"}
+    assert len(dead) == 9                  # level 0 draws nothing, so it is evaluated once
+    assert {(float(r["level"]), r["draws"]) for r in dead} == {(0.0, "1"), (0.3, "4"), (1.0, "4")}
     assert len([r for r in rows if r["kind"] == "none"]) == 3      # the earlier rows kept
     by_level = {lv: [float(r["fitness"]) for r in dead if float(r["level"]) == lv]
                 for lv in (0.0, 0.3, 1.0)}

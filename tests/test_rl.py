@@ -76,7 +76,26 @@ def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path):
     ("rl.frames_per_batch=8", "rl.frames_per_batch = 8: expected an integer >= rl.envs = 16"),
     ("sensors=5", "sensors = 5: expected a divisor of 72"),
 ])
-def test_bad_rl_values_are_one_line(tmp_path, override, message):
+def test_bad_rl_values_are_refused(override, message):
+    # the checks train() makes before it writes anything, in-process (a process each
+    # spends 7 s importing torchrl); the next test runs one as a user does
+    import re
+
+    from hydra import compose, initialize_config_dir
+
+    from embedrl.config import UserError, validate
+    from embedrl.embedding.stage import embedding_name
+    from embedrl.paths import conf_dir
+    from embedrl.rl.__main__ import validate_rl
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        cfg = compose(config_name="ppo", overrides=[*QUICK, override])
+    with pytest.raises(UserError, match=re.escape(message)):
+        validate(cfg, embedding_name(cfg))
+        validate_rl(cfg)
+
+
+def test_a_bad_rl_value_is_one_line(tmp_path):
+    override, message = "rl.reward=fun", "rl.reward = 'fun': expected one of paper, progress"
     r = rl(*QUICK, override, f"hydra.run.dir={tmp_path / 'r'}", timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr[-1000:]
     assert message in r.stderr and r.stderr.strip().count("\n") == 0

@@ -12,6 +12,8 @@ faults:
   sigma: 0.05
 hydra:
   mode: MULTIRUN
+  sweep:
+    dir: results/robustness       # committed, as results/paper (results/README.md)
   sweeper:
     params:
       arena: one_obstacle,two_obstacles

@@ -200,26 +200,33 @@ def summary_table(rows: list[dict], kind: str) -> str:
 
 
 def robustness_figure(rows: list[dict], kind: str):
+    """Fitness against level, a line per method with its 95 % band, a panel per arena; with
+    more than eight methods, a row of panels per family (IBP, Isomap, ...) keeps it legible."""
     import matplotlib.pyplot as plt
     table = summarise(rows)
     arenas = sorted({a for a, _, _ in table})
-    fig, axes = plt.subplots(1, len(arenas), figsize=(6.5 * len(arenas), 4.6), squeeze=False,
-                             sharey=True)
+    methods = sorted({m for _, m, _ in table})
+    family = (lambda m: m.split(".")[0]) if len(methods) > 8 else (lambda m: "")  # noqa: E731
+    families = sorted({family(m) for m in methods})
+    fig, axes = plt.subplots(len(families), len(arenas), squeeze=False, sharey=True,
+                             figsize=(6.5 * len(arenas), 4.6 * len(families)))
     label = {"noise": "noise sigma (m)", "dead": "dead sonars (probability or k)",
              "stuck": "stuck sonars (probability or k)", "dropout": "dropout probability",
              "none": "no faults"}[kind]
-    for ax, arena in zip(axes[0], arenas, strict=True):
-        methods = sorted({m for a, m, _ in table if a == arena})
-        for method in methods:
-            pts = sorted((lv, *table[(arena, method, lv)][:2]) for a, m, lv in table
-                         if a == arena and m == method)
-            x, y, h = (np.array(c) for c in zip(*pts, strict=True))
-            line, = ax.plot(x, y, marker="o", ms=3, label=method)
-            ax.fill_between(x, y - h, y + h, color=line.get_color(), alpha=0.15)
-        ax.set_title(f"{arena}: best genomes under {kind}")
-        ax.set_xlabel(label)
-        ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("fitness (mean over runs, 95 % band)")
-    axes[0, -1].legend(fontsize=7, ncol=2, loc="best")
+    for row, fam in zip(axes, families, strict=True):
+        for ax, arena in zip(row, arenas, strict=True):
+            for method in [m for m in methods if family(m) == fam]:
+                pts = sorted((lv, *table[(a, m, lv)][:2]) for a, m, lv in table
+                             if a == arena and m == method)
+                if not pts:
+                    continue
+                x, y, h = (np.array(c) for c in zip(*pts, strict=True))
+                line, = ax.plot(x, y, marker="o", ms=3, label=method)
+                ax.fill_between(x, y - h, y + h, color=line.get_color(), alpha=0.15)
+            ax.set_title(f"{arena}: {fam + ' ' if fam else ''}best genomes under {kind}")
+            ax.set_xlabel(label)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, ncol=2, loc="best")
+        row[0].set_ylabel("fitness (mean over runs, 95 % band)")
     fig.tight_layout()
     return fig
