@@ -13,4 +13,5 @@ max_grad_norm: 1.0
 hidden: 64             # units of each of the actor's and critic's two layers
 reward: progress       # paper: the episode's evaluation at its end | progress: plus a dense term
 progress: 0.1          # reward=progress: per metre gained towards the goal line
+max_steps: 1000        # training episodes' time-out (the measurement keeps sim.max_steps)
 eval_every: 10         # updates between measurements of the deterministic policy

@@ -13,6 +13,7 @@ evolution run is.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import logging
 import sys
@@ -40,7 +41,7 @@ def validate_rl(cfg: DictConfig) -> None:
         if isinstance(value, bool) or not isinstance(value, int | float) or not ok(value):
             raise UserError(f"rl.{key} = {value!r}: expected {want}")
 
-    for key in ("updates", "envs", "epochs", "minibatch", "hidden", "eval_every"):
+    for key in ("updates", "envs", "epochs", "minibatch", "hidden", "eval_every", "max_steps"):
         check(key, lambda v: isinstance(v, int) and v >= 1, "an integer >= 1")
     check("frames_per_batch", lambda v: isinstance(v, int) and v >= rl.envs,
           f"an integer >= rl.envs = {rl.envs}")
@@ -79,13 +80,15 @@ def train(cfg: DictConfig, folder: Path) -> float:
     if state is None and metrics.exists():
         metrics.unlink()                    # rows without a checkpoint are measured again
     if state is not None:
-        with open(metrics, "r+b") as f:
-            f.truncate(state["csv_bytes"])
+        _restore_rows(metrics, state)
     best = state["best"] if state else []
     logger = make_logger(cfg, folder)
     for run in range(state["run"] if state else 0, int(cfg.runs)):
         torch.manual_seed(int(run_seed(int(cfg.seed), run).generate_state(1)[0]))
-        env, obs_key = make_env(arena, int(cfg.sensors), int(cfg.rl.envs), physics, embedding,
+        # training episodes time out at rl.max_steps; the measurement keeps sim.max_steps
+        training = dataclasses.replace(physics, max_steps=min(int(cfg.rl.max_steps),
+                                                              physics.max_steps))
+        env, obs_key = make_env(arena, int(cfg.sensors), int(cfg.rl.envs), training, embedding,
                                 str(cfg.rl.reward), float(cfg.rl.progress), device)
         env.set_seed(int(cfg.seed) * 1000 + run)
         agent = make_agent(env, obs_key, int(cfg.rl.hidden))
@@ -108,12 +111,16 @@ def train(cfg: DictConfig, folder: Path) -> float:
                        "mean": fmt(fitness), "worst": fmt(fitness),
                        "best_so_far": fmt(best_so_far), "sigma": fmt(stats["scale"]),
                        "successes": goals, "robot_steps": trainer.frames}
-                size = _append(metrics, row)
+                # the checkpoint first, holding its row: a kill between the two leaves a
+                # row the resumed run writes from the checkpoint, never one it measures again
+                text = _row_bytes(metrics, row)
                 state = {"run": run, "trainer": trainer.state_dict(), "best": best,
-                         "best_so_far": best_so_far, "csv_bytes": size}
+                         "best_so_far": best_so_far, "csv_tail": text,
+                         "csv_bytes": _size(metrics) + len(text)}
                 buf = io.BytesIO()
                 torch.save(state, buf)
                 atomic_write_bytes(checkpoint, buf.getvalue())
+                _append(metrics, text)
                 if logger is not None:
                     for key in ("best", "best_so_far", "sigma", "successes"):
                         logger.log_scalar(f"run{run}/{key}", float(row[key]),
@@ -122,8 +129,8 @@ def train(cfg: DictConfig, folder: Path) -> float:
                          "best so far %.4f", run, trainer.updates, cfg.rl.updates,
                          trainer.episodes, fitness, goals, best_so_far)
         best.append(best_so_far)
-        state = {**(state or {}), "run": run + 1, "best": best, "csv_bytes":
-                 metrics.stat().st_size, "trainer": None}
+        state = {**(state or {}), "run": run + 1, "best": best, "csv_bytes": _size(metrics),
+                 "csv_tail": b"", "trainer": None}
         buf = io.BytesIO()
         torch.save(state, buf)
         atomic_write_bytes(checkpoint, buf.getvalue())
@@ -138,17 +145,36 @@ def train(cfg: DictConfig, folder: Path) -> float:
     return value
 
 
-def _append(path: Path, row: dict) -> int:
+def _size(path: Path) -> int:
+    return path.stat().st_size if path.is_file() else 0
+
+
+def _row_bytes(path: Path, row: dict) -> bytes:
+    """The bytes that append ``row`` to ``path`` (with the header if it is new)."""
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=PPO_COLUMNS, lineterminator="\n")
+    if _size(path) == 0:
+        writer.writeheader()
+    writer.writerow(row)
+    return out.getvalue().encode()
+
+
+def _append(path: Path, text: bytes) -> None:
     import os
-    new = not path.is_file() or path.stat().st_size == 0
-    with open(path, "a", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=PPO_COLUMNS, lineterminator="\n")
-        if new:
-            writer.writeheader()
-        writer.writerow(row)
+    with open(path, "ab") as f:
+        f.write(text)
         f.flush()
         os.fsync(f.fileno())
-    return path.stat().st_size
+
+
+def _restore_rows(path: Path, state: dict) -> None:
+    """``metrics.csv`` as the checkpoint saw it: rows after it cut, its own row written."""
+    size, tail = state["csv_bytes"], state.get("csv_tail", b"")
+    if _size(path) > size:
+        with open(path, "r+b") as f:
+            f.truncate(size)
+    elif _size(path) == size - len(tail) and tail:
+        _append(path, tail)
 
 
 @hydra.main(config_path=str(conf_dir()), config_name="ppo", version_base="1.3")

@@ -122,7 +122,7 @@ class Trainer:
                              value_network=agent.critic, average_gae=True)
         self.loss = ClipPPOLoss(agent.actor, agent.critic, clip_epsilon=float(rl.clip),
                                 entropy_coeff=float(rl.entropy), critic_coeff=1.0,
-                                loss_critic_type="smooth_l1", normalize_advantage=False)
+                                loss_critic_type="smooth_l1", normalize_advantage=True)
         self.optim = torch.optim.Adam(self.loss.parameters(), lr=float(rl.lr))
         self.buffer = ReplayBuffer(storage=LazyTensorStorage(int(rl.frames_per_batch)),
                                    sampler=SamplerWithoutReplacement(),
@@ -152,7 +152,7 @@ class Trainer:
                 total.backward()
                 nn.utils.clip_grad_norm_(self.loss.parameters(), float(self.rl.max_grad_norm))
                 self.optim.step()
-                losses.append(float(total))
+                losses.append(float(total.detach()))
         self.updates += 1
         scale = float(data["scale"].mean()) if "scale" in data.keys() else math.nan
         return {"loss": sum(losses) / len(losses), "scale": scale}
