@@ -215,14 +215,17 @@ def robustness_figure(rows: list[dict], kind: str):
              "none": "no faults"}[kind]
     for row, fam in zip(axes, families, strict=True):
         for ax, arena in zip(row, arenas, strict=True):
-            for method in [m for m in methods if family(m) == fam]:
+            these = [m for m in methods if family(m) == fam]
+            colours = plt.get_cmap("tab10" if len(these) <= 10 else "tab20").colors
+            for i, method in enumerate(these):
+                colour = colours[i % len(colours)]
                 pts = sorted((lv, *table[(a, m, lv)][:2]) for a, m, lv in table
                              if a == arena and m == method)
                 if not pts:
                     continue
                 x, y, h = (np.array(c) for c in zip(*pts, strict=True))
-                line, = ax.plot(x, y, marker="o", ms=3, label=method)
-                ax.fill_between(x, y - h, y + h, color=line.get_color(), alpha=0.15)
+                ax.plot(x, y, marker="o", ms=3, label=method, color=colour)
+                ax.fill_between(x, y - h, y + h, color=colour, alpha=0.12)
             ax.set_title(f"{arena}: {fam + ' ' if fam else ''}best genomes under {kind}")
             ax.set_xlabel(label)
             ax.grid(alpha=0.3)
