@@ -187,7 +187,9 @@ def _generations_written(path):
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_kill_and_resume_matches_uninterrupted(tmp_path, sig):
-    budget = ["max_evals=84"]  # 6 generations
+    # 20 generations: a short run can finish between the poll that saw generation 2 and
+    # the signal on a loaded machine
+    budget = ["max_evals=280"]
     cmd = [sys.executable, "-m", "embedrl", *QUICK, *budget]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     ref = subprocess.run(cmd + [f"hydra.run.dir={tmp_path / 'ref'}"], capture_output=True,
@@ -201,7 +203,7 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, sig):
         time.sleep(0.05)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
-    assert _generations_written(out / "metrics.csv") < 6, "finished before it was stopped"
+    assert _generations_written(out / "metrics.csv") < 20, "finished before it was stopped"
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and "run the same command to resume" in err
         assert "Traceback" not in err
