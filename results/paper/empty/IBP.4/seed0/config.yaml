@@ -69,7 +69,7 @@ online:
 sensors: 4
 dim: 2
 runs: 20
-max_evals: 100
+max_evals: 250
 seed: 0
 device: cpu
 method: IBP.4

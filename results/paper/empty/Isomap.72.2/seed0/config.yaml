@@ -75,7 +75,7 @@ online:
 sensors: 72
 dim: 2
 runs: 20
-max_evals: 100
+max_evals: 250
 seed: 0
 device: cpu
 method: Isomap.72.2

@@ -79,7 +79,7 @@ online:
 sensors: 12
 dim: 10
 runs: 20
-max_evals: 100
+max_evals: 250
 seed: 0
 device: cpu
 method: Isomap.12.10

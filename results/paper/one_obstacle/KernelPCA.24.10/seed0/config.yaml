@@ -81,7 +81,7 @@ online:
 sensors: 24
 dim: 10
 runs: 20
-max_evals: 100
+max_evals: 250
 seed: 0
 device: cpu
 method: KernelPCA.24.10
