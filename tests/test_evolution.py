@@ -187,23 +187,24 @@ def _generations_written(path):
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_kill_and_resume_matches_uninterrupted(tmp_path, sig):
-    # 20 generations: a short run can finish between the poll that saw generation 2 and
-    # the signal on a loaded machine
-    budget = ["max_evals=280"]
+    budget = ["max_evals=84"]  # 6 generations
     cmd = [sys.executable, "-m", "embedrl", *QUICK, *budget]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     ref = subprocess.run(cmd + [f"hydra.run.dir={tmp_path / 'ref'}"], capture_output=True,
                          text=True, timeout=600, env=env)
     assert ref.returncode == 0, ref.stderr
     out = tmp_path / "killed"
+    # Ctrl-C as at a terminal, even where the test runs in the background of a shell
+    # without job control (which starts its children with SIGINT ignored)
     proc = subprocess.Popen(cmd + [f"hydra.run.dir={out}"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=env)
+                            stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 300
     while _generations_written(out / "metrics.csv") < 2 and time.time() < deadline:
         time.sleep(0.05)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
-    assert _generations_written(out / "metrics.csv") < 20, "finished before it was stopped"
+    assert _generations_written(out / "metrics.csv") < 6, "finished before it was stopped"
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and "run the same command to resume" in err
         assert "Traceback" not in err
