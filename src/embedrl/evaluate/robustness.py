@@ -67,9 +67,7 @@ def finished_jobs(folder: Path, options: dict[str, str]):
 def evaluate_job(job, levels: list[Faults], draws: int) -> list[dict]:
     """Rows of one job: each run's best genome at each level, over ``draws`` draws."""
     from embedrl.evolution.rebuild import best_genomes, condition_of
-    condition = condition_of(job.path)
-    for faults in levels:
-        faults.check_sensors(condition.sensors)
+    condition = condition_of(job.path)     # sensor counts: checked by evaluate_folder
     _, genomes = best_genomes(job.path)
     runs, S = genomes.shape[0], condition.arena.starts.shape[0]
     seed = int(job.config.get("seed", 0))

@@ -117,9 +117,7 @@ def train(cfg: DictConfig, folder: Path) -> float:
                 state = {"run": run, "trainer": trainer.state_dict(), "best": best,
                          "best_so_far": best_so_far, "csv_tail": text,
                          "csv_bytes": _size(metrics) + len(text)}
-                buf = io.BytesIO()
-                torch.save(state, buf)
-                atomic_write_bytes(checkpoint, buf.getvalue())
+                _save(checkpoint, state)
                 _append(metrics, text)
                 if logger is not None:
                     for key in ("best", "best_so_far", "sigma", "successes"):
@@ -131,9 +129,7 @@ def train(cfg: DictConfig, folder: Path) -> float:
         best.append(best_so_far)
         state = {**(state or {}), "run": run + 1, "best": best, "csv_bytes": _size(metrics),
                  "csv_tail": b"", "trainer": None}
-        buf = io.BytesIO()
-        torch.save(state, buf)
-        atomic_write_bytes(checkpoint, buf.getvalue())
+        _save(checkpoint, state)
     close_logger(logger)
     from embedrl.report.draw import save
     from embedrl.report.run_plots import learning_curve_figure, read_metrics
@@ -143,6 +139,13 @@ def train(cfg: DictConfig, folder: Path) -> float:
     log.info("%s in %s: mean best fitness %.4f over %d runs; results in %s", cfg.method,
              cfg.arena.name, value, len(best), folder)
     return value
+
+
+def _save(checkpoint: Path, state: dict) -> None:
+    from embedrl.cache import atomic_write_bytes
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    atomic_write_bytes(checkpoint, buf.getvalue())
 
 
 def _size(path: Path) -> int:
