@@ -115,6 +115,19 @@ def test_report_command(sweep, tmp_path):
     assert not (out / "trajectories" / "mars_IBP.3.png").exists()
 
 
+def test_two_folders_are_reported_together(sweep, tmp_path):
+    from embedrl.report.__main__ import main
+    rl = tmp_path / "rl"
+    make_job(rl, "empty", "PPO.IBP.72", [[(6, 0.4, 0.4, 4), (14, 0.5, 0.5, 5)]], max_evals=0)
+    main([str(rl), str(sweep), "--no-embeddings", "--out", str(tmp_path / "both")])
+    rows = {ln.split(",")[1]: ln.split(",") for ln in
+            (tmp_path / "both/summary.csv").read_text().splitlines()[1:]}
+    assert {"PPO.IBP.72", "IBP.72", "Isomap.24.2"} <= set(rows)
+    assert rows["PPO.IBP.72"][2:5] == ["1", "14", "0.5000"]
+    report = (tmp_path / "both/report.md").read_text()
+    assert "empty Isomap.12.2: missing" in report        # the sweep's own record still read
+
+
 def test_report_on_a_real_sweep_with_a_plugin(tmp_path):
     args = ["-m", "arena=one_obstacle", "embedding=pca,identity", "sensors=3", "dim=2",
             "runs=2", "max_evals=8", "es.popsize=4", "sim.max_steps=200", "collect.pool=3000",

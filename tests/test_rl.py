@@ -41,6 +41,31 @@ def test_a_ppo_run_writes_evolution_style_metrics(tmp_path):
         "PPO.Isomap.6.2", "PPO.Isomap", 6, 2, "finished")
 
 
+def test_the_quick_deterministic_action_is_the_actors_own():
+    """Agent.act skips the actor's TensorDict and distribution; the actor through torchrl,
+    in its deterministic mode, is the reference, on inputs that saturate the tanh too."""
+    import torch
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from embedrl.config import compose
+    from embedrl.rl.ppo import make_agent, make_env
+    from embedrl.sim import Arena, Physics
+    cfg = compose(["arena=empty"])
+    env, key = make_env(Arena.from_config(cfg.arena), 6, 4, Physics(), None, "paper", 0.0,
+                        "cpu")
+    torch.manual_seed(3)
+    agent = make_agent(env, key, 16)
+    with torch.no_grad():
+        agent.actor.module[0].module[0][-1].weight.mul_(40)     # locs far into the tails
+    for scale in (0.1, 1.0, 10.0, 1000.0):
+        x = torch.randn(2000, 6) * scale
+        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+            want = agent.actor(TensorDict({key: x}, batch_size=[2000]))["action"].reshape(-1)
+        got = agent.act(x)
+        assert torch.equal(got, want) and 0 <= float(got.min()) <= float(got.max()) <= 1
+
+
 def test_same_seed_same_numbers(tmp_path):
     a = rl(*QUICK, "runs=1", f"hydra.run.dir={tmp_path / 'a'}")
     b = rl(*QUICK, "runs=1", f"hydra.run.dir={tmp_path / 'b'}")

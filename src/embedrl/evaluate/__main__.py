@@ -20,23 +20,16 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from embedrl.config import UserError, run_cli
+from embedrl.config import run_cli
+from embedrl.evaluate import parse_folder_options
 from embedrl.evaluate.robustness import evaluate_folder
 
 _KEYS = {"faults", "faults.p", "faults.k", "faults.sigma", "draws", "methods", "arenas"}
 
 
 def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
-    if not argv or "=" in argv[0]:
-        raise UserError("usage: python -m embedrl.evaluate FOLDER faults=KIND "
-                        "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]")
-    options = {}
-    for arg in argv[1:]:
-        key, sep, value = arg.partition("=")
-        if not sep or key not in _KEYS:
-            raise UserError(f"{arg}: expected key=value with key one of {', '.join(sorted(_KEYS))}")
-        options[key] = value
-    return Path(argv[0]), options
+    return parse_folder_options(argv, _KEYS, "python -m embedrl.evaluate FOLDER faults=KIND "
+                                "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]")
 
 
 def main(argv: list[str]) -> None:

@@ -25,20 +25,23 @@ from embedrl.report.summary import summary_rows, to_csv, to_markdown
 def main(argv: list[str]) -> None:
     ap = argparse.ArgumentParser(prog="python -m embedrl.report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("folder", type=Path, help="a run folder or a multirun folder")
-    ap.add_argument("--out", type=Path, help="where to write (default FOLDER/report)")
+    ap.add_argument("folders", type=Path, nargs="+", metavar="folder",
+                    help="a run folder or a multirun folder; several are reported together "
+                         "(results/rl results/paper: PPO's curves beside CMA-ES's)")
+    ap.add_argument("--out", type=Path, help="where to write (default FIRST_FOLDER/report)")
     ap.add_argument("--no-embeddings", action="store_true",
                     help="skip the embedding pictures (they refit from the cache)")
     args = ap.parse_args(argv)
-    folder = args.folder
-    if not folder.is_dir():
-        raise UserError(f"{folder} is not a folder: give a run folder (outputs/...) or a "
-                        "multirun folder (multirun/...)")
+    for folder in args.folders:
+        if not folder.is_dir():
+            raise UserError(f"{folder} is not a folder: give a run folder (outputs/...) or a "
+                            "multirun folder (multirun/...)")
+    folder = args.folders[0]
     out = args.out or folder / "report"
-    jobs = [j for j in find_jobs(folder) if out not in j.path.parents]
+    jobs = [j for f in args.folders for j in find_jobs(f) if out not in j.path.parents]
     if not jobs:
-        raise UserError(f"no experiment found under {folder} (looked for config.yaml "
-                        "written by python -m embedrl)")
+        raise UserError(f"no experiment found under {' '.join(map(str, args.folders))} "
+                        "(looked for config.yaml written by python -m embedrl)")
     out.mkdir(parents=True, exist_ok=True)
     _clear_earlier_pictures(out, embeddings=not args.no_embeddings)
     done = [j for j in jobs if j.metrics]
@@ -47,14 +50,15 @@ def main(argv: list[str]) -> None:
     table = to_markdown(rows)
     (out / "summary.md").write_text(table)
 
-    lines = [f"# embedrl report: {folder}", ""]
+    lines = [f"# embedrl report: {', '.join(map(str, args.folders))}", ""]
     for arena in sorted({j.arena for j in done}):
         name = f"curves_{arena}.png"
         save(arena_figure(arena, done), out / name)
         lines += [f"## {arena}", "", f"![{arena}]({name})", ""]
     lines += ["## Summary", "", table]
 
-    problems = _problems(folder, jobs)
+    problems = [p for f in args.folders
+                for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)])]
     if problems:
         lines += ["## Not finished", ""] + [f"- {p}" for p in problems] + [""]
 
@@ -137,7 +141,7 @@ def _embedding_pictures(jobs, folder: Path) -> list[Path]:
 
     made, seen = [], set()
     for j in jobs:
-        if j.dim is None or (j.family, j.sensors, j.dim) in seen:
+        if j.dim is None or j.family.startswith("PPO.") or (j.family, j.sensors, j.dim) in seen:
             continue
         seen.add((j.family, j.sensors, j.dim))
         cfg = OmegaConf.create(j.config)

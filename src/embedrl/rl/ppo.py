@@ -17,7 +17,7 @@ at the goal, -distance / T otherwise: sparse); ``progress``, the same plus
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 from tensordict import TensorDictBase
@@ -60,14 +60,26 @@ class Agent:
     actor: ProbabilisticActor
     critic: ValueOperator
     obs_key: str
+    _transforms: list | None = field(default=None, init=False, repr=False)
 
     def act(self, observation: torch.Tensor) -> torch.Tensor:
-        """The deterministic action [A] of observations [A, n] (the TanhNormal's mode)."""
-        from tensordict import TensorDict
-        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-            td = self.actor(TensorDict({self.obs_key: observation},
-                                       batch_size=observation.shape[:1]))
-        return td["action"].reshape(-1)
+        """The deterministic action [A] of observations [A, n]: the TanhNormal's deterministic
+        sample, its transforms (tanh, then the affine map onto [0, 1]) applied to the loc.
+
+        The actor itself gives the same numbers (tests/test_rl.py holds them equal), but it
+        builds a TensorDict and a distribution at every call: 4 to 6 ms a call against 0.8,
+        and a measurement of a policy that never reaches the goal takes 10,000 calls.  The
+        transforms do not depend on the observation; they are taken from the actor once."""
+        with torch.no_grad():
+            if self._transforms is None:
+                from tensordict import TensorDict
+                with set_exploration_type(ExplorationType.DETERMINISTIC):
+                    self._transforms = list(self.actor.get_dist(TensorDict(
+                        {self.obs_key: observation[:1]}, batch_size=[1])).transforms)
+            loc, _ = self.actor.module[0].module(observation)
+            for transform in self._transforms:
+                loc = transform(loc)
+        return loc.reshape(-1)
 
 
 def make_env(arena: Arena, sensors: int, envs: int, physics: Physics, embedding, reward: str,

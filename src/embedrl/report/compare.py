@@ -1,0 +1,273 @@
+"""``python -m embedrl.report.compare results/rl results/paper --out docs/rl``: PPO beside
+CMA-ES on the same inputs, at equal episodes and at equal robot-steps.
+
+The first folder holds PPO jobs (``python -m embedrl.rl``, methods ``PPO.<method>``), the
+second the evolution jobs of the same methods and arenas.  Episodes are counted as the
+learners spend them: CMA-ES five per fitness evaluation, PPO its training episodes (its
+measurements of the deterministic policy, five episodes every ``rl.eval_every`` updates, are
+not counted, as CMA-ES's fitness is its only measurement).  CMA-ES's robot-steps come from
+``robot_steps.csv`` (``python -m embedrl.evaluate.steps``, which runs the generations again
+and counts them); the runs it counted are the CMA-ES curve on that axis.
+
+A run's best fitness so far is a step function of what it has spent; the mean over runs, with
+its 95 % t-interval, is taken at each point of a common grid where every run has a value.
+
+Writes ``compare_<arena>.png`` (a column per input; episodes on top, robot-steps below) and
+``compare.md`` / ``compare.csv``: per arena and input, each learner's best so far at the
+budget both reached (PPO's fewest episodes, or robot-steps, over its runs), with intervals,
+the runs that found a policy reaching all five goals and the median spent to get there; and
+for PPO the difference each reduction makes against the raw sonars of the same learner.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from embedrl.config import UserError, run_cli
+from embedrl.report.summary import mean_ci
+
+AXES = ("episodes", "robot_steps")
+LEARNER_COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red"}
+
+
+@dataclass
+class Runs:
+    """One learner's runs of one condition: per run, spent (episodes and robot-steps) and
+    best fitness so far at each of its rows, and the goals of the row's policy."""
+
+    learner: str                  # CMA-ES | PPO
+    arena: str
+    method: str                   # without the learner's prefix: IBP.72, Isomap.72.2
+    x: dict[str, list[np.ndarray]]   # axis -> per run
+    best: dict[str, list[np.ndarray]]
+    goals: dict[str, list[np.ndarray]]
+
+    def n(self, axis: str) -> int:
+        return len(self.x[axis])
+
+
+def value_at(x: np.ndarray, y: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The step function through rows (x ascending, y its value from x on) at ``at``;
+    NaN before the first row."""
+    idx = np.searchsorted(x, at, side="right") - 1
+    out = np.where(idx >= 0, y[np.clip(idx, 0, None)], np.nan)
+    return out.astype(float)
+
+
+def common_grid(xs: list[np.ndarray], points: int = 200, log: bool = False) -> np.ndarray:
+    """Points from the latest first row to the earliest last row of the runs ``xs`` (evenly
+    spaced, or evenly on a log scale)."""
+    lo, hi = max(x[0] for x in xs), min(x[-1] for x in xs)
+    if hi <= lo:
+        return np.array([lo])
+    return np.geomspace(lo, hi, points) if log else np.linspace(lo, hi, points)
+
+
+def first_full(x: np.ndarray, goals: np.ndarray) -> float:
+    """What a run had spent when a policy of its first reached all five goals (inf: never)."""
+    hit = np.flatnonzero(goals >= 5)
+    return float(x[hit[0]]) if hit.size else np.inf
+
+
+def load_learner(job, learner: str) -> Runs:
+    """``Runs`` of a report Job (PPO: its own robot_steps column; CMA-ES: robot_steps.csv,
+    for the runs it counted)."""
+    from embedrl.evaluate.steps import read_steps
+    method = job.method.removeprefix("PPO.")
+    runs = Runs(learner, job.arena, method, {a: [] for a in AXES}, {a: [] for a in AXES},
+                {a: [] for a in AXES})
+    counted = {}
+    if learner == "CMA-ES" and (job.path / "robot_steps.csv").is_file():
+        counted = read_steps(job.path / "robot_steps.csv")
+    for r, cols in sorted(job.metrics.items()):
+        episodes = cols["evaluations"] * 5
+        runs.x["episodes"].append(episodes)
+        runs.best["episodes"].append(cols["best_so_far"])
+        runs.goals["episodes"].append(cols["successes"])
+        if learner == "PPO":
+            steps = cols["robot_steps"]
+        elif r in counted:
+            steps = counted[r]["robot_steps"]
+        else:
+            continue
+        n = min(len(steps), len(episodes))
+        runs.x["robot_steps"].append(np.asarray(steps[:n], dtype=float))
+        runs.best["robot_steps"].append(cols["best_so_far"][:n])
+        runs.goals["robot_steps"].append(cols["successes"][:n])
+    return runs
+
+
+def pair_jobs(rl_folder: Path, es_folder: Path) -> list[tuple[Runs, Runs]]:
+    """(CMA-ES, PPO) for every PPO job whose method and arena the evolution folder has."""
+    from embedrl.report.collect_runs import find_jobs
+    ppo = [j for j in find_jobs(rl_folder) if j.method.startswith("PPO.") and j.metrics]
+    if not ppo:
+        raise UserError(f"no PPO run under {rl_folder} (folders written by python -m embedrl.rl)")
+    es = {(j.arena, j.method): j for j in find_jobs(es_folder)
+          if not j.method.startswith("PPO.") and j.metrics}
+    pairs = [(load_learner(es[(j.arena, j.method[4:])], "CMA-ES"), load_learner(j, "PPO"))
+             for j in ppo if (j.arena, j.method[4:]) in es]
+    if not pairs:
+        raise UserError(f"none of the PPO methods under {rl_folder} has an evolution job of the "
+                        f"same method and arena under {es_folder}")
+    return pairs
+
+
+def curve(runs: Runs, axis: str, grid: np.ndarray) -> np.ndarray:
+    """[len(grid), 3] mean, low, high over runs of best so far on ``grid``."""
+    ys = np.stack([value_at(x, y, grid) for x, y in zip(runs.x[axis], runs.best[axis],
+                                                         strict=True)])
+    return np.array([mean_ci(ys[:, i]) for i in range(len(grid))])
+
+
+def budget_row(es: Runs, ppo: Runs, axis: str) -> dict | None:
+    """Both learners at PPO's smallest spend on ``axis`` (where CMA-ES has got to it)."""
+    if not es.n(axis) or not ppo.n(axis):
+        return None
+    budget = min(x[-1] for x in ppo.x[axis])
+    row = {"arena": es.arena, "method": es.method, "axis": axis, "budget": budget}
+    for runs in (es, ppo):
+        if min(x[-1] for x in runs.x[axis]) < budget:
+            return None                   # CMA-ES's counted generations stop short of it
+        values = np.array([value_at(x, y, np.array([budget]))[0]
+                           for x, y in zip(runs.x[axis], runs.best[axis], strict=True)])
+        m, lo, hi = mean_ci(values)
+        spent = np.array([first_full(x, g) for x, g in zip(runs.x[axis], runs.goals[axis],
+                                                           strict=True)])
+        key = runs.learner.lower().replace("-", "")
+        row |= {f"{key}_runs": len(values), f"{key}_mean": m, f"{key}_low": lo,
+                f"{key}_high": hi,
+                f"{key}_full": f"{int((spent <= budget).sum())}/{len(spent)}",
+                f"{key}_to_full_median": float(np.median(spent))}
+    return row
+
+
+def reduction_rows(pairs: list[tuple[Runs, Runs]]) -> list[dict]:
+    """PPO with each input minus PPO with the most raw sonars, per arena, at the end of both
+    (Welch's 95 % interval)."""
+    out = []
+    for arena in sorted({p.arena for _, p in pairs}):
+        ppo = {p.method: p for _, p in pairs if p.arena == arena}
+        raw = [m for m in ppo if m.count(".") == 1]
+        if not raw:
+            continue
+        ref = max(raw, key=lambda m: int(m.split(".")[1]))
+        base = np.array([y[-1] for y in ppo[ref].best["episodes"]])
+        for m, runs in ppo.items():
+            if m == ref:
+                continue
+            finals = np.array([y[-1] for y in runs.best["episodes"]])
+            d = finals.mean() - base.mean()
+            lo = hi = np.nan
+            if len(finals) > 1 and len(base) > 1:
+                ci = stats.ttest_ind(finals, base, equal_var=False).confidence_interval(0.95)
+                lo, hi = float(ci.low), float(ci.high)
+            out.append({"arena": arena, "method": f"PPO.{m}", "minus": f"PPO.{ref}",
+                        "difference": float(d), "low": lo, "high": hi})
+    return out
+
+
+def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
+    import matplotlib.pyplot as plt
+    pairs = [p for p in pairs if p[0].arena == arena]
+    fig, axes = plt.subplots(2, len(pairs), figsize=(3.4 * len(pairs), 6.2), squeeze=False,
+                             sharey=True)
+    for c, (es, ppo) in enumerate(pairs):
+        for r, axis in enumerate(AXES):
+            ax = axes[r, c]
+            for runs in (es, ppo):
+                if not runs.n(axis):
+                    continue
+                grid = common_grid(runs.x[axis], log=True)
+                stats_ = curve(runs, axis, grid)
+                color = LEARNER_COLORS[runs.learner]
+                label = f"{runs.learner} ({runs.n(axis)} runs)"
+                if len(grid) == 1:
+                    ax.errorbar(grid, stats_[:, 0], yerr=[stats_[:, 0] - stats_[:, 1],
+                                                          stats_[:, 2] - stats_[:, 0]],
+                                fmt="o", color=color, capsize=3, label=label)
+                    continue
+                ax.plot(grid, stats_[:, 0], color=color, linewidth=1.6, label=label)
+                ax.fill_between(grid, stats_[:, 1], stats_[:, 2], color=color, alpha=0.15,
+                                linewidth=0)
+            ax.set_xscale("log")
+            ax.set_title(es.method if r == 0 else "", fontsize=9)
+            ax.set_xlabel("episodes" if axis == "episodes" else "robot-steps", fontsize=8)
+            if c == 0:
+                ax.set_ylabel("best fitness so far", fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.set_ylim(-0.1, 0.55)
+            for k in range(1, 6):
+                ax.axhline(0.1 * k, color="0.9", linewidth=0.5, zorder=0)
+            ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle(f"'{arena}': PPO and CMA-ES on the same inputs, mean over runs with 95% band",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _table(rows: list[dict], columns: list[str]) -> str:
+    def cell(v):
+        if isinstance(v, float) and np.isnan(v):
+            return "no generation yet"
+        return f"{v:.3f}" if isinstance(v, float) and abs(v) < 10 else (
+            f"{v:,.0f}" if isinstance(v, float) else str(v))
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(cell(r.get(c, "")) for c in columns) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str]) -> None:
+    from embedrl.report.draw import save
+    ap = argparse.ArgumentParser(prog="python -m embedrl.report.compare", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("rl_folder", type=Path, help="PPO runs (python -m embedrl.rl)")
+    ap.add_argument("es_folder", type=Path, help="evolution runs of the same methods")
+    ap.add_argument("--out", type=Path, help="where to write (default RL_FOLDER/compare)")
+    args = ap.parse_args(argv)
+    for folder in (args.rl_folder, args.es_folder):
+        if not folder.is_dir():
+            raise UserError(f"{folder} is not a folder")
+    pairs = pair_jobs(args.rl_folder, args.es_folder)
+    out = args.out or args.rl_folder / "compare"
+    out.mkdir(parents=True, exist_ok=True)
+    arenas = sorted({es.arena for es, _ in pairs})
+    for arena in arenas:
+        save(figure(arena, pairs), out / f"compare_{arena}.png")
+    budgets = [row for es, ppo in pairs for axis in AXES
+               if (row := budget_row(es, ppo, axis)) is not None]
+    reductions = reduction_rows(pairs)
+    columns = ["arena", "method", "axis", "budget"] + [
+        f"{k}_{c}" for k in ("cmaes", "ppo")
+        for c in ("runs", "mean", "low", "high", "full", "to_full_median")]
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(budgets)
+    (out / "compare.csv").write_text(text.getvalue())
+    md = ["# PPO beside CMA-ES", "",
+          "Best fitness so far at the budget both learners reached (PPO's smallest spend over "
+          "its runs), mean and 95 % t-interval over runs; `full`: runs whose policy reached all "
+          "five goals within the budget; `to_full_median`: the median spent to get there (inf: "
+          "fewer than half got there).", "", _table(budgets, columns),
+          "## What the reduction does for PPO", "",
+          "Final best fitness so far, PPO with each input minus PPO with the most raw sonars "
+          "(Welch 95 % interval).", "",
+          _table(reductions, ["arena", "method", "minus", "difference", "low", "high"])]
+    md += [f"![{a}](compare_{a}.png)\n" for a in arenas]
+    (out / "compare.md").write_text("\n".join(md))
+    print(_table(budgets, ["arena", "method", "axis", "budget", "cmaes_mean", "ppo_mean",
+                           "cmaes_full", "ppo_full"]), end="")
+    print(f"wrote {out}/compare.md, compare.csv, {len(arenas)} figures")
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))
