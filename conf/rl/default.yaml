@@ -14,4 +14,6 @@ hidden: 64             # units of each of the actor's and critic's two layers
 reward: progress       # paper: the episode's evaluation at its end | progress: plus a dense term
 progress: 0.1          # reward=progress: per metre gained towards the goal line
 max_steps: 1000        # training episodes' time-out (the measurement keeps sim.max_steps)
-eval_every: 10         # updates between measurements of the deterministic policy
+eval_every: 25         # updates between measurements of the deterministic policy: each costs
+                       # up to 5 x sim.max_steps robot-steps on the reference loop (a policy
+                       # that circles runs to the time-out), as much as 25 updates of training
