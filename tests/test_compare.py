@@ -32,7 +32,7 @@ def test_counted_steps_are_the_runs_whatever_the_batch(tmp_path):
     folder = _evolved(tmp_path)
     steps.main([str(tmp_path / "sweep"), "runs=2"])
     rows = _rows(folder / "robot_steps.csv")
-    popsize = 14                                    # 4 + floor(3 ln 30) for IBP.6's 30 numbers
+    popsize = 14                         # 4 + floor(3 ln 35): IBP.6's 5 x (6 + 1) numbers
     assert [(r["run"], r["generation"], r["evaluations"]) for r in rows] == [
         (0, 1, 14), (1, 1, 14), (0, 2, 28), (1, 2, 28)]
     for run in (0, 1):

@@ -6,8 +6,9 @@ PPO.Isomap.72.2).  A small actor-critic (two tanh layers each) outputs a TanhNor
 in [0, 1]; ``rl.envs`` robots collect ``rl.frames_per_batch`` frames a batch from the
 arena's five starts (robot b from start b % 5); GAE and ``ClipPPOLoss`` update it
 ``rl.epochs`` times in minibatches.  Every ``rl.eval_every`` updates the deterministic
-policy (the TanhNormal's mode) is measured exactly as CMA-ES's fitness is: one episode
-from each of the five starts on the simulator, summed (``sim.run_episodes``).
+policy (the TanhNormal's deterministic sample: its loc through the tanh and onto [0, 1]) is
+measured exactly as CMA-ES's fitness is: one episode from each of the five starts on the
+simulator, summed (``sim.run_episodes``).
 
 Rewards (``rl.reward``): ``paper``, the episode's evaluation at its last step (0.1 + 1/T
 at the goal, -distance / T otherwise: sparse); ``progress``, the same plus
