@@ -119,7 +119,10 @@ def test_compare_on_hand_worked_folders(tmp_path):
     assert float(s["cmaes_mean"]) == pytest.approx(0.35) and s["cmaes_full"] == "1/2"
     assert float(s["ppo_mean"]) == pytest.approx(0.3)
     assert (tmp_path / "out/compare_one_obstacle.png").stat().st_size > 10_000
-    assert "PPO beside CMA-ES" in (tmp_path / "out/compare.md").read_text()
+    # the table as read: t(0.975, 1) = 12.706 times the standard error, 0.05 and 0.1
+    md = (tmp_path / "out/compare.md").read_text()
+    assert ("| one_obstacle | IBP.6 | 60 episodes | 0.150 (-0.485 to 0.785) | 0/2, median inf | "
+            "0.300 (-0.971 to 1.571) | 1/2, median inf |") in md
 
 
 def test_the_reduction_difference_by_hand():

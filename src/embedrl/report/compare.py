@@ -139,11 +139,14 @@ def budget_row(es: Runs, ppo: Runs, axis: str) -> dict | None:
             return None                   # CMA-ES's counted generations stop short of it
         values = np.array([value_at(x, y, np.array([budget]))[0]
                            for x, y in zip(runs.x[axis], runs.best[axis], strict=True)])
-        m, lo, hi = mean_ci(values)
+        # a CMA-ES run whose first generation is not over at the budget has no policy yet:
+        # the mean is over the runs that have one, and "runs" says how many of how many
+        have = values[~np.isnan(values)]
+        m, lo, hi = mean_ci(have) if have.size else (np.nan, np.nan, np.nan)
         spent = np.array([first_full(x, g) for x, g in zip(runs.x[axis], runs.goals[axis],
                                                            strict=True)])
         key = runs.learner.lower().replace("-", "")
-        row |= {f"{key}_runs": len(values), f"{key}_mean": m, f"{key}_low": lo,
+        row |= {f"{key}_runs": f"{have.size}/{len(values)}", f"{key}_mean": m, f"{key}_low": lo,
                 f"{key}_high": hi,
                 f"{key}_full": f"{int((spent <= budget).sum())}/{len(spent)}",
                 f"{key}_to_full_median": float(np.median(spent))}
@@ -225,6 +228,29 @@ def _table(rows: list[dict], columns: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
+READABLE = ["arena", "input", "at", "CMA-ES best so far", "CMA-ES all five goals",
+            "PPO best so far", "PPO all five goals"]
+
+
+def _readable(row: dict) -> dict:
+    """A compare.csv row as the markdown table shows it: a cell per learner and measure."""
+    def best(key):
+        if np.isnan(row[f"{key}_mean"]):
+            return "no generation yet"
+        k, n = row[f"{key}_runs"].split("/")
+        runs = "" if k == n else f" [{k}/{n}]"
+        return (f"{row[f'{key}_mean']:.3f} ({row[f'{key}_low']:.3f} to "
+                f"{row[f'{key}_high']:.3f}){runs}")
+
+    def full(key):
+        median = row[f"{key}_to_full_median"]
+        return f"{row[f'{key}_full']}, median {'inf' if np.isinf(median) else f'{median:,.0f}'}"
+    unit = "episodes" if row["axis"] == "episodes" else "robot-steps"
+    return {"arena": row["arena"], "input": row["method"], "at": f"{row['budget']:,.0f} {unit}",
+            "CMA-ES best so far": best("cmaes"), "CMA-ES all five goals": full("cmaes"),
+            "PPO best so far": best("ppo"), "PPO all five goals": full("ppo")}
+
+
 def main(argv: list[str]) -> None:
     from embedrl.report.draw import save
     ap = argparse.ArgumentParser(prog="python -m embedrl.report.compare", description=__doc__,
@@ -255,9 +281,12 @@ def main(argv: list[str]) -> None:
     (out / "compare.csv").write_text(text.getvalue())
     md = ["# PPO beside CMA-ES", "",
           "Best fitness so far at the budget both learners reached (PPO's smallest spend over "
-          "its runs), mean and 95 % t-interval over runs; `full`: runs whose policy reached all "
-          "five goals within the budget; `to_full_median`: the median spent to get there (inf: "
-          "fewer than half got there).", "", _table(budgets, columns),
+          "its runs): the mean and 95 % t-interval over the runs that have a policy by then "
+          "(a CMA-ES run has none before its first generation ends; `[k/n]` says how many "
+          "have one when not all do). *All five goals*: the runs whose policy reached them "
+          "within the budget, and the median, over all of a learner's runs, of what it had "
+          "spent when it first did (inf: fewer than half did, within what was run or "
+          "counted).", "", _table([_readable(r) for r in budgets], READABLE),
           "## What the reduction does for PPO", "",
           "Final best fitness so far, PPO with each input minus PPO with the most raw sonars "
           "(Welch 95 % interval).", "",
