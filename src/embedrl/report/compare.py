@@ -180,9 +180,14 @@ def reduction_rows(pairs: list[tuple[Runs, Runs]]) -> list[dict]:
 
 def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
     import matplotlib.pyplot as plt
-    pairs = [p for p in pairs if p[0].arena == arena]
+    from matplotlib.ticker import NullFormatter
+
+    from embedrl.report.collect_runs import parse_method
+    # raw sonars first, most to fewest, then the reductions
+    pairs = sorted((p for p in pairs if p[0].arena == arena),
+                   key=lambda p: ((f := parse_method(p[0].method))[2] is not None, f[0], -f[1]))
     fig, axes = plt.subplots(2, len(pairs), figsize=(3.4 * len(pairs), 6.2), squeeze=False,
-                             sharey=True)
+                             sharey=True, sharex="row")
     for c, (es, ppo) in enumerate(pairs):
         for r, axis in enumerate(AXES):
             ax = axes[r, c]
@@ -202,6 +207,7 @@ def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
                 ax.fill_between(grid, stats_[:, 1], stats_[:, 2], color=color, alpha=0.15,
                                 linewidth=0)
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())
             ax.set_title(es.method if r == 0 else "", fontsize=9)
             ax.set_xlabel("episodes" if axis == "episodes" else "robot-steps", fontsize=8)
             if c == 0:
