@@ -7,7 +7,7 @@ import time
 import pytest
 import torch
 
-from embedrl.cache import cached, key_of, loads
+from embedrl.cache import cached, csv_text, key_of, loads
 from embedrl.embedding import make_embedding
 from embedrl.embedding.collect import collect_readings
 from embedrl.embedding.fitted import fit_cached
@@ -81,3 +81,9 @@ def test_damaged_file_is_rebuilt_with_warning(tmp_path, damage):
     with pytest.warns(UserWarning, match="damaged.*rebuilding"):
         assert cached("d", {"a": 1}, lambda: [1, 2, 3], root=tmp_path) == [1, 2, 3]
     assert loads(path.read_bytes()) == [1, 2, 3]
+
+
+def test_csv_text_keeps_the_column_order_and_writes_the_header_only_when_asked():
+    rows = [{"a": 1, "b": "x"}, {"b": "y,z", "a": 0.5}]
+    assert csv_text(rows, ["b", "a"]) == 'b,a\nx,1\n"y,z",0.5\n'
+    assert csv_text(rows[:1], ["a", "b"], header=False) == "1,x\n"

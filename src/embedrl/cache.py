@@ -5,12 +5,17 @@ of its payload; a damaged file is rebuilt, with a warning.  Writes go to a tempo
 in the same folder and are renamed into place (atomic on POSIX), and an advisory lock
 makes a second job wait for the first instead of building the same entry twice; two jobs
 racing can never leave a half-written entry.
+
+Every result file (metrics.csv, robot_steps.csv, a report's tables) is written through the
+two helpers here too: ``atomic_write_bytes`` and ``csv_text``.
 """
 
 from __future__ import annotations
 
 import contextlib
+import csv
 import hashlib
+import io
 import json
 import os
 import pickle
@@ -45,6 +50,16 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def csv_text(rows: list[dict], columns: list[str], header: bool = True) -> str:
+    """``rows`` as CSV text with ``columns`` in that order, "\n" line ends, header first."""
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
+    if header:
+        writer.writeheader()
+    writer.writerows(rows)
+    return text.getvalue()
 
 
 def dumps(obj: Any) -> bytes:

@@ -21,7 +21,6 @@ job it was in.  Options: ``runs``, ``max_evals``, ``methods=IBP.6,Isomap.72.2``,
 from __future__ import annotations
 
 import csv
-import io
 import math
 import sys
 from pathlib import Path
@@ -116,7 +115,7 @@ def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
 
 
 def main(argv: list[str]) -> None:
-    from embedrl.cache import atomic_write_bytes
+    from embedrl.cache import atomic_write_bytes, csv_text
     from embedrl.evaluate.robustness import finished_jobs
     folder, options = parse(argv)
     if not folder.is_dir():
@@ -134,11 +133,7 @@ def main(argv: list[str]) -> None:
             print(f"{path}: already counted")
             continue
         rows = count_job(job.path, runs, max_evals)
-        text = io.StringIO()
-        writer = csv.DictWriter(text, fieldnames=COLUMNS, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-        atomic_write_bytes(path, text.getvalue().encode())
+        atomic_write_bytes(path, csv_text(rows, COLUMNS).encode())
         last = [r["robot_steps"] for r in rows if r["generation"] == generations]
         print(f"{path}: {len(last)} runs x {generations} generations, "
               f"{np.mean(last):,.0f} robot-steps a run")

@@ -17,7 +17,6 @@ and fitness.npy, 3 to 160 KB a job.
 from __future__ import annotations
 
 import contextlib
-import csv
 import io
 import os
 from pathlib import Path
@@ -25,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from embedrl.cache import atomic_write_bytes, dumps, loads
+from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads
 from embedrl.config import UserError
 
 COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so_far", "sigma",
@@ -169,13 +168,9 @@ class RunFolder:
 
     def append_rows(self, rows: list[dict]) -> int:
         """Append rows (header first if new), fsync; returns the CSV's length in bytes."""
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-        if not self.metrics.is_file() or self.metrics.stat().st_size == 0:
-            writer.writeheader()
-        writer.writerows(rows)
+        new = not self.metrics.is_file() or self.metrics.stat().st_size == 0
         with open(self.metrics, "a", newline="") as f:
-            f.write(buf.getvalue())
+            f.write(csv_text(rows, COLUMNS, header=new))
             f.flush()
             os.fsync(f.fileno())
         return self.metrics.stat().st_size

@@ -22,8 +22,6 @@ for PPO the difference each reduction makes against the raw sonars of the same l
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +29,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from embedrl.cache import csv_text
 from embedrl.config import UserError, run_cli
 from embedrl.report.summary import mean_ci
 
@@ -280,11 +279,7 @@ def main(argv: list[str]) -> None:
     columns = ["arena", "method", "axis", "budget"] + [
         f"{k}_{c}" for k in ("cmaes", "ppo")
         for c in ("runs", "mean", "low", "high", "full", "to_full_median")]
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(budgets)
-    (out / "compare.csv").write_text(text.getvalue())
+    (out / "compare.csv").write_text(csv_text(budgets, columns))
     md = ["# PPO beside CMA-ES", "",
           "Best fitness so far at the budget both learners reached (PPO's smallest spend over "
           "its runs): the mean and 95 % t-interval over the runs that have a policy by then "

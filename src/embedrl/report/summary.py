@@ -3,12 +3,10 @@ success rate of the best policies, and evaluations to the first full success."""
 
 from __future__ import annotations
 
-import csv
-import io
-
 import numpy as np
 from scipy import stats
 
+from embedrl.cache import csv_text
 from embedrl.report.collect_runs import Job
 
 COLUMNS = ["arena", "method", "runs", "evaluations", "final_mean", "ci95_low", "ci95_high",
@@ -62,12 +60,8 @@ def _order(job: Job):
 
 
 def to_csv(rows: list[dict]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()})
-    return buf.getvalue()
+    return csv_text([{k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()}
+                     for r in rows], COLUMNS)
 
 
 def to_markdown(rows: list[dict]) -> str:

@@ -12,7 +12,6 @@ evolution run is.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import io
 import logging
@@ -154,12 +153,9 @@ def _size(path: Path) -> int:
 
 def _row_bytes(path: Path, row: dict) -> bytes:
     """The bytes that append ``row`` to ``path`` (with the header if it is new)."""
-    out = io.StringIO()
-    writer = csv.DictWriter(out, fieldnames=PPO_COLUMNS, lineterminator="\n")
-    if _size(path) == 0:
-        writer.writeheader()
-    writer.writerow(row)
-    return out.getvalue().encode()
+    from embedrl.cache import csv_text
+
+    return csv_text([row], PPO_COLUMNS, header=_size(path) == 0).encode()
 
 
 def _append(path: Path, text: bytes) -> None:
