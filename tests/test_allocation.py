@@ -37,8 +37,9 @@ def test_equiangular_genes_give_the_episodes_of_ibp_k(engine):
     genomes = torch.cat((torch.full((8, k), 0.5), ibp_part), dim=1)
     from embedrl.embedding.identity import Identity
     identity = Identity().fit(torch.rand(10, k))
-    a = evaluate(genomes, arena, k, None, alloc, Physics(), engine=engine).episodes
-    b = evaluate(ibp_part, arena, k, identity, IBP(5, k), Physics(), engine=engine).episodes
+    physics = Physics(max_steps=2_000)   # most random genomes circle: 2,000 steps tell
+    a = evaluate(genomes, arena, k, None, alloc, physics, engine=engine).episodes
+    b = evaluate(ibp_part, arena, k, identity, IBP(5, k), physics, engine=engine).episodes
     assert torch.equal(a.steps, b.steps) and torch.equal(a.reached, b.reached)
     assert torch.equal(a.reward, b.reward)
 

@@ -185,14 +185,23 @@ def _generations_written(path):
     return max(0, len(path.read_text().splitlines()) - 1) // 2
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
-def test_kill_and_resume_matches_uninterrupted(tmp_path, sig):
-    budget = ["max_evals=84"]  # 6 generations
-    cmd = [sys.executable, "-m", "embedrl", *QUICK, *budget]
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    ref = subprocess.run(cmd + [f"hydra.run.dir={tmp_path / 'ref'}"], capture_output=True,
-                         text=True, timeout=600, env=env)
+KILLED = [sys.executable, "-m", "embedrl", *QUICK, "max_evals=84"]  # 6 generations
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The run never stopped, once for every signal."""
+    out = tmp_path_factory.mktemp("uninterrupted")
+    ref = subprocess.run(KILLED + [f"hydra.run.dir={out}"], capture_output=True, text=True,
+                         timeout=600)
     assert ref.returncode == 0, ref.stderr
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted):
+    cmd = KILLED
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     out = tmp_path / "killed"
     # Ctrl-C as at a terminal, even where the test runs in the background of a shell
     # without job control (which starts its children with SIGINT ignored)
@@ -211,6 +220,6 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, sig):
     again = subprocess.run(cmd + [f"hydra.run.dir={out}"], capture_output=True, text=True,
                            timeout=600, env=env)
     assert again.returncode == 0, again.stderr
-    assert (out / "metrics.csv").read_bytes() == (tmp_path / "ref/metrics.csv").read_bytes()
+    assert (out / "metrics.csv").read_bytes() == (uninterrupted / "metrics.csv").read_bytes()
     assert (out / "best_genomes.csv").read_bytes() == \
-        (tmp_path / "ref/best_genomes.csv").read_bytes()
+        (uninterrupted / "best_genomes.csv").read_bytes()

@@ -79,13 +79,15 @@ def test_time_out_at_10000_steps():
 
 def test_env_truncates_at_max_steps():
     arena = circling_arena()
-    env = SonarEnv(arena, sensors=12, batch_size=[1], physics=Physics(max_steps=10_000))
-    td = env.rollout(10_005, lambda td: td.set("action", torch.ones(1, 1)))
-    assert td.shape[-1] == 10_000
+    # 1,000 steps, not SPEC's 10,000 (test_time_out_at_10000_steps): the same code path,
+    # a tenth of torchrl's per-step cost
+    env = SonarEnv(arena, sensors=12, batch_size=[1], physics=Physics(max_steps=1_000))
+    td = env.rollout(1_005, lambda td: td.set("action", torch.ones(1, 1)))
+    assert td.shape[-1] == 1_000
     last = td[..., -1]["next"]
     assert last["truncated"].item() and last["done"].item() and not last["terminated"].item()
     assert (td["next", "reward"][..., :-1] == 0).all()
-    assert last["reward"].item() == pytest.approx(-(1 / 10_000) * (last["pose"][0, 0].item() + 5))
+    assert last["reward"].item() == pytest.approx(-(1 / 1_000) * (last["pose"][0, 0].item() + 5))
 
 
 def test_finished_robots_are_held():
