@@ -200,12 +200,11 @@ def uninterrupted(tmp_path_factory):
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted):
-    cmd = KILLED
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     out = tmp_path / "killed"
     # Ctrl-C as at a terminal, even where the test runs in the background of a shell
     # without job control (which starts its children with SIGINT ignored)
-    proc = subprocess.Popen(cmd + [f"hydra.run.dir={out}"], stdout=subprocess.DEVNULL,
+    proc = subprocess.Popen(KILLED + [f"hydra.run.dir={out}"], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, env=env,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 300
@@ -217,7 +216,7 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted):
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and "run the same command to resume" in err
         assert "Traceback" not in err
-    again = subprocess.run(cmd + [f"hydra.run.dir={out}"], capture_output=True, text=True,
+    again = subprocess.run(KILLED + [f"hydra.run.dir={out}"], capture_output=True, text=True,
                            timeout=600, env=env)
     assert again.returncode == 0, again.stderr
     assert (out / "metrics.csv").read_bytes() == (uninterrupted / "metrics.csv").read_bytes()

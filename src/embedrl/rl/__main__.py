@@ -23,6 +23,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from embedrl.cache import atomic_write_bytes, csv_text
 from embedrl.config import UserError, run_cli, validate
 from embedrl.evolution.checkpoint import COLUMNS, fmt
 from embedrl.paths import conf_dir
@@ -57,7 +58,6 @@ def validate_rl(cfg: DictConfig) -> None:
 
 def train(cfg: DictConfig, folder: Path) -> float:
     """All of ``cfg.runs`` PPO runs into ``folder``; returns the mean best fitness."""
-    from embedrl.cache import atomic_write_bytes
     from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
     from embedrl.evolution.loggers import close_logger, make_logger
     from embedrl.evolution.loop import run_seed
@@ -141,7 +141,6 @@ def train(cfg: DictConfig, folder: Path) -> float:
 
 
 def _save(checkpoint: Path, state: dict) -> None:
-    from embedrl.cache import atomic_write_bytes
     buf = io.BytesIO()
     torch.save(state, buf)
     atomic_write_bytes(checkpoint, buf.getvalue())
@@ -153,8 +152,6 @@ def _size(path: Path) -> int:
 
 def _row_bytes(path: Path, row: dict) -> bytes:
     """The bytes that append ``row`` to ``path`` (with the header if it is new)."""
-    from embedrl.cache import csv_text
-
     return csv_text([row], PPO_COLUMNS, header=_size(path) == 0).encode()
 
 
