@@ -53,7 +53,8 @@ def test_bench_evolve_after_splits_a_late_generation(tmp_path):
     assert r.returncode == 0, r.stderr
     for text in ("after 14 evaluations", "Isomap.72.2 one_obstacle",
                  "KernelPCA.24.5 two_obstacles", "in time-outs", "of it sonar us",
-                 "scan GEMM us", "Python us", "0 of 60"):
+                 "scan GEMM us", "Python us", "0 of 60", "fast s (laps skip)", "skipped",
+                 "outcomes unlike off"):
         assert text in r.stdout, text
     rows = [ln for ln in r.stdout.splitlines() if ln.startswith("| Isomap.72.2")]
     assert rows[0].split("|")[2].strip() == "3"    # 14 evaluations: 2 generations of 12

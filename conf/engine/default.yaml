@@ -5,3 +5,9 @@
 #   reference: sim.run_episodes with torch calls (any embedding, any device)
 kind: auto
 cached: 64           # fast loop: training readings kept per robot between full scans (K)
+# fast loop: a robot back at a pose it held a whole number of steps ago, at one action all the
+# way round, is moved to its episode's end without sensing (evolution/laps.py): the same
+# episode, bit for bit, wherever the action would indeed have held.  off: every step sensed
+# (the loop before lap skipping, bit for bit).
+laps: skip           # skip | off
+lap_fire_margin: 0.01  # m: every sensing step of such a lap sees an obstacle this far inside range

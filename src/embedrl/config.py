@@ -181,6 +181,15 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             raise UserError(f"engine.kind = {kind!r}: expected one of {', '.join(ENGINES)}")
         if isinstance(cached, bool) or not isinstance(cached, int) or cached < 2:
             raise UserError(f"engine.cached = {cached!r}: expected an integer >= 2")
+        from embedrl.evolution.laps import MODES
+        laps, margin = cfg.engine.get("laps", "skip"), cfg.engine.get("lap_fire_margin", 0.01)
+        if laps not in MODES:
+            raise UserError(f"engine.laps = {laps!r}: expected one of {', '.join(MODES)}")
+        max_range = float(cfg.sim.max_range) if "sim" in cfg else 1.5
+        if isinstance(margin, bool) or not isinstance(margin, int | float) \
+                or not 0 <= margin < max_range:
+            raise UserError(f"engine.lap_fire_margin = {margin!r}: expected metres in "
+                            f"[0, {max_range}) (sim.max_range)")
         if emb is not None or allocation:
             resolve_engine(kind, emb, cfg.get("device", "cpu"))  # fast where it cannot serve
 

@@ -32,3 +32,25 @@ def cache_dir() -> Path:
         return Path(env)
     root = repo_root()
     return (root / ".cache") if root else Path.home() / ".cache" / "embedrl"
+
+
+def code_version() -> str:
+    """The code that is running, for a run folder's ``provenance.csv``: the checkout's commit
+    (``+`` where ``src/`` or ``conf/`` has uncommitted changes), or the installed version."""
+    import subprocess
+    root = repo_root()
+    if root is not None and (root / ".git").exists():
+        try:
+            def git(*args):
+                return subprocess.run(["git", "-C", str(root), *args], capture_output=True,
+                                      text=True, timeout=10, check=True).stdout.strip()
+            commit = git("rev-parse", "--short=7", "HEAD")
+            dirty = git("status", "--porcelain", "--", "src", "conf")
+            return commit + ("+" if dirty else "")
+        except (OSError, subprocess.SubprocessError):
+            pass
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return f"embedrl {version('embedrl')}"
+    except PackageNotFoundError:
+        return "unknown"

@@ -9,10 +9,13 @@ is the cost of a step with few robots (one genome's five examinations): the fixe
 step that dominates a generation's long tail.
 
 ``--after N`` times instead one generation after N evaluations, continuing the fast loop's
-own runs (evolved once into ``$EMBEDRL_CACHE/bench/``), and splits it: robot-steps in
-episodes that run to the time-out against the others; the fast loop's step kernel (and, of
-it, the sonar alone, replayed over the generation's recorded poses), the scans' GEMM and
-kernel, and the Python loop around them."""
+own runs (evolved once into ``$EMBEDRL_CACHE/bench/``), on the reference loop and on the
+fast loop with lap skipping off and on (``engine.laps``: the robot-steps simulated and
+skipped, the time of each, the episodes whose outcome moved and the largest change of a
+fitness), and splits the fast loop's time: robot-steps in episodes that run to the
+time-out against the others; the step kernel (and, of it, the sonar alone, replayed over
+the generation's recorded poses), the scans' GEMM and kernel, and the Python loop around
+them."""
 
 from __future__ import annotations
 
@@ -103,7 +106,8 @@ def per_step_cost(method, genomes, arena, sensors, embedding, policy, physics) -
 
 
 def late_generation(overrides: list[str], after: int) -> dict:
-    """One generation after ``after`` evaluations, both loops, the fast one taken apart."""
+    """One generation after ``after`` evaluations: the reference loop, the fast loop with
+    lap skipping off (taken apart) and on, all on the same genomes."""
     from embedrl.evolution import evolve
     from embedrl.evolution.checkpoint import RunFolder
     from embedrl.paths import cache_dir
@@ -116,30 +120,40 @@ def late_generation(overrides: list[str], after: int) -> dict:
             result.physics)
     timing: dict = {}
     t0 = time.perf_counter()
-    fast = evaluate(*args, engine="fast", record=True, timing=timing)
-    t_fast = time.perf_counter() - t0
+    off = evaluate(*args, engine="fast", record=True, timing=timing, laps="off")
+    t_off = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    skip = evaluate(*args, engine="fast", laps="skip")
+    t_skip = time.perf_counter() - t0
     t0 = time.perf_counter()
     ref = evaluate(*args, engine="reference")
     t_ref = time.perf_counter() - t0
-    e = fast.episodes
+    e = off.episodes
     steps = int(e.robot_steps)
     timeout = (e.steps == result.physics.max_steps) & ~e.reached & ~e.bumped
     sonar = sonar_alone(e, result.arena, int(cfg.sensors), result.physics)
     per = 1e6 / steps
     differ = int(((ref.episodes.steps != e.steps) | (ref.episodes.reached != e.reached)).sum())
+    skipped = skip.search.skipped
+    same = (skip.episodes.steps == e.steps) & (skip.episodes.reached == e.reached)
     return {"condition": f"{cfg.method} {cfg.arena.name}",
             "generation": state["generation"] + 1, "episodes": e.steps.numel(),
             "robot-steps": steps,
             "in time-outs": f"{float(e.steps[timeout].sum()) / steps:.0%}",
-            "reference s": t_ref, "fast s": t_fast, "fast / reference": t_ref / t_fast,
-            "fast us / robot-step": t_fast * per,
+            "simulated": steps - skipped, "skipped": f"{skipped / steps:.0%}",
+            "reference s": t_ref, "fast s (laps off)": t_off, "fast s (laps skip)": t_skip,
+            "skip speed-up": t_off / t_skip, "skip / reference": t_ref / t_skip,
+            "skipped episodes": skip.search.skipped_episodes,
+            "outcomes unlike off": int((~same).sum()),
+            "largest fitness change": float((skip.fitness - off.fitness).abs().max()),
+            "fast us / robot-step": t_off * per,
             "step kernel us": timing["step"] * per, "of it sonar us": sonar * per,
             "scans": int(timing["scans"]), "scan GEMM us": timing["gemm"] * per,
             "scan kernel us": timing["scan"] * per,
-            "Python us": (t_fast - timing["step"] - timing["gemm"] - timing["scan"]) * per,
-            "hit rate": f"{fast.search.hit_rate:.3f}" if fast.search and fast.search.queries
+            "Python us": (t_off - timing["step"] - timing["gemm"] - timing["scan"]) * per,
+            "hit rate": f"{off.search.hit_rate:.3f}" if off.search and off.search.queries
             else "-",
-            "episodes differing": f"{differ} of {e.steps.numel()}"}
+            "episodes differing (ref)": f"{differ} of {e.steps.numel()}"}
 
 
 def sonar_alone(episodes, arena, n_sensors, physics) -> float:
@@ -147,25 +161,24 @@ def sonar_alone(episodes, arena, n_sensors, physics) -> float:
     robot at every step it ran), one thread, as in the step kernel."""
     import numba
 
-    from embedrl.evolution import fast
+    from embedrl.evolution import kernels
+    from embedrl.evolution.fast import make_world, no_faults
     from embedrl.sim.sonar import sensor_offsets
     traj = np.ascontiguousarray(episodes.trajectory.numpy())
-    rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=np.float32)
-    offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()
+    offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()[None, :]
+    world = make_world(arena, physics, offsets)
     B = traj.shape[1]
-    buffers = (np.empty((B, rects.shape[0]), np.float32), np.empty((B, 3, n_sensors), np.float32),
-               np.empty((B, n_sensors), np.float32))
-    consts = (rects, np.cos(offsets)[None, :], np.sin(offsets)[None, :], np.float32(physics.radius),
-              np.float32(physics.max_range), np.float32(torch.finfo(torch.float32).tiny ** 0.25),
-              np.float32(physics.radius + physics.max_range + 1e-3))
+    buffers = (np.empty((B, world.rects.shape[0]), np.float32),
+               np.empty((B, 3, n_sensors), np.float32), np.empty((B, n_sensors), np.float32))
+    faults = no_faults(B, n_sensors)
     steps = episodes.steps.numpy()
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        fast.sonar_pass(traj, steps, 0, *consts, *buffers)           # compile
+        kernels.sonar_pass(traj, steps, 0, world, *buffers, faults)           # compile
         t0 = time.perf_counter()
         for t in range(int(steps.max())):
-            fast.sonar_pass(traj, steps, t, *consts, *buffers)
+            kernels.sonar_pass(traj, steps, t, world, *buffers, faults)
         return time.perf_counter() - t0
     finally:
         numba.set_num_threads(threads)
@@ -187,14 +200,16 @@ def main(argv=None):
         rows = []
         for overrides in late:
             rows.append(late_generation(overrides, args.after))
-            print(f"  {rows[-1]['condition']}: {rows[-1]['fast s']:.1f} s", flush=True)
+            print(f"  {rows[-1]['condition']}: {rows[-1]['fast s (laps skip)']:.1f} s", flush=True)
         print(f"evolution bench: one generation after {args.after} evaluations, continuing the "
-              f"fast loop's runs; both loops on its genomes, device {args.device}, numba "
-              f"threads {_numba_threads()}; us are per robot-step")
+              f"fast loop's runs; every loop on its genomes, device {args.device}, numba "
+              f"threads {_numba_threads()}; us are per robot-step of the fast loop, laps off")
         cols = list(rows[0])
-        print(table(rows, cols[:9]))
+        print(table(rows, cols[:6]))
         print()
-        print(table(rows, [cols[0]] + cols[9:]))
+        print(table(rows, [cols[0]] + cols[6:15]))
+        print()
+        print(table(rows, [cols[0]] + cols[15:]))
         return
     rows, steps = [], []
     for overrides in CONDITIONS:

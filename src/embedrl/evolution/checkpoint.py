@@ -10,8 +10,12 @@ duplicated.
 The strategies are a deterministic function of it (each run draws from a stream of its
 own), so a folder without ``checkpoint.pkl`` (a few hundred KB to 2 MB) resumes by
 replaying it: ask, tell the recorded fitness, no simulation (``loop.replay``).  That is
-what a committed round keeps (``results/``): metrics.csv, best_genomes.csv, config.yaml
-and fitness.npy, 3 to 160 KB a job.
+what a committed round keeps (``results/``): metrics.csv, best_genomes.csv, config.yaml,
+fitness.npy and provenance.csv, 3 to 160 KB a job.
+
+``provenance.csv`` says which code evaluated which generations (first, last, commit, lap
+skipping): a run may be continued by a later commit, and a replay keeps every recorded
+generation as it was.  Generations recorded before it existed read ``unrecorded``.
 """
 
 from __future__ import annotations
@@ -29,10 +33,15 @@ from embedrl.config import UserError
 
 COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so_far", "sigma",
            "successes"]
+PROVENANCE_COLUMNS = ["first_generation", "last_generation", "commit", "laps"]
 CHECKPOINT_VERSION = 1
 # keys that may change between a run and its resumption (a larger budget continues it)
 # objective (what the run returns) and logger (where its numbers also go): not what it is
 RESUMABLE_CHANGES = {"max_evals", "objective", "logger"}
+# engine keys that change how fast a generation is evaluated, not which run it is: lap
+# skipping keeps every outcome and recorded generations replay as they were (laps.py), so a
+# run may continue with it on or off (provenance.csv says which generations had which)
+RESUMABLE_ENGINE_KEYS = {"laps", "lap_fire_margin"}
 
 
 def config_difference(old: dict, new: dict) -> list[str]:
@@ -40,9 +49,18 @@ def config_difference(old: dict, new: dict) -> list[str]:
     folder's run another's (``max_evals`` only extends a run)."""
     ignored = set(RESUMABLE_CHANGES)
     old, new = _with_defaults(old), _with_defaults(new)
+    old, new = _without_engine_speed(old), _without_engine_speed(new)
     if old.get("embedding") == new.get("embedding"):
         ignored.add("dim")  # only the embedding uses dim (identity ignores it)
     return sorted(k for k in set(old) | set(new) if k not in ignored and old.get(k) != new.get(k))
+
+
+def _without_engine_speed(config: dict) -> dict:
+    engine = config.get("engine")
+    if not isinstance(engine, dict):
+        return config
+    return {**config, "engine": {k: v for k, v in engine.items()
+                                 if k not in RESUMABLE_ENGINE_KEYS}}
 
 
 # ``conf/online/off.yaml`` and ``conf/faults/none.yaml``: what every run did before the
@@ -75,6 +93,7 @@ class RunFolder:
         self.genomes = self.path / "best_genomes.csv"
         self.config = self.path / "config.yaml"
         self.fitness = self.path / "fitness.npy"
+        self.provenance = self.path / "provenance.csv"
 
     def prepare(self, cfg: DictConfig) -> None:
         """Create the folder (or check it can be written) and check a resumed config."""
@@ -152,6 +171,25 @@ class RunFolder:
                             "this run again") from None
         return record
 
+    def read_provenance(self, generations: int) -> list[dict]:
+        """provenance.csv's rows for the first ``generations`` (a replay), the generations it
+        does not cover as ``unrecorded``."""
+        rows = []
+        if self.provenance.is_file():
+            import csv
+            with open(self.provenance, newline="") as f:
+                for row in csv.DictReader(f):
+                    first, last = int(row["first_generation"]), int(row["last_generation"])
+                    if first > generations:
+                        break
+                    rows.append({**row, "first_generation": first,
+                                 "last_generation": min(last, generations)})
+        covered = rows[-1]["last_generation"] if rows else 0
+        if covered < generations:
+            rows.append({"first_generation": covered + 1, "last_generation": generations,
+                         "commit": "unrecorded", "laps": "unrecorded"})
+        return rows
+
     def cut_metrics(self, rows: int) -> int:
         """Keep the header and the first ``rows`` rows of metrics.csv; returns its length."""
         if not self.metrics.is_file():
@@ -186,6 +224,9 @@ class RunFolder:
                                               strict=True)):
             lines.append(f"{r},{fit!r}," + ",".join(repr(float(g)) for g in genome))
         atomic_write_bytes(self.genomes, ("\n".join(lines) + "\n").encode())
+        if state.get("provenance"):
+            atomic_write_bytes(self.provenance,
+                               csv_text(state["provenance"], PROVENANCE_COLUMNS).encode())
         if state.get("online_rows"):       # online refits: how far the images moved
             from embedrl.evolution.online import ONLINE_COLUMNS
             rows = [",".join(ONLINE_COLUMNS)] + [

@@ -26,6 +26,15 @@ from embedrl.sim.faults import Faults, episode_key
 ENGINES = ("auto", "fast", "reference")
 
 
+def engine_options(engine) -> dict:
+    """``evaluate``'s keywords from a config's ``engine`` node (or dict): the loop, its K,
+    and lap skipping (a folder written before ``engine.laps`` existed: skipping on, as
+    today's default; what its recorded generations were is in its fitness record)."""
+    return {"engine": str(engine.get("kind", "auto")), "cached": int(engine.get("cached", 64)),
+            "laps": str(engine.get("laps", "skip")),
+            "lap_fire_margin": float(engine.get("lap_fire_margin", 0.01))}
+
+
 @dataclass
 class Evaluation:
     fitness: torch.Tensor     # [G] sum of the five evaluations (float64)
@@ -55,12 +64,13 @@ def resolve_engine(engine: str, embedding: Embedding | None, device) -> str:
 def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embedding | None,
              policy: IBP | Allocation, physics: Physics, record: bool = False,
              engine: str = "auto", cached: int = 64, timing: dict | None = None,
-             faults: Faults | None = None, fault_keys: torch.Tensor | None = None
-             ) -> Evaluation:
+             faults: Faults | None = None, fault_keys: torch.Tensor | None = None,
+             laps: str = "skip", lap_fire_margin: float = 0.01) -> Evaluation:
     """Fitness of ``genomes`` [G, n_params] (on the simulation's device).
 
     ``record`` keeps every pose (for pictures); ``cached`` is the fast loop's K
-    (neighbours kept per robot); ``timing`` collects the fast loop's split (``bench``);
+    (neighbours kept per robot) and ``laps`` its lap skipping (``laps.py``; ``off``: every
+    step sensed); ``timing`` collects the fast loop's split (``bench``);
     ``faults`` with ``fault_keys`` [G * S] (``fault_keys``) the sonar faults.  An
     ``Allocation`` policy takes the raw readings of its genomes' own sensor directions
     (``embedding`` None, ``sensors`` its k)."""
@@ -79,7 +89,8 @@ def evaluate(genomes: torch.Tensor, arena: Arena, sensors: int, embedding: Embed
         from embedrl.evolution.fast import run_episodes_fast
         episodes, search = run_episodes_fast(arena, sensors, robot_starts, genomes, owner,
                                              policy, embedding, physics, cached, record,
-                                             directions, timing, faults, fault_keys)
+                                             directions, timing, faults, fault_keys, laps,
+                                             lap_fire_margin)
     else:
         def act(robots: torch.Tensor, sonar: torch.Tensor) -> torch.Tensor:
             y = sonar if embedding is None else embedding.transform(sonar)

@@ -26,8 +26,9 @@ from embedrl.config import UserError, faults_of, online_mode, validate
 from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
-from embedrl.evolution.evaluate import evaluate, fault_keys
+from embedrl.evolution.evaluate import engine_options, evaluate, fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
+from embedrl.paths import code_version
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
@@ -122,6 +123,9 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
         if recorded is not None:
             replay(state, recorded, cfg, folder)
     state.setdefault("fitness", None)     # None: a folder written before fitness.npy
+    if "provenance" not in state:         # a checkpoint written before provenance.csv
+        state["provenance"] = folder.read_provenance(state["generation"])
+    made_by = {"commit": code_version(), "laps": str(cfg.engine.get("laps", "skip"))}
     strategies = state["strategies"]
     logger = make_logger(cfg, folder.path) if state["evaluations"] < cfg.max_evals else None
     popsize = strategies[0].popsize
@@ -149,6 +153,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
                          "mean": fmt(fitness[r].mean()), "worst": fmt(fitness[r].min()),
                          "best_so_far": fmt(state["best_so_far"][r]), "sigma": fmt(es.sigma),
                          "successes": int(successes[r, best])})
+        note_provenance(state["provenance"], state["generation"], made_by)
         if refit_now:
             state["embeddings"] = refit_runs(results, state["embeddings"] or [embedding] * cfg.runs,
                                              state, arena, cfg, physics, online)
@@ -162,6 +167,17 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     close_logger(logger)
     return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
                   state["evaluations"], embedding, policy, arena, physics, state["embeddings"])
+
+
+def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
+    """Generation ``generation`` was evaluated by ``made_by`` (commit, laps): extends the
+    last row of ``rows`` when it is the same code, else starts a row."""
+    last = rows[-1] if rows else None
+    if last is not None and all(last[k] == v for k, v in made_by.items()) \
+            and last["last_generation"] == generation - 1:
+        last["last_generation"] = generation
+    else:
+        rows.append({"first_generation": generation, "last_generation": generation, **made_by})
 
 
 def tell(state: dict, genomes: np.ndarray, fitness: np.ndarray) -> list:
@@ -198,6 +214,7 @@ def replay(state: dict, recorded: np.ndarray, cfg: DictConfig, folder: RunFolder
         genomes = np.stack([np.array(es.ask()) for es in state["strategies"]])
         tell(state, genomes, fitness)
     state["csv_bytes"] = folder.cut_metrics(len(recorded) * cfg.runs)
+    state["provenance"] = folder.read_provenance(len(recorded))
     log.info("replayed %d generations from %s", len(recorded), folder.fitness.name)
 
 
@@ -212,8 +229,7 @@ def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record, generat
         S = arena.starts.shape[0]
         keys = fault_keys(int(cfg.seed), generation, cfg.runs, flat.shape[0] // cfg.runs, S,
                           flat.device)
-    kw = dict(record=record, engine=str(cfg.engine.kind), cached=int(cfg.engine.cached),
-              faults=faults)
+    kw = dict(record=record, faults=faults, **engine_options(cfg.engine))
     if len(embeddings) == 1:
         return [evaluate(flat, arena, int(cfg.sensors), embeddings[0], policy, physics,
                          fault_keys=keys, **kw)]

@@ -32,11 +32,9 @@ class Condition:
 
     def evaluate(self, genomes: torch.Tensor, **kw):
         """``evolution.evaluate`` of ``genomes`` [G, n] on this condition, with its engine."""
-        from embedrl.evolution.evaluate import evaluate
-        engine = self.config.get("engine", {})
+        from embedrl.evolution.evaluate import engine_options, evaluate
         return evaluate(genomes, self.arena, self.sensors, self.embedding, self.policy,
-                        self.physics, engine=str(engine.get("kind", "auto")),
-                        cached=int(engine.get("cached", 64)), **kw)
+                        self.physics, **{**engine_options(self.config.get("engine", {})), **kw})
 
 
 def condition_of(folder: Path) -> Condition:

@@ -52,7 +52,7 @@ def learning_curve_figure(metrics: dict[int, dict[str, np.ndarray]], title: str)
 
 def write_run_pictures(cfg, result) -> None:
     """learning_curve.png and trajectories.png in the run folder (``result``: evolve's)."""
-    from embedrl.evolution.evaluate import evaluate
+    from embedrl.evolution.evaluate import engine_options, evaluate
 
     folder = result.folder
     metrics = read_metrics(folder.metrics)
@@ -67,8 +67,8 @@ def write_run_pictures(cfg, result) -> None:
     embedding = (result.run_embeddings[best_run] if result.run_embeddings  # refitted online
                  else result.embedding)
     ev = evaluate(genome, arena, int(cfg.sensors), embedding, result.policy,
-                  result.physics, record=True, engine=str(cfg.engine.kind),
-                  cached=int(cfg.engine.cached))  # the loop whose fitness it shows
+                  result.physics, record=True,
+                  **engine_options(cfg.engine))  # the loop whose fitness it shows
     save(best_policy_figure(ev, arena, result.physics, result.policy, genome, title, best_run),
          folder.path / "trajectories.png")
 

@@ -1,0 +1,98 @@
+"""Lap skipping (``engine.laps=skip``): a robot back at a pose it held a whole number of
+steps ago, at one action all the way round, is moved through the rest of its episode
+without sensing, and senses again only for its last lap.
+
+Late in a run most robots circle until the 10,000-step time-out (92 to 96 % of a late
+generation's robot-steps), and two in five of those circle at one constant action whose
+lap is a whole number of steps: an active instance whose action is clipped to 0 or 1 turns
+pi/80 a step, so the robot is back after exactly 160 steps (up to float32 rounding).  With
+the action fixed the motion needs no sonar, no translation and no policy:
+``kernels.fast_forward`` runs the moves, and every step's bump and goal tests, in the same
+float32 operations as a normal step (tens of ns a step instead of a few us).  So wherever
+the action would indeed have held, the episode is the unskipped one **bit for bit**: its
+final pose is computed, not predicted from the lap.
+
+When a lap closes, on a robot's run of sensing steps at one action (bit-equal), with the
+pose that began the run kept (no history buffer):
+
+1. every step of the run fired, its nearest reading at least ``fire_margin`` inside the
+   range;
+2. the pose is back within ``tol`` (metres, and radians of heading) of the run's first pose
+   after P > 0 steps: the lap is a whole number of steps, and each later lap lands within
+   rounding drift of the one just sensed;
+3. at least two laps are left.
+
+Then the robot is moved, unsensed, to P steps before its time-out, and its last lap is
+stepped and sensed as usual.  The rounding drift (about 2e-6 rad of heading a lap) adds up
+over the skipped laps, and now and then carries a lap onto another action's edge (measured
+on the grid: one robot in some 1,600 changed its action after 50 laps): the last lap holds
+the most drifted poses, so if any of its steps does not fire or acts otherwise, the robot
+goes back to the step it skipped from and is simulated from there, sensing every step.
+
+Why not skip circles whose lap is no whole number of steps (a constant turn that is not
+the largest: a tenth of the time-outs): their later laps visit new poses between the lap's
+samples, and a sliver of another action narrower than a step lies on some of those circles.
+Measured on late generations of the grid, a rule that trusted one lap's samples there
+(even with margins to the next instance between each two samples) changed 1 to 3 outcomes
+in 1,200 episodes (docs/performance.md).
+
+Step-keyed faults change the readings from step to step: with any ``faults`` other than
+``none`` nothing is skipped; nor where poses are recorded (pictures, online refits).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+MODES = ("skip", "off")
+TOLERANCE = 1e-5          # m and rad: a pose "back" after a lap
+NORMAL, VERIFYING, DONE = 0, 1, 2     # a robot's phase (DONE: rewound, never skips again)
+
+Laps = namedtuple("Laps", "on fire_margin tol run_n run_action run_start phase saved_step "
+                          "saved_pose")
+Laps.__doc__ = """on (skipping enabled), fire_margin (in readings / range), tol; each
+robot's run of sensing steps at one action: run_n [B] steps in it, run_action [B] f32,
+run_start [B, 3] f32 the pose of its first step; its phase [B] (NORMAL, VERIFYING the last
+lap after a skip, DONE), and the step and pose it skipped from (saved_step [B], saved_pose
+[B, 3]), to go back to if the last lap disagrees."""
+
+
+def make_laps(on: bool, fire_margin: float, B: int, tol: float = TOLERANCE) -> Laps:
+    """The bundle for B robots (``fire_margin`` in metres over the range, as the readings
+    are scaled)."""
+    return Laps(bool(on), np.float32(fire_margin), float(tol), np.zeros(B, np.int64),
+                np.zeros(B, np.float32), np.zeros((B, 3), np.float32), np.zeros(B, np.int8),
+                np.zeros(B, np.int64), np.zeros((B, 3), np.float32))
+
+
+@numba.njit(cache=True, inline="always")
+def closed(b, pose, fires, readings, action, run_n, run_action, run_start, lap):
+    """Add robot b's last sensing step (at pose[b], with fires[b], readings [N] / range and
+    action[b]) to its run (run_n, run_action, run_start).  Returns the lap's length P in
+    steps when the run has closed a lap under conditions 1-2 above (the action for the
+    coming step is the run's), else 0."""
+    if not fires[b]:
+        run_n[b] = 0
+        return 0
+    nearest = np.float32(1.0)
+    for k in range(readings.shape[0]):
+        nearest = min(nearest, readings[k])
+    if nearest > np.float32(1.0) - lap.fire_margin:
+        run_n[b] = 0
+        return 0
+    a = action[b]
+    if run_n[b] == 0 or a != run_action[b]:
+        run_n[b] = 1
+        run_action[b] = a
+        run_start[b, 0], run_start[b, 1], run_start[b, 2] = pose[b, 0], pose[b, 1], pose[b, 2]
+        return 0
+    run_n[b] += 1
+    dh = abs(np.float64(pose[b, 2]) - np.float64(run_start[b, 2]))
+    dh = min(dh, 2 * math.pi - dh)
+    back = (dh < lap.tol and abs(np.float64(pose[b, 0]) - np.float64(run_start[b, 0])) < lap.tol
+            and abs(np.float64(pose[b, 1]) - np.float64(run_start[b, 1])) < lap.tol)
+    return run_n[b] - 1 if back and a != np.float32(0.5) else 0
