@@ -59,3 +59,23 @@ def test_bench_evolve_after_splits_a_late_generation(tmp_path):
     rows = [ln for ln in r.stdout.splitlines() if ln.startswith("| Isomap.72.2")]
     assert rows[0].split("|")[2].strip() == "3"    # 14 evaluations: 2 generations of 12
     assert list(tmp_path.glob("bench/*Isomap.72.2*/fitness.npy"))   # the runs it continued
+
+
+def test_bench_laps_picks_the_generations_after_each_round(tmp_path):
+    """The contract's bench: for each job it knows, the generation after 100 and after 250
+    evaluations, where the fitness record reaches that far."""
+    import numpy as np
+
+    from embedrl.bench.laps import jobs
+    for arena, method, gens, popsize in [("one_obstacle", "Isomap.72.2", 21, 12),
+                                         ("two_obstacles", "KernelPCA.24.5", 8, 14),
+                                         ("two_obstacles", "Other.9.9", 30, 12)]:
+        folder = tmp_path / arena / method / "seed0"
+        folder.mkdir(parents=True)
+        np.save(folder / "fitness.npy", np.zeros((gens, 2, popsize)))
+    picked = [(f.parts[-3], f.parts[-2], g) for f, g in jobs(tmp_path, quick=False)]
+    assert picked == [("one_obstacle", "Isomap.72.2", 9), ("one_obstacle", "Isomap.72.2", 21),
+                      ("two_obstacles", "KernelPCA.24.5", 8)]
+    r = subprocess.run([sys.executable, "-m", "embedrl.bench", "laps", str(tmp_path / "none")],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode != 0 and "no job of the grid" in r.stderr

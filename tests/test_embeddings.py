@@ -1,13 +1,19 @@
 """One contract, tested for every registered embedding, plugins included."""
 
 import inspect
-import pickle
 
 import numpy as np
 import pytest
 import torch
 
-from embedrl.embedding import Embedding, available, make_embedding
+from embedrl.embedding import (
+    Embedding,
+    EmbeddingCheckError,
+    available,
+    check_embedding,
+    make_embedding,
+)
+from embedrl.embedding.check import CHECKS
 from embedrl.embedding.collect import collect_readings, readings_for
 from embedrl.sim import Physics
 
@@ -30,40 +36,85 @@ def test_builtins_and_example_plugins_are_registered():
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_no_work_in_init_and_params_kept(name):
+def test_every_registered_embedding_passes_check_embedding(name, readings):
+    """The plugin authors' conformance check (``check_embedding``), on every registered
+    embedding: no work in __init__, fit returns self and sets the fitted attributes, the
+    same images twice, transform's shapes and range, training readings to their own
+    images, clear errors for wrong feature counts and NaN or inf, a stable cache key,
+    pickling, CUDA where there is one."""
     emb = build(name)
-    assert isinstance(emb, Embedding)
-    assert not [k for k in vars(emb) if k.endswith("_")]  # nothing fitted yet
-    params = emb.get_params()
-    assert "dim" in params and "projection" in params
+    assert not [k for k in vars(emb) if k.endswith("_")]
     with pytest.raises(RuntimeError, match="not fitted"):
         emb.transform(torch.rand(3, 24))
+    results = check_embedding(emb, readings)
+    assert set(results) == set(CHECKS)
+    skipped = {k for k, v in results.items() if v != "passed"}
+    assert skipped <= {"moves_to_cuda"} and (torch.cuda.is_available() or skipped)
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_fit_transform_contract(name, readings):
-    emb = build(name)
-    assert emb.fit(readings) is emb
-    k = emb.dim
-    assert emb.X_.shape == readings.shape and emb.Y_.shape == (readings.shape[0], k)
-    assert emb.Y_.min() >= 0 and emb.Y_.max() <= 1
-    assert torch.allclose(emb.Y_.amin(0), torch.zeros(k), atol=1e-6) or name == "identity"
-    # training readings translate to their own images (each is its own nearest neighbour)
-    assert torch.allclose(emb.transform(readings[:50]), emb.Y_[:50], atol=1e-5)
-    new = torch.rand(200, readings.shape[1]).clamp(0.2, 1.0)
-    y = emb.transform(new)
-    assert y.shape == (200, k) and y.dtype == torch.float32 and torch.isfinite(y).all()
-    assert y.min() > -1.0 and y.max() < 2.0  # about [0, 1]: out-of-sample may overshoot
+class WrongShape(Embedding):
+    """A broken plugin: its images have one dimension too many."""
+
+    def _embed(self, X):
+        return X[:, : self.dim + 1]
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_deterministic_and_picklable(name, readings):
-    a = build(name).fit(readings)
-    b = build(name).fit(readings)
-    assert torch.equal(a.Y_, b.Y_)
-    q = readings[:64] * 0.97
-    c = pickle.loads(pickle.dumps(a))
-    assert torch.equal(c.transform(q), a.transform(q))
+class Constant(Embedding):
+    """A broken plugin: its transform ignores the readings."""
+
+    def _embed(self, X):
+        return X[:, : self.dim]
+
+    def transform(self, readings):
+        return torch.full((len(readings), self.dim), 0.5)
+
+
+class Restless(Embedding):
+    """A broken plugin: each fit draws its own random images."""
+
+    def _embed(self, X):
+        return np.random.default_rng().random((X.shape[0], self.dim))
+
+
+class Busy(Embedding):
+    """A broken plugin: it fits in __init__."""
+
+    def __init__(self, dim=2, **kw):
+        super().__init__(dim=dim, **kw)
+        self.components_ = np.eye(dim)
+
+    def _embed(self, X):
+        return X[:, : self.dim]
+
+
+@pytest.mark.parametrize("cls, message", [
+    (WrongShape, r"fit_returns_self: ValueError: WrongShape._embed returned \[400, 3\], "
+                 r"expected \[400, 2\]"),
+    (Constant, "training_readings_translate: training readings translate to images up to"),
+    (Restless, "deterministic: two fits on the same readings gave different images"),
+    (Busy, r"no_work_in_init: __init__ set fitted attributes \['components_'\]")])
+def test_a_broken_plugin_fails_check_embedding_with_a_line_naming_the_check(cls, message,
+                                                                             readings):
+    with pytest.raises(EmbeddingCheckError, match=message) as info:
+        check_embedding(cls, readings)
+    assert "\n" not in str(info.value)
+
+
+def test_the_cache_key_is_the_same_in_a_fresh_process(readings):
+    """The fit's cache key (class, parameters, readings) computed again in another Python
+    process: a key that held an object's address or a set would differ."""
+    results = check_embedding(build("pca"), readings, across_processes=True)
+    assert results["cache_key_stable"] == "passed"
+
+    class Unstable(Embedding):
+        def __init__(self, dim=2, helper=None, **kw):
+            super().__init__(dim=dim, **kw)
+            self.helper = helper
+
+        def _embed(self, X):
+            return X[:, : self.dim]
+    with pytest.raises(EmbeddingCheckError, match="cache_key_stable: get_params"):
+        check_embedding(Unstable(helper=object()), readings)
 
 
 @pytest.mark.parametrize("name", NAMES)

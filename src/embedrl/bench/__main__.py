@@ -1,10 +1,10 @@
-"""``python -m embedrl.bench {sim,embed,evolve} [options]``."""
+"""``python -m embedrl.bench {sim,embed,evolve,laps} [options]``."""
 
 import importlib
 import sys
 
 BENCHES = {"sim": "embedrl.bench.sim", "embed": "embedrl.bench.embed",
-           "evolve": "embedrl.bench.evolve"}
+           "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps"}
 
 
 def main(argv=None):

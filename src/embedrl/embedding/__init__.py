@@ -6,9 +6,10 @@
 """
 
 from embedrl.embedding.base import Embedding
+from embedrl.embedding.check import EmbeddingCheckError, check_embedding
 from embedrl.embedding.plugins import PluginError
 from embedrl.embedding.projection import line_projection
 from embedrl.embedding.registry import available, make_embedding, register
 
-__all__ = ["Embedding", "PluginError", "available", "line_projection", "make_embedding",
-           "register"]
+__all__ = ["Embedding", "EmbeddingCheckError", "PluginError", "available", "check_embedding",
+           "line_projection", "make_embedding", "register"]

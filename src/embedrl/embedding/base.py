@@ -92,6 +92,10 @@ class Embedding(ABC):
         X = _as_numpy(readings)
         if X.ndim != 2 or X.shape[0] < 2:
             raise ValueError(f"fit expects readings [n, D] with n >= 2, got {list(X.shape)}")
+        if not np.isfinite(X).all():
+            row = int(np.flatnonzero(~np.isfinite(X).all(axis=1))[0])
+            raise ValueError(f"fit expects finite readings; row {row} is {X[row].tolist()[:6]}"
+                             "... (readings are distances / range, in [0, 1])")
         self._check_params(X.shape[1])
         raw = np.asarray(self._embed(X), dtype=np.float64)
         if raw.shape != (X.shape[0], self.dim):
@@ -109,18 +113,28 @@ class Embedding(ABC):
     def transform(self, readings: torch.Tensor) -> torch.Tensor:
         """Images [B, dim] of readings [B, D], on the readings' device, in about [0, 1]
         (out-of-sample points may overshoot a little)."""
-        if not hasattr(self, "X_"):
-            raise RuntimeError(f"{type(self).__name__} is not fitted: call fit(readings) first")
-        x = torch.as_tensor(readings)
-        if x.ndim != 2 or x.shape[1] != self.n_features_in_:
-            raise ValueError(f"transform expects readings [B, {self.n_features_in_}], "
-                             f"got {list(x.shape)}")
+        x = self._checked(readings)
         if self.projection == "native":
             raw = self._native(x.detach().cpu().double().numpy())
             y = (np.asarray(raw) - self.y_min_) / self.y_range_
             return torch.from_numpy(y).to(device=x.device, dtype=torch.float32)
         X, Y, search = self._fitted_on(x.device)
         return line_projection(x.float(), X, Y, clip=self.clip_alpha, search=search)
+
+    def _checked(self, readings) -> torch.Tensor:
+        """``readings`` as a tensor, after the checks every ``transform`` makes: fitted,
+        [B, n_features_in_], finite."""
+        if not hasattr(self, "X_"):
+            raise RuntimeError(f"{type(self).__name__} is not fitted: call fit(readings) first")
+        x = torch.as_tensor(readings)
+        if x.ndim != 2 or x.shape[1] != self.n_features_in_:
+            raise ValueError(f"transform expects readings [B, {self.n_features_in_}], "
+                             f"got {list(x.shape)}")
+        if not bool(torch.isfinite(x).all()):
+            raise ValueError("transform expects finite readings (distances / range, in "
+                             f"[0, 1]); got {int((~torch.isfinite(x)).any(dim=1).sum())} "
+                             "rows with NaN or inf")
+        return x
 
     def fit_transform(self, readings) -> torch.Tensor:
         return self.fit(readings).Y_

@@ -39,10 +39,4 @@ class Identity(Embedding):
         return X
 
     def transform(self, readings: torch.Tensor) -> torch.Tensor:
-        if not hasattr(self, "X_"):
-            raise RuntimeError("Identity is not fitted: call fit(readings) first")
-        x = torch.as_tensor(readings)
-        if x.ndim != 2 or x.shape[1] != self.n_features_in_:
-            raise ValueError(f"transform expects readings [B, {self.n_features_in_}], "
-                             f"got {list(x.shape)}")
-        return x.float()
+        return self._checked(readings).float()
