@@ -1,3 +1,4 @@
+import collections
 import os
 import sys
 import tempfile
@@ -5,6 +6,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, str(Path(__file__).parent))  # tests/reference.py
 
@@ -13,8 +15,31 @@ sys.path.insert(0, str(Path(__file__).parent))  # tests/reference.py
 os.environ["EMBEDRL_CACHE"] = tempfile.mkdtemp(prefix="embedrl-test-cache-")
 os.environ.pop("EMBEDRL_PLUGIN_PATH", None)
 
+# Generated cases are the same on every run (derandomized, no example database), bounded
+# in number and not timed: CI's count of cases is the same each time.
+settings.register_profile("ci", derandomize=True, database=None, deadline=None,
+                          max_examples=int(os.environ.get("EMBEDRL_EXAMPLES", 20)),
+                          suppress_health_check=[HealthCheck.too_slow,
+                                                 HealthCheck.filter_too_much])
+settings.load_profile("ci")
+
+_TALLY: collections.Counter = collections.Counter()
+
 
 @pytest.fixture(autouse=True)
 def _deterministic():
     torch.manual_seed(0)
     yield
+
+
+@pytest.fixture(scope="session")
+def tally():
+    """Counts of generated cases and faults survived, printed at the end of the run."""
+    return _TALLY
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _TALLY:
+        terminalreporter.section("reliability: generated cases and faults survived")
+        for key, count in sorted(_TALLY.items()):
+            terminalreporter.write_line(f"{count:>9,}  {key}")

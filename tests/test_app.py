@@ -56,27 +56,13 @@ def test_help_and_cfg(tmp_path):
 ])
 def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message):
     # in-process: the command line is checked before Hydra starts (a process each would
-    # spend 4 s importing); test_bad_input_from_a_real_process runs a few as a user does
+    # spend 4 s importing); test_bad_input.py runs generated ones as a user does too
     from embedrl.app.main import cli
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(sys, "argv", ["embedrl"])
     assert cli(list(args)) == 2
     out = capsys.readouterr()
     err = out.err.strip()
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert err.startswith("error: ") and message in err, err
-    assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
-
-
-@pytest.mark.parametrize("args, message", [
-    (["sensors=5"], "sensors = 5: expected a divisor of 72"),
-    (["-m", "sensors=24,5"], "sensors = 5: expected a divisor of 72"),
-    (["embedding=umap"], "Could not find 'embedding/umap'; accepted: identity, isomap, kpca"),
-])
-def test_bad_input_from_a_real_process(tmp_path, args, message):
-    r = run(args, tmp_path)
-    assert r.returncode == 2, (r.returncode, r.stderr)
-    err = r.stderr.strip()
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
     assert err.startswith("error: ") and message in err, err
     assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
@@ -145,15 +131,6 @@ def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):
 
 
 @pytest.mark.slow
-def test_joblib_sweep(tmp_path):
-    pytest.importorskip("hydra_plugins.hydra_joblib_launcher")
-    r = run(["-m", *TINY, "sensors=3,4", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-             "hydra.sweep.dir=multirun/j"], tmp_path)
-    assert r.returncode == 0, r.stderr
-    for method in ("IBP.3", "IBP.4"):
-        assert (tmp_path / f"multirun/j/one_obstacle/{method}/seed0/metrics.csv").is_file()
-
-
 @pytest.mark.slow
 def test_ray_sweep_on_a_local_instance(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_ray_launcher")

@@ -198,7 +198,7 @@ def uninterrupted(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+@pytest.mark.parametrize("sig", [signal.SIGINT])   # SIGKILL: test_soak.py, 20 times
 def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted):
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     out = tmp_path / "killed"

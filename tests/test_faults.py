@@ -179,7 +179,7 @@ def test_evolving_under_noise_repeats_and_is_named(tmp_path):
     ("faults.p=1.5", "faults.p = 1.5: expected a probability in [0, 1]"),
     ("faults.k=-1", "faults.k = -1: expected null (use faults.p) or an integer >= 0"),
     ("faults.k=7", "faults.k = 7: more than the 6 sonars"),
-    ("faults.sigma=-0.1", "faults.sigma = -0.1: expected a number >= 0 (metres)"),
+    ("faults.sigma=-0.1", "faults.sigma = -0.1: expected a finite number >= 0 (metres)"),
     ("faults.kind=melted", "faults.kind = 'melted': expected one of none, dead, stuck"),
 ])
 def test_bad_fault_values_are_one_line(tmp_path, override, message):
@@ -228,7 +228,7 @@ def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["faults=dead", "faults.p=0,1.5"], "faults.p = 1.5: expected a probability in [0, 1]"),
     (["faults=stuck", "faults.k=30"], "faults.k = 30: more than the 6 sonars"),
-    (["faults=noise", "faults.sigma=-1"], "faults.sigma = -1.0: expected a number >= 0"),
+    (["faults=noise", "faults.sigma=-1"], "faults.sigma = -1.0: expected a finite number >= 0"),
     (["faults=rust", "faults.p=0.1"], "faults = 'rust': expected one of none, dead"),
     (["faults=dead", "faults.p=0.1", "methods=IBP.72"], "no finished run under"),
 ])

@@ -54,7 +54,7 @@ def test_interval_sweeps_pass_the_check_and_get_a_folder_per_trial():
                                "hydra.sweep.subdir=x${es.sigma0}", *SMALL]) == []
     assert check_command_line(["-m", "seed=0,1", *SMALL]) == []
     # the interval's ends are checked like any value
-    with pytest.raises(UserError, match="es.sigma0 = -0.1: expected a number > 0"):
+    with pytest.raises(UserError, match="es.sigma0 = -0.1: expected a finite number > 0"):
         check_command_line(["-m", "hydra/sweeper=optuna", "es.sigma0=interval(-0.1,0.4)",
                             *SMALL])
 

@@ -15,6 +15,35 @@ class UserError(Exception):
     """A mistake in what the user asked for: printed as one line, exit status 2, no traceback."""
 
 
+def check_integer(key: str, value, low: int = 1, high: int | None = None, what: str = "") -> int:
+    """``value`` as an integer in [low, high], or a UserError naming ``key`` and it."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < low \
+            or (high is not None and value > high):
+        span = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
+        raise UserError(f"{key} = {value!r}: expected {span}{what}")
+    return value
+
+
+def check_number(key: str, value, low: float | None = None, open_low: bool = True,
+                 high: float | None = None, what: str = "") -> float:
+    """``value`` as a finite number (> low, or >= low with ``open_low`` False; < high), or a
+    UserError naming ``key`` and it."""
+    import math
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    if ok and low is not None:
+        ok = value > low if open_low else value >= low
+    if ok and high is not None:
+        ok = value < high
+    if not ok:
+        span = "a finite number"
+        if low is not None:
+            span += f" {'>' if open_low else '>='} {low:g}"
+        if high is not None:
+            span += f" and < {high:g}"
+        raise UserError(f"{key} = {value!r}: expected {span}{what}")
+    return float(value)
+
+
 def _register_resolvers() -> None:
     from omegaconf import OmegaConf
 
@@ -79,10 +108,7 @@ def validate(cfg: DictConfig, embedding: str | None = None) -> None:
     from embedrl.sim.sonar import N_SENSORS_FULL, divisors
 
     def integer(key, low=1):
-        value = cfg.get(key)
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise UserError(f"{key} = {value!r}: expected an integer >= {low}")
-        return value
+        return check_integer(key, cfg.get(key), low=low)
 
     sensors = cfg.get("sensors")
     if isinstance(sensors, bool) or not isinstance(sensors, int) or sensors < 1 \
@@ -128,9 +154,7 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             raise UserError(f"sim: {exc}") from None
     allocation = False
     if "policy" in cfg:
-        n = cfg.policy.get("n_instances")
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise UserError(f"policy.n_instances = {n!r}: expected an integer >= 1")
+        n = check_integer("policy.n_instances", cfg.policy.get("n_instances"))
         kind = cfg.policy.get("kind", "ibp")
         if kind not in ("ibp", "allocation"):
             raise UserError(f"policy.kind = {kind!r}: expected ibp or allocation "
@@ -140,26 +164,26 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
             Allocation(cfg.policy.get("k"), n)      # the one-line error for a bad k
             allocation = True
     if "es" in cfg:
-        sigma0, popsize = cfg.es.get("sigma0"), cfg.es.get("popsize")
-        if isinstance(sigma0, bool) or not isinstance(sigma0, int | float) or not sigma0 > 0:
-            raise UserError(f"es.sigma0 = {sigma0!r}: expected a number > 0")
-        if popsize is not None and (isinstance(popsize, bool) or not isinstance(popsize, int)
-                                    or popsize < 2):
-            raise UserError(f"es.popsize = {popsize!r}: expected null (pycma's default) or an "
-                            "integer >= 2")
-        if not isinstance(cfg.es.get("x0"), int | float) or isinstance(cfg.es.get("x0"), bool):
-            raise UserError(f"es.x0 = {cfg.es.get('x0')!r}: expected a number")
+        check_number("es.sigma0", cfg.es.get("sigma0"), low=0)
+        popsize = cfg.es.get("popsize")
+        if popsize is not None:
+            check_integer("es.popsize", popsize, low=2, what=" (or null: pycma's default)")
+        check_number("es.x0", cfg.es.get("x0"))
     if "collect" in cfg:
         c = cfg.collect
         for key in ("robots", "pool", "n_d"):
-            v = c.get(key)
-            if isinstance(v, bool) or not isinstance(v, int) or v < (2 if key == "n_d" else 1):
-                raise UserError(f"collect.{key} = {v!r}: expected a positive integer")
+            check_integer(f"collect.{key}", c.get(key), low=2 if key == "n_d" else 1)
         if c.n_d > c.pool:
             raise UserError(f"collect.n_d = {c.n_d} is more than collect.pool = {c.pool}")
-        if not 0 < c.hold_min <= c.hold_max:
-            raise UserError(f"collect.hold_min = {c.hold_min}, hold_max = {c.hold_max}: "
-                            "expected 0 < hold_min <= hold_max (seconds)")
+        check_number("collect.hold_min", c.get("hold_min"), low=0, what=" (seconds)")
+        check_number("collect.hold_max", c.get("hold_max"), low=c.hold_min, open_low=False,
+                     what=" (seconds, at least collect.hold_min)")
+        check_integer("collect.seed", c.get("seed"), low=0)
+        from embedrl.sim.arena import Arena, ArenaError
+        try:
+            Arena.load(str(c.get("arena")))
+        except ArenaError as exc:
+            raise UserError(f"collect.arena: {exc}") from None
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
         from embedrl.embedding.stage import build_embedding
@@ -179,17 +203,14 @@ def _validate_groups(cfg: DictConfig, sensors: int) -> None:
         kind, cached = cfg.engine.get("kind"), cfg.engine.get("cached")
         if kind not in ENGINES:
             raise UserError(f"engine.kind = {kind!r}: expected one of {', '.join(ENGINES)}")
-        if isinstance(cached, bool) or not isinstance(cached, int) or cached < 2:
-            raise UserError(f"engine.cached = {cached!r}: expected an integer >= 2")
+        check_integer("engine.cached", cached, low=2)
         from embedrl.evolution.laps import MODES
         laps, margin = cfg.engine.get("laps", "skip"), cfg.engine.get("lap_fire_margin", 0.01)
         if laps not in MODES:
             raise UserError(f"engine.laps = {laps!r}: expected one of {', '.join(MODES)}")
         max_range = float(cfg.sim.max_range) if "sim" in cfg else 1.5
-        if isinstance(margin, bool) or not isinstance(margin, int | float) \
-                or not 0 <= margin < max_range:
-            raise UserError(f"engine.lap_fire_margin = {margin!r}: expected metres in "
-                            f"[0, {max_range}) (sim.max_range)")
+        check_number("engine.lap_fire_margin", margin, low=0, open_low=False, high=max_range,
+                     what=" (metres inside the sonar range, sim.max_range)")
         if emb is not None or allocation:
             resolve_engine(kind, emb, cfg.get("device", "cpu"))  # fast where it cannot serve
 

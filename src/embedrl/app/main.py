@@ -130,6 +130,16 @@ def check_command_line(argv: list[str]) -> list[str]:
         parsed = OverridesParser.create().parse_overrides(overrides)
     except HydraException as exc:
         raise UserError(str(exc).strip().splitlines()[0]) from None
+    groups = {p.name for p in conf_dir().iterdir() if p.is_dir()}
+    for text, o in zip(overrides, parsed, strict=True):
+        key = o.get_key_element().lstrip("+~")
+        if key in groups and not o.is_sweep_override() and not isinstance(o.value(), str):
+            options = sorted(p.stem for p in (conf_dir() / key).glob("*.yaml"))
+            if key == "embedding":                   # plugins are options too
+                from embedrl.embedding import available
+                options = sorted(available())
+            raise UserError(f"{text}: {key} takes the name of one of its options "
+                            f"({', '.join(options)})")
     base, sweeps = [], []
     for text, o in zip(overrides, parsed, strict=True):
         if o.is_sweep_override():

@@ -60,6 +60,11 @@ class Embedding(ABC):
     def _embed(self, X: np.ndarray) -> np.ndarray:
         """Raw images [n, dim] of the training readings X [n, D] (float64)."""
 
+    def _estimator(self):
+        """The backend's estimator with this embedding's parameters, unfitted (None where
+        there is none): ``_check_params`` has scikit-learn validate it before any work."""
+        return None
+
     def _native(self, X: np.ndarray) -> np.ndarray:
         """The backend's own out-of-sample map, raw images [B, dim]; optional."""
         raise NotImplementedError(f"{type(self).__name__} has no out-of-sample map of its own; "
@@ -86,6 +91,14 @@ class Embedding(ABC):
             raise ValueError(f"projection = {self.projection!r}: expected one of {PROJECTIONS}")
         if self.neighbors not in NEIGHBORS:
             raise ValueError(f"neighbors = {self.neighbors!r}: expected one of {NEIGHBORS}")
+        if not isinstance(self.clip_alpha, bool | np.bool_):
+            raise ValueError(f"clip_alpha = {self.clip_alpha!r}: expected true or false")
+        estimator = self._estimator()
+        if estimator is not None and hasattr(estimator, "_validate_params"):
+            try:                            # scikit-learn's own constraints, one line each
+                estimator._validate_params()
+            except ValueError as exc:
+                raise ValueError(str(exc).strip().splitlines()[0]) from None
 
     def fit(self, readings) -> Embedding:
         """Fit on training readings [n, D] scaled to [0, 1]; returns ``self``."""

@@ -26,9 +26,12 @@ class Isomap(Embedding):
         self.eigen_solver = eigen_solver
         self.path_method = path_method
 
+    def _estimator(self) -> SkIsomap:
+        return SkIsomap(n_neighbors=self.n_neighbors, n_components=self.dim,
+                        eigen_solver=self.eigen_solver, path_method=self.path_method)
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
-        self.estimator_ = SkIsomap(n_neighbors=self.n_neighbors, n_components=self.dim,
-                                   eigen_solver=self.eigen_solver, path_method=self.path_method)
+        self.estimator_ = self._estimator()
         return self.estimator_.fit_transform(X)
 
     def _native(self, X: np.ndarray) -> np.ndarray:

@@ -33,10 +33,21 @@ class KernelPCA(Embedding):
         self.eigen_solver = eigen_solver
         self.random_state = random_state
 
+    def _estimator(self) -> SkKernelPCA:
+        return SkKernelPCA(n_components=self.dim, kernel=self.kernel, gamma=self.gamma,
+                           degree=self.degree, eigen_solver=self.eigen_solver,
+                           random_state=self.random_state)
+
+    def _check_params(self, n_features: int) -> None:
+        super()._check_params(n_features)
+        g = self.gamma           # scikit-learn allows 0: a constant kernel, no embedding
+        if g is not None and not (isinstance(g, int | float) and not isinstance(g, bool)
+                                  and 0 < g < np.inf):
+            raise ValueError(f"gamma = {g!r}: expected null (1 / sensors) or a finite number "
+                             "> 0")
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
-        self.estimator_ = SkKernelPCA(n_components=self.dim, kernel=self.kernel, gamma=self.gamma,
-                                      degree=self.degree, eigen_solver=self.eigen_solver,
-                                      random_state=self.random_state)
+        self.estimator_ = self._estimator()
         return self.estimator_.fit_transform(X)
 
     def _native(self, X: np.ndarray) -> np.ndarray:

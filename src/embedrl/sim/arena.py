@@ -80,7 +80,8 @@ class Arena:
         try:
             data = yaml.safe_load(path.read_text())
         except yaml.YAMLError as exc:
-            raise ArenaError(f"arena file {path}: not valid YAML ({exc})") from None
+            raise ArenaError(f"arena file {path}: not valid YAML ({_yaml_problem(exc)})") \
+                from None
         return cls.from_dict(data, source=str(path)).to(device)
 
     @classmethod
@@ -104,10 +105,11 @@ class Arena:
                 raise fail(f"missing key {key!r} (needed: rects, goal_x, starts)")
         rects = _float_rows(data["rects"], 4, "rects", "[x_min, y_min, x_max, y_max]", fail)
         starts = _float_rows(data["starts"], 3, "starts", "[x, y, heading]", fail)
-        try:
-            goal_x = float(data["goal_x"])
-        except (TypeError, ValueError):
-            raise fail(f"goal_x must be a number, got {data['goal_x']!r}") from None
+        if not _is_number(data["goal_x"]):
+            raise fail(f"goal_x must be a number, got {data['goal_x']!r}")
+        goal_x = float(data["goal_x"])
+        if not math.isfinite(goal_x):
+            raise fail(f"goal_x = {goal_x}: must be finite")
         for i, (x0, y0, x1, y1) in enumerate(rects):
             if x0 > x1 or y0 > y1:
                 raise fail(f"rects[{i}] = {[x0, y0, x1, y1]} has min > max "
@@ -136,13 +138,25 @@ def _float_rows(value, width, key, shape, fail) -> list[list[float]]:
     for i, row in enumerate(value):
         if not isinstance(row, list | tuple) or len(row) != width:
             raise fail(f"{key}[{i}] = {row!r}: expected {width} numbers {shape}")
-        try:
-            rows.append([float(v) for v in row])
-        except (TypeError, ValueError):
-            raise fail(f"{key}[{i}] = {row!r}: expected {width} numbers {shape}") from None
+        if not all(_is_number(v) for v in row):
+            raise fail(f"{key}[{i}] = {row!r}: expected {width} numbers {shape}")
+        rows.append([float(v) for v in row])
         if not all(math.isfinite(v) for v in rows[-1]):
             raise fail(f"{key}[{i}] = {row!r}: numbers must be finite")
     return rows
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """A YAML error in one line: where, and what."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc).strip().splitlines()[0]
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    return f"{where}{problem}"
+
+
+def _is_number(v) -> bool:
+    """An int or a float (a YAML ``yes`` or ``"1.0"`` is no coordinate)."""
+    return isinstance(v, int | float) and not isinstance(v, bool)
 
 
 def _point_rect_distance(x: float, y: float, rect: list[float]) -> float:

@@ -91,8 +91,9 @@ class Faults:
             raise ValueError(f"faults.k = {self.k!r}: expected null (use faults.p) or an "
                              "integer >= 0 (sonars chosen at random)")
         if isinstance(self.sigma, bool) or not isinstance(self.sigma, int | float) \
-                or not self.sigma >= 0:
-            raise ValueError(f"faults.sigma = {self.sigma!r}: expected a number >= 0 (metres)")
+                or not 0 <= self.sigma < float("inf"):
+            raise ValueError(f"faults.sigma = {self.sigma!r}: expected a finite number >= 0 "
+                             "(metres)")
 
     def check_sensors(self, n_sensors: int) -> None:
         if self.k is not None and self.kind in ("dead", "stuck") and self.k > n_sensors:

@@ -31,10 +31,12 @@ class Physics:
 
     def __post_init__(self):
         for name in ("radius", "max_range", "dt", "speed_free", "speed_sensing"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"sim.{name} = {getattr(self, name)} must be > 0")
-        if not self.max_steps >= 1:
-            raise ValueError(f"sim.max_steps = {self.max_steps} must be >= 1")
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
+                raise ValueError(f"sim.{name} = {v!r} must be a finite number > 0")
+        v = self.max_steps
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"sim.max_steps = {v!r} must be an integer >= 1")
 
 
 def move(pose: torch.Tensor, action: torch.Tensor, fires: torch.Tensor,
