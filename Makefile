@@ -19,9 +19,10 @@ $(STAMP): pyproject.toml constraints.txt
 run: $(STAMP)
 	$(PY) -m embedrl
 
+# two workers of one thread each (tests/conftest.py): the suite keeps both cores busy
 test: $(STAMP)
 	$(PY) -m ruff check src tests plugins
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2 --dist loadfile
 
 bench: $(STAMP)
 	$(PY) -m embedrl.bench sim

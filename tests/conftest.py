@@ -4,9 +4,18 @@ import sys
 import tempfile
 from pathlib import Path
 
-import pytest
-import torch
-from hypothesis import HealthCheck, settings
+# Under pytest-xdist (make test: two workers on two cores) every worker, and every process
+# a test starts, computes on one thread: two workers with two numba and two torch threads
+# each oversubscribed the cores (some tests ten times slower).  Set before torch and numba
+# are imported; numba's pool keeps its size, so tests can still ask for more threads.
+XDIST = "PYTEST_XDIST_WORKER" in os.environ
+if XDIST:
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[var] = "1"
+
+import pytest  # noqa: E402  (after the thread settings above)
+import torch  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))  # tests/reference.py
 
@@ -23,6 +32,12 @@ settings.register_profile("ci", derandomize=True, database=None, deadline=None,
                                                  HealthCheck.filter_too_much])
 settings.load_profile("ci")
 
+if XDIST:
+    import numba
+    torch.set_num_threads(1)
+    numba.set_num_threads(1)
+    os.environ["NUMBA_NUM_THREADS"] = "1"       # for the processes that tests start
+
 _TALLY: collections.Counter = collections.Counter()
 
 
@@ -36,6 +51,17 @@ def _deterministic():
 def tally():
     """Counts of generated cases and faults survived, printed at the end of the run."""
     return _TALLY
+
+
+def pytest_sessionfinish(session):
+    # an xdist worker hands its counts to the controller, which prints them all
+    if hasattr(session.config, "workeroutput"):
+        session.config.workeroutput["tally"] = dict(_TALLY)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    _TALLY.update(getattr(node, "workeroutput", {}).get("tally", {}))
 
 
 def pytest_terminal_summary(terminalreporter):

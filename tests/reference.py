@@ -50,22 +50,7 @@ def point_rect(x, y, rect):
 
 def episode(rects, goal_x, start, n, action, max_steps=10_000):
     """One examination with a constant action; returns (steps, reward, reached, bumped)."""
-    x, y, h = (float(v) for v in start)
-    for t in range(1, max_steps + 1):
-        fires = bool((sonar(rects, x, y, h, n) < MAX_RANGE).any())
-        if fires:
-            h += (action - 0.5) * math.pi / 2 * DT
-            speed = 0.2
-        else:
-            speed = 0.5
-        x += speed * DT * math.cos(h)
-        y += speed * DT * math.sin(h)
-        bump = any(point_rect(x, y, r) < RADIUS for r in rects)
-        if bump:
-            return t, -(1 / t) * (x - goal_x), False, True
-        if x <= goal_x:
-            return t, 0.1 + 1 / t, True, False
-    return max_steps, -(1 / max_steps) * (x - goal_x), False, False
+    return policy_episode(rects, goal_x, start, n, lambda readings: action, max_steps)
 
 
 def ibp_episode(rects, goal_x, start, n, genome, max_steps=10_000):
@@ -73,13 +58,21 @@ def ibp_episode(rects, goal_x, start, n, genome, max_steps=10_000):
     genome [(n + 1) * I] laid out instance by instance; the nearest instance's action,
     clipped to [0, 1], drives the turn.  Returns (steps, reward, reached, bumped)."""
     instances = np.asarray(genome, dtype=np.float64).reshape(-1, n + 1)
+
+    def act(readings):
+        d = ((instances[:, :n] - readings / MAX_RANGE) ** 2).sum(axis=1)
+        return min(max(instances[int(np.argmin(d)), n], 0.0), 1.0)
+    return policy_episode(rects, goal_x, start, n, act, max_steps)
+
+
+def policy_episode(rects, goal_x, start, n, act, max_steps=10_000):
+    """One examination; ``act(readings in metres) -> action`` where a sensor fires.
+    Read, act, move (heading first), then bump, goal, time-out."""
     x, y, h = (float(v) for v in start)
     for t in range(1, max_steps + 1):
         readings = sonar(rects, x, y, h, n)
         if (readings < MAX_RANGE).any():
-            d = ((instances[:, :n] - readings / MAX_RANGE) ** 2).sum(axis=1)
-            action = min(max(instances[int(np.argmin(d)), n], 0.0), 1.0)
-            h += (action - 0.5) * math.pi / 2 * DT
+            h += (act(readings) - 0.5) * math.pi / 2 * DT
             speed = 0.2
         else:
             speed = 0.5

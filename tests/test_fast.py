@@ -162,7 +162,7 @@ def test_fast_loop_is_repeatable_and_thread_count_free():
     before = numba.get_num_threads()
     try:
         outs = []
-        for threads in (1, before, 1):
+        for threads in (1, numba.config.NUMBA_NUM_THREADS, 1):    # one, all there are, one
             numba.set_num_threads(threads)
             outs.append(run_episodes_fast(arena_, 12, starts, genomes, owner, policy, emb,
                                           physics))

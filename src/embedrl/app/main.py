@@ -44,7 +44,9 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None
             _remove_empty_job_folder(out_dir)
         return None
     result = evolve(cfg, out_dir)
-    write_run_pictures(cfg, result)
+    pictures = [out_dir / "learning_curve.png", out_dir / "trajectories.png"]
+    if result.generations_run or not all(p.is_file() for p in pictures):
+        write_run_pictures(cfg, result)     # a run found done keeps the pictures it has
     value = objective(str(cfg.get("objective", "mean_best")), result.folder.metrics)
     log.info("%s in %s: best fitness %.4f over %d runs after %d evaluations each, %s %.4f; "
              "results in %s", cfg.method, cfg.arena.name, max(result.best_so_far),

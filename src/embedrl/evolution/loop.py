@@ -89,6 +89,7 @@ class Result:
     arena: Arena
     physics: Physics
     run_embeddings: list | None = None   # each run's last embedding, after online refits
+    generations_run: int = 0             # of them, evaluated by this call (0: it was done)
 
 
 def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) -> Result:
@@ -131,6 +132,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     popsize = strategies[0].popsize
     total_generations = math.ceil(cfg.max_evals / popsize)
     progress = Progress(total_generations, state["generation"], show_progress)
+    started_at = state["generation"]
     online = online_mode(cfg)
     state.setdefault("embeddings", None)          # None: every run uses ``embedding``
     state.setdefault("online_rows", [])
@@ -166,7 +168,8 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
     progress.close()
     close_logger(logger)
     return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
-                  state["evaluations"], embedding, policy, arena, physics, state["embeddings"])
+                  state["evaluations"], embedding, policy, arena, physics, state["embeddings"],
+                  state["generation"] - started_at)
 
 
 def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
