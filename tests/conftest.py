@@ -7,10 +7,10 @@ from pathlib import Path
 # Under pytest-xdist (make test: two workers on two cores) every worker, and every process
 # a test starts, computes on one thread: two workers with two numba and two torch threads
 # each oversubscribed the cores (some tests ten times slower).  Set before torch and numba
-# are imported; numba's pool keeps its size, so tests can still ask for more threads.
+# are imported: numba refuses a NUMBA_NUM_THREADS changed once its pool is running.
 XDIST = "PYTEST_XDIST_WORKER" in os.environ
 if XDIST:
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ[var] = "1"
 
 import pytest  # noqa: E402  (after the thread settings above)
@@ -33,10 +33,7 @@ settings.register_profile("ci", derandomize=True, database=None, deadline=None,
 settings.load_profile("ci")
 
 if XDIST:
-    import numba
     torch.set_num_threads(1)
-    numba.set_num_threads(1)
-    os.environ["NUMBA_NUM_THREADS"] = "1"       # for the processes that tests start
 
 _TALLY: collections.Counter = collections.Counter()
 
@@ -51,6 +48,17 @@ def _deterministic():
 def tally():
     """Counts of generated cases and faults survived, printed at the end of the run."""
     return _TALLY
+
+
+# The longest files first, so that on two workers they run beside the rest, not after it.
+FIRST = ("test_soak.py", "test_bad_input.py", "test_app.py")
+
+
+def pytest_collection_modifyitems(items):
+    def rank(item):
+        name = item.path.name
+        return FIRST.index(name) if name in FIRST else len(FIRST)
+    items.sort(key=rank)                 # stable: each file keeps its own order
 
 
 def pytest_sessionfinish(session):

@@ -9,6 +9,10 @@
 """
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -155,11 +159,26 @@ def test_constant_action_matches_the_float64_reference(arena, action):
 
 
 def test_fast_loop_is_repeatable_and_thread_count_free():
+    if numba.config.NUMBA_NUM_THREADS >= 2:
+        assert _same_episodes_on_one_and_all_threads() == "equal"
+        return
+    # a pool of one thread (make test's workers): the comparison runs in a process of two
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
+    code = ("import sys; sys.path.insert(0, 'tests'); import test_fast; "
+            "print(test_fast._same_episodes_on_one_and_all_threads())")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         cwd=Path(__file__).parent.parent, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip().splitlines()[-1] == "equal"
+
+
+def _same_episodes_on_one_and_all_threads() -> str:
     arena_, emb, policy, genomes, _ = _setup("one_obstacle", "kpca", 12, runs=3)
     physics = Physics(max_steps=800)
     starts = arena_.starts.repeat(genomes.shape[0], 1)
     owner = torch.arange(starts.shape[0]) // 5
     before = numba.get_num_threads()
+    assert numba.config.NUMBA_NUM_THREADS >= 2
     try:
         outs = []
         for threads in (1, numba.config.NUMBA_NUM_THREADS, 1):    # one, all there are, one
@@ -173,6 +192,7 @@ def test_fast_loop_is_repeatable_and_thread_count_free():
         assert torch.equal(ep.final_pose, outs[0][0].final_pose)
         assert torch.equal(ep.reward, outs[0][0].reward)
         assert stats == outs[0][1]
+    return "equal"
 
 
 def test_which_embeddings_the_fast_loop_serves():
