@@ -20,8 +20,9 @@ seed: 0
 device: cpu          # or cuda
 objective: mean_best # what a run returns to an optimizing sweeper: mean_best, median_best, mean_last_best
 
-# Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0}}
+# Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k;
+# +native where the embedding's own map replaces the paper's translation
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line}}
 paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
 sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
 

@@ -32,7 +32,7 @@ def test_help_and_cfg(tmp_path):
     (["sensors=abc"], "sensors = 'abc': expected a divisor of 72"),
     (["dim=0"], "dim = 0: expected an integer from 1 to sensors = 72"),
     (["sensors=6", "dim=10"], "dim = 10: expected an integer from 1 to sensors = 6"),
-    (["embedding=umap"], "Could not find 'embedding/umap'; accepted: identity, isomap, kpca"),
+    (["embedding=tsne"], "Could not find 'embedding/tsne'; accepted: autoencoder, identity"),
     (["arena=mars"], "Could not find 'arena/mars'; accepted: collect, empty"),
     (["max_evals=0"], "max_evals = 0: expected an integer >= 1"),
     (["runs=0"], "runs = 0: expected an integer >= 1"),

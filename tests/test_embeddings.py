@@ -27,12 +27,18 @@ def readings():
     return readings_for(collect_readings(SMALL, Physics()), 24)
 
 
+# Embeddings fitted by many iterations train shorter here: the same code, a tenth the time.
+SHORT = {"umap": {"n_epochs": 30}, "autoencoder": {"epochs": 30}}
+
+
 def build(name, dim=2, **kw):
-    return make_embedding(name, dim=None if name == "identity" else dim, **kw)
+    return make_embedding(name, dim=None if name == "identity" else dim,
+                          **(SHORT.get(name, {}) | kw))
 
 
 def test_builtins_and_example_plugins_are_registered():
-    assert {"identity", "isomap", "kpca", "pca", "lle", "laplacian"} <= set(NAMES)
+    assert {"identity", "isomap", "kpca", "umap", "autoencoder", "pca", "lle",
+            "laplacian"} <= set(NAMES)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -147,8 +153,8 @@ def test_bad_params(readings):
         make_embedding("identity", dim=2).fit(readings)
     with pytest.raises(ValueError, match="projection = 'magic'"):
         make_embedding("kpca", dim=2, projection="magic").fit(readings)
-    with pytest.raises(ValueError, match="unknown embedding 'umap'"):
-        make_embedding("umap", dim=2)
+    with pytest.raises(ValueError, match="unknown embedding 'tsne'"):
+        make_embedding("tsne", dim=2)
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")

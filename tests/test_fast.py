@@ -203,6 +203,8 @@ def test_which_embeddings_the_fast_loop_serves():
     assert supports(make_embedding("pca", dim=2), cpu)         # a plugin that writes _embed
     assert not supports(make_embedding("isomap", dim=2, projection="native"), cpu)
     assert not supports(make_embedding("isomap", dim=2, neighbors="approx"), cpu)
+    assert supports(make_embedding("autoencoder", dim=2), cpu)  # trained in torch, line
+    assert not supports(make_embedding("autoencoder", dim=2, projection="native"), cpu)
     assert not supports(make_embedding("isomap", dim=2), torch.device("meta"))
 
 

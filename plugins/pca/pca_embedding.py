@@ -17,3 +17,10 @@ class PCAEmbedding(Embedding):
 
     def _native(self, X: np.ndarray) -> np.ndarray:
         return self.estimator_.transform(X)
+
+    def reconstruction_error(self, readings) -> float:
+        """Mean squared error of mapping ``readings`` [B, D] to the plane and back
+        (``embedrl.embedding.measures``)."""
+        X = np.asarray(readings, dtype=np.float64)
+        back = self.estimator_.inverse_transform(self.estimator_.transform(X))
+        return float(np.mean((back - X) ** 2))

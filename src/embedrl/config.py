@@ -52,8 +52,9 @@ def _register_resolvers() -> None:
         "digest", lambda text: hashlib.sha1(str(text).encode()).hexdigest()[:8], replace=True)
     OmegaConf.register_new_resolver(
         "method", lambda e, s, d, policy="ibp", k=0, online="off", fault="none", p=0, fk=None,
-        sigma=0: method_name(str(e), int(s), int(d), str(policy), k, str(online), fault, p, fk,
-                             sigma),
+        sigma=0, projection="line": method_name(str(e), int(s), int(d), str(policy), k,
+                                                str(online), fault, p, fk, sigma,
+                                                str(projection)),
         replace=True)
 
 

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-LABELS = {"identity": "IBP", "isomap": "Isomap", "kpca": "KernelPCA"}
+LABELS = {"identity": "IBP", "isomap": "Isomap", "kpca": "KernelPCA", "umap": "UMAP",
+          "autoencoder": "Autoencoder"}
 
 # Table I: no reduction with 72, 24, 12, 6, 4 (SPEC adds 3) sensors; Isomap and Kernel PCA
 # from 72, 24, 12, 6 sensors to 10, 5, 2 dims, except 6 sensors to 10 dims.
@@ -13,16 +14,19 @@ PAPER_DIMS = (10, 5, 2)
 
 def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0,
                 online: str = "off", fault: str = "none", p=0.0, fault_k=None,
-                sigma=0.0) -> str:
+                sigma=0.0, projection: str = "line") -> str:
     """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``, ``Alloc.4`` (evolved sensor
     allocation: no embedding), ``Isomap.72.2+align`` (refitted online),
-    ``Isomap.72.2+noise0.05`` (evolved under sonar faults); a plugin keeps its own name."""
+    ``Isomap.72.2+noise0.05`` (evolved under sonar faults), ``Autoencoder.72.2+native``
+    (the embedding's own out-of-sample map); a plugin keeps its own name."""
     if policy == "allocation":
         name = f"Alloc.{k}"
     elif embedding == "identity":
         name = f"IBP.{sensors}"
     else:
         name = f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
+    if projection == "native" and policy != "allocation" and embedding != "identity":
+        name = f"{name}+native"
     if online not in ("off", "False"):
         name = f"{name}+{online}"
     return name + fault_legend(fault, p, fault_k, sigma)

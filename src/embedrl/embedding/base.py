@@ -11,6 +11,7 @@ in ``_``.
 from __future__ import annotations
 
 import inspect
+import time
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -46,6 +47,8 @@ class Embedding(ABC):
     y_min_, y_range_ : ndarray [dim]
         The scaling: ``Y_ = (raw - y_min_) / y_range_``.
     n_features_in_ : int
+    fit_seconds_ : float
+        Wall time of ``_embed`` (the backend's fit), in seconds.
     """
 
     def __init__(self, dim: int = 2, projection: str = "line", neighbors: str = "exact",
@@ -110,7 +113,9 @@ class Embedding(ABC):
             raise ValueError(f"fit expects finite readings; row {row} is {X[row].tolist()[:6]}"
                              "... (readings are distances / range, in [0, 1])")
         self._check_params(X.shape[1])
+        started = time.perf_counter()
         raw = np.asarray(self._embed(X), dtype=np.float64)
+        self.fit_seconds_ = time.perf_counter() - started
         if raw.shape != (X.shape[0], self.dim):
             raise ValueError(f"{type(self).__name__}._embed returned {list(raw.shape)}, "
                              f"expected {[X.shape[0], self.dim]}")
@@ -128,11 +133,17 @@ class Embedding(ABC):
         (out-of-sample points may overshoot a little)."""
         x = self._checked(readings)
         if self.projection == "native":
-            raw = self._native(x.detach().cpu().double().numpy())
-            y = (np.asarray(raw) - self.y_min_) / self.y_range_
-            return torch.from_numpy(y).to(device=x.device, dtype=torch.float32)
+            return self._native_images(x)
         X, Y, search = self._fitted_on(x.device)
         return line_projection(x.float(), X, Y, clip=self.clip_alpha, search=search)
+
+    def _native_images(self, x: torch.Tensor) -> torch.Tensor:
+        """``projection=native``: the backend's map, scaled as the training images, float32
+        on ``x``'s device.  Through numpy on CPU; a torch backend overrides this to stay on
+        the device (the autoencoder's encoder)."""
+        raw = self._native(x.detach().cpu().double().numpy())
+        y = (np.asarray(raw) - self.y_min_) / self.y_range_
+        return torch.from_numpy(y).to(device=x.device, dtype=torch.float32)
 
     def _checked(self, readings) -> torch.Tensor:
         """``readings`` as a tensor, after the checks every ``transform`` makes: fitted,

@@ -9,7 +9,7 @@ import torch
 from embedrl.cache import cached
 from embedrl.embedding.base import Embedding
 
-FIT_VERSION = 1
+FIT_VERSION = 2  # 2: fits keep fit_seconds_ (embedding/measures.py)
 
 
 def readings_digest(readings: torch.Tensor) -> str:

@@ -135,6 +135,7 @@ def _embedding_pictures(jobs, folder: Path) -> list[Path]:
 
     from embedrl.embedding.collect import collect_readings, readings_for
     from embedrl.embedding.fitted import fit_cached
+    from embedrl.embedding.measures import measures_for
     from embedrl.embedding.registry import instantiate
     from embedrl.embedding.stage import physics_of
     from embedrl.report.embedding_plot import embedding_figure
@@ -151,7 +152,8 @@ def _embedding_pictures(jobs, folder: Path) -> list[Path]:
         path = folder / f"{j.family}.{j.sensors}.{j.dim}.png"
         save(embedding_figure(emb.Y_, readings72,
                               f"{j.family}.{j.sensors}.{j.dim}: images of the collected "
-                              "readings"), path)
+                              "readings", measures_for(cfg), getattr(emb, "loss_curve_", None)),
+             path)
         made.append(path)
     return made
 

@@ -1,0 +1,86 @@
+"""UMAP (McInnes, Healy and Melville), through umap-learn: an optional extra."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from embedrl.embedding.base import Embedding
+
+
+class UMAP(Embedding):
+    """UMAP to ``dim`` dimensions (``pip install "embedrl[umap]"``).
+
+    Parameters
+    ----------
+    n_neighbors : int
+        Size of the local neighbourhood of the fuzzy graph (>= 2).
+    min_dist : float
+        How tightly the layout packs neighbours (>= 0).
+    metric : str
+        umap-learn's name of the distance between readings.
+    n_epochs : int or None
+        Layout epochs; None is umap-learn's choice.
+    random_state : int
+        Seeds the layout: with it umap-learn computes on one thread, and the fit repeats.
+    """
+
+    def __init__(self, dim: int = 2, n_neighbors: int = 15, min_dist: float = 0.1,
+                 metric: str = "euclidean", n_epochs: int | None = None, random_state: int = 0,
+                 **kwargs):
+        super().__init__(dim=dim, **kwargs)
+        self.n_neighbors = n_neighbors
+        self.min_dist = min_dist
+        self.metric = metric
+        self.n_epochs = n_epochs
+        self.random_state = random_state
+
+    def _check_params(self, n_features: int) -> None:
+        super()._check_params(n_features)
+        # umap-learn declares no scikit-learn constraints; the ones it checks late, here
+        if not _is_int(self.n_neighbors) or self.n_neighbors < 2:
+            raise ValueError(f"n_neighbors = {self.n_neighbors!r}: expected an integer >= 2")
+        if not (isinstance(self.min_dist, int | float) and not isinstance(self.min_dist, bool)
+                and math.isfinite(self.min_dist) and self.min_dist >= 0):
+            raise ValueError(f"min_dist = {self.min_dist!r}: expected a finite number >= 0")
+        if self.n_epochs is not None and (not _is_int(self.n_epochs) or self.n_epochs < 1):
+            raise ValueError(f"n_epochs = {self.n_epochs!r}: expected null or an integer >= 1")
+        if not _is_int(self.random_state):
+            raise ValueError(f"random_state = {self.random_state!r}: expected an integer "
+                             "(a fit without a seed would not repeat)")
+        names = sorted(_umap().distances.named_distances)
+        if self.metric not in names:
+            raise ValueError(f"metric = {self.metric!r}: expected one of umap-learn's "
+                             f"{', '.join(names[:8])}, ...")
+
+    def _estimator(self):
+        return None        # no scikit-learn constraints to validate (see _check_params)
+
+    def _embed(self, X: np.ndarray) -> np.ndarray:
+        import warnings
+
+        with warnings.catch_warnings():      # "n_jobs overridden to 1 by random_state": meant
+            warnings.filterwarnings("ignore", message=".*n_jobs value.*")
+            self.estimator_ = _umap().UMAP(
+                n_components=self.dim, n_neighbors=self.n_neighbors, min_dist=self.min_dist,
+                metric=self.metric, n_epochs=self.n_epochs, random_state=self.random_state,
+                n_jobs=1)
+            return self.estimator_.fit_transform(X)
+
+    def _native(self, X: np.ndarray) -> np.ndarray:
+        return self.estimator_.transform(X)
+
+
+def _umap():
+    try:
+        import umap
+        import umap.distances
+    except ImportError:
+        raise ValueError('embedding=umap needs umap-learn: pip install "embedrl[umap]"') \
+            from None
+    return umap
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, int | np.integer) and not isinstance(value, bool)
