@@ -19,10 +19,11 @@ $(STAMP): pyproject.toml constraints.txt
 run: $(STAMP)
 	$(PY) -m embedrl
 
-# two workers of one thread each (tests/conftest.py): the suite keeps both cores busy
+# three workers of one thread each (tests/conftest.py): with two, a third of the two cores
+# sat idle while tests waited on the processes they start
 test: $(STAMP)
 	$(PY) -m ruff check src tests plugins
-	$(PY) -m pytest -n 2 --dist loadfile
+	$(PY) -m pytest -n 3 --dist loadfile
 
 bench: $(STAMP)
 	$(PY) -m embedrl.bench sim

@@ -155,6 +155,11 @@ def test_bad_params(readings):
         make_embedding("kpca", dim=2, projection="magic").fit(readings)
     with pytest.raises(ValueError, match="unknown embedding 'tsne'"):
         make_embedding("tsne", dim=2)
+    if "umap" in NAMES:                 # constraints umap-learn would check late, or not
+        with pytest.raises(ValueError, match="min_dist = -1"):
+            make_embedding("umap", dim=2, min_dist=-1).fit(readings)
+        with pytest.raises(ValueError, match="random_state = None"):
+            type(make_embedding("umap"))(dim=2, random_state=None).fit(readings)
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")

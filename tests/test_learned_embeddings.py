@@ -1,6 +1,7 @@
 """The embeddings learned in torch (autoencoder) and by umap-learn, and the measures of a fit.
 
-check_embedding (test_embeddings.py) already runs on both; here what is theirs: the same
+check_embedding (test_embeddings.py) already runs on both (umap's determinism, shapes and
+native map included); here what is the autoencoder's: the same
 bytes of a fit whatever the thread count, the native map as a torch module on the
 reference loop, the loss curve, and the measures against hand-worked cases."""
 
@@ -126,19 +127,6 @@ def test_the_config_check_refuses_bad_widths_and_epochs():
                               ("embedding.lr=-1", "lr = -1")]:
         with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
             validate(compose(["embedding=autoencoder", override]))
-
-
-def test_umap_repeats_and_translates():
-    pytest.importorskip("umap")
-    X = _readings(n=200)
-    a = make_embedding("umap", dim=2, n_epochs=50).fit(X)
-    b = make_embedding("umap", dim=2, n_epochs=50).fit(X)
-    assert a.Y_.numpy().tobytes() == b.Y_.numpy().tobytes()
-    native = make_embedding("umap", dim=2, n_epochs=50, projection="native").fit(X)
-    y = native.transform(_readings(n=20, seed=3))
-    assert y.shape == (20, 2) and torch.isfinite(y).all()
-    with pytest.raises(ValueError, match="min_dist = -1"):
-        make_embedding("umap", min_dist=-1).fit(X)
 
 
 class _FirstTwo(Embedding):
