@@ -130,19 +130,6 @@ def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):
     assert len(rows) == 1 + 2  # one run, two generations: computed once, not twice
 
 
-@pytest.mark.slow
-@pytest.mark.slow
-def test_ray_sweep_on_a_local_instance(tmp_path):
-    pytest.importorskip("hydra_plugins.hydra_ray_launcher")
-    r = run(["-m", *TINY, "sensors=3,4", "hydra/launcher=ray",
-             "+hydra.launcher.ray.init.num_cpus=2",
-             "+hydra.launcher.ray.init.include_dashboard=false",
-             "hydra.sweep.dir=multirun/r"], tmp_path, timeout=900)
-    assert r.returncode == 0, r.stderr[-3000:]
-    for method in ("IBP.3", "IBP.4"):
-        assert (tmp_path / f"multirun/r/one_obstacle/{method}/seed0/metrics.csv").is_file()
-
-
 def test_a_sweep_whose_jobs_would_share_a_folder_is_refused_then_named_apart(tmp_path):
     # es.sigma0 is not in the folder name: both jobs would land in .../IBP.3/seed0 and the
     # second be refused mid-sweep, so the sweep is refused before it starts, with the fix

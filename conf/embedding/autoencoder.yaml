@@ -11,7 +11,7 @@ lr: 0.003                # AdamW
 batch_size: 128
 weight_decay: 0.0
 seed: 0                  # initial weights and batch order (the fit repeats bit for bit on CPU)
-device: cpu              # where it trains: cpu | cuda (a CUDA fit is not promised bit for bit)
+device: ${device}        # where it trains: the run's device (a CUDA fit is not promised bit for bit)
 projection: line         # line: the paper's translation (fast loop) | native: the encoder itself
 neighbors: exact         # exact | approx (faiss HNSW)
 clip_alpha: false
