@@ -50,6 +50,19 @@ def tally():
     return _TALLY
 
 
+def pytest_configure(config):
+    # make test's controller, before its workers start: the kernels compiled once into
+    # numba's cache (tests/warm_kernels.py), not once per worker and per early subprocess
+    if XDIST or not getattr(config.option, "numprocesses", None):
+        return
+    import subprocess
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    warm = subprocess.run([sys.executable, str(Path(__file__).parent / "warm_kernels.py")],
+                          env=env, capture_output=True, text=True)
+    if warm.returncode:                 # the tests that need the kernels will say why
+        print(f"warming numba's cache failed: {warm.stderr.strip().splitlines()[-1:]}")
+
+
 # The longest files first, so that on two workers they run beside the rest, not after it.
 FIRST = ("test_soak.py", "test_launchers.py", "test_app.py", "test_embeddings.py",
          "test_faults.py", "test_bad_input.py")
