@@ -20,10 +20,11 @@ run: $(STAMP)
 	$(PY) -m embedrl
 
 # three workers of one thread each (tests/conftest.py): with two, a third of the two cores
-# sat idle while tests waited on the processes they start
+# sat idle while tests waited on the processes they start; files in conftest.py's order
+# (the longest first), not xdist's (those of most tests first, which left the soak last)
 test: $(STAMP)
 	$(PY) -m ruff check src tests plugins
-	$(PY) -m pytest -n 3 --dist loadfile
+	$(PY) -m pytest -n 3 --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)
 	$(PY) -m embedrl.bench sim

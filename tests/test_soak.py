@@ -2,10 +2,10 @@
 random moments and started again each time ends with every job's metrics.csv,
 best_genomes.csv and fitness.npy byte for byte those of the same sweep never killed.
 
-The moments are drawn (seeded) from the sweep's own timing, measured first: its start-up
-(a sweep whose jobs are done) and its work, so that the kills land in the launcher's start,
-in the jobs' stages 1 and 2, inside generations and between their writes, and the work
-advances a little between them.  The count of kills survived is printed at the end of the
+The moments are drawn (seeded) from the sweep's own timing, measured first: a random
+fraction of a launch's lifetime, so that the kills land in the launcher's start, in the
+jobs' stages 1 and 2, inside generations and between their writes, and the work advances
+a little between them.  The count of kills survived is printed at the end of the
 run (conftest.py).
 """
 
@@ -47,18 +47,23 @@ def _finish(folder, cwd):
 def test_a_sweep_killed_twenty_times_ends_byte_for_byte_as_one_never_killed(tmp_path, tally):
     t0 = time.time()
     _finish(tmp_path / "whole", tmp_path)
-    t1 = time.time()
-    _finish(tmp_path / "whole", tmp_path)          # done: the start-up alone
-    start_up, work = time.time() - t1, max(t1 - t0 - (time.time() - t1), 1.0)
+    # each kill lands at a random fraction of a launch's lifetime, at first that of the
+    # whole sweep; a launch that ends before its kill (the sweep is further on, or the
+    # machine less busy than when it was measured) shortens the lifetime for the next, so
+    # that nearly every launch is killed and few are waited on after they ended
+    lifetime = time.time() - t0
     rng = random.Random(26)
     killed = tmp_path / "killed"
     kills = 0
     for _ in range(3 * KILLS):
         proc = _start(killed, tmp_path)
-        time.sleep(rng.uniform(0.1 * start_up, start_up + 2 * work / KILLS))
+        started = time.time()
+        time.sleep(rng.uniform(0.1, 0.95) * lifetime)
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             kills += 1
+        else:
+            lifetime = 0.9 * (time.time() - started)
         proc.communicate(timeout=120)
         if kills == KILLS:
             break
