@@ -35,6 +35,26 @@ settings.load_profile("ci")
 if XDIST:
     torch.set_num_threads(1)
 
+
+def _import_every_local_module() -> None:
+    """Hypothesis draws some values from the constants of the local modules imported so
+    far (hypothesis.internal.conjecture.providers): with every embedrl module and plugin
+    imported up front, a worker draws the same cases whichever files it ran before."""
+    import importlib
+    import pkgutil
+
+    import embedrl
+    from embedrl.embedding.plugins import activate
+    for module in pkgutil.walk_packages(embedrl.__path__, "embedrl."):
+        if not module.name.endswith("__main__"):
+            importlib.import_module(module.name)
+    for folder in activate():
+        for path in sorted(folder.glob("*.py")):
+            importlib.import_module(path.stem)
+
+
+_import_every_local_module()
+
 _TALLY: collections.Counter = collections.Counter()
 
 
