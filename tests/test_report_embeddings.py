@@ -1,0 +1,41 @@
+"""The embeddings comparison's choice of jobs and its cut at one budget (hand-made jobs)."""
+
+from pathlib import Path
+
+import numpy as np
+
+from embedrl.report.collect_runs import Job, parse_method
+from embedrl.report.embeddings import chosen, cut
+
+
+def _job(arena, method, evals_per_gen=12, generations=30, root="a"):
+    family, sensors, dim = parse_method(method)
+    evals = np.arange(1, generations + 1) * evals_per_gen
+    cols = {"evaluations": evals.astype(float), "best_so_far": evals / 1000.0,
+            "best": evals / 1000.0, "successes": np.zeros(generations)}
+    return Job(Path(root) / arena / method, arena, method, family, sensors, dim, 1000, {},
+               {0: cols, 1: {k: v.copy() for k, v in cols.items()}})
+
+
+def test_a_job_is_cut_at_the_generation_that_reaches_the_budget():
+    short = cut(_job("one_obstacle", "Isomap.72.2"), 250)
+    for cols in short.metrics.values():
+        # 12 evaluations a generation: the 21st reaches 252, the first >= 250
+        assert cols["evaluations"][-1] == 252 and len(cols["evaluations"]) == 21
+        assert cols["best_so_far"][-1] == 0.252
+    assert short.status == "finished"
+    assert cut(_job("one_obstacle", "Isomap.72.2", generations=10), 250).status == "running"
+
+
+def test_the_comparison_takes_two_dims_from_72_and_24_sonars_in_the_obstacle_arenas():
+    jobs = [_job("one_obstacle", "pca.72.2"), _job("two_obstacles", "umap.24.2"),
+            _job("one_obstacle", "Autoencoder.72.2+native"),
+            _job("empty", "Isomap.72.2"),                  # not an obstacle arena
+            _job("one_obstacle", "Isomap.72.5"),           # 5 dims
+            _job("one_obstacle", "Isomap.12.2"),           # 12 sonars
+            _job("one_obstacle", "IBP.72"),                # no reduction
+            _job("one_obstacle", "Isomap.72.2+noise0.05"),  # evolved under faults
+            _job("one_obstacle", "pca.72.2", root="b")]    # the same condition again
+    kept = [(j.arena, j.method, j.path.parts[0]) for j in chosen(jobs, 250)]
+    assert kept == [("one_obstacle", "pca.72.2", "a"), ("two_obstacles", "umap.24.2", "a"),
+                    ("one_obstacle", "Autoencoder.72.2+native", "a")]
