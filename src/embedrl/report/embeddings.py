@@ -33,7 +33,7 @@ MEASURES = ("trustworthiness", "continuity", "reconstruction_mse", "fit_seconds"
             "native_gap_mean", "native_gap_p95")
 COLUMNS = ["arena", "method", "family", "sensors", "projection", "runs", "evaluations",
            "final_mean", "ci95_low", "ci95_high", "success_rate", "runs_full_success",
-           *MEASURES, "source"]
+           "evals_to_full_success_median", *MEASURES, "status", "source"]
 
 
 def cut(job: Job, evals: int) -> Job:
