@@ -27,7 +27,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from embedrl.embedding.base import Embedding, _as_numpy
+from embedrl.embedding.base import Embedding, _as_numpy, is_integer
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 log = logging.getLogger("embedrl")
@@ -84,7 +84,7 @@ class Autoencoder(Embedding):
     def _check_params(self, n_features: int) -> None:
         super()._check_params(n_features)
         hidden = self.hidden
-        if isinstance(hidden, int | str) or not all(_is_int(w) and w >= 1 for w in hidden):
+        if isinstance(hidden, int | str) or not all(is_integer(w) and w >= 1 for w in hidden):
             raise ValueError(f"hidden = {hidden!r}: expected a list of widths >= 1, "
                              "e.g. [64, 32]")
         if self.activation not in ACTIVATIONS:
@@ -92,14 +92,14 @@ class Autoencoder(Embedding):
                              f"{tuple(ACTIVATIONS)}")
         for name in ("epochs", "batch_size"):
             value = getattr(self, name)
-            if not _is_int(value) or value < 1:
+            if not is_integer(value) or value < 1:
                 raise ValueError(f"{name} = {value!r}: expected an integer >= 1")
         if not _is_real(self.lr) or not self.lr > 0:
             raise ValueError(f"lr = {self.lr!r}: expected a finite number > 0")
         if not _is_real(self.weight_decay) or self.weight_decay < 0:
             raise ValueError(f"weight_decay = {self.weight_decay!r}: expected a finite "
                              "number >= 0")
-        if not _is_int(self.seed):
+        if not is_integer(self.seed):
             raise ValueError(f"seed = {self.seed!r}: expected an integer")
         if str(self.device).split(":")[0] not in ("cpu", "cuda"):
             raise ValueError(f"device = {self.device!r}: expected cpu or cuda")
@@ -204,9 +204,6 @@ def _one_thread_on(device: torch.device):
     finally:
         torch.set_num_threads(threads)
 
-
-def _is_int(value) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool)
 
 
 def _is_real(value) -> bool:

@@ -192,3 +192,8 @@ def _as_numpy(readings) -> np.ndarray:
     if isinstance(readings, torch.Tensor):
         readings = readings.detach().cpu().double().numpy()
     return np.asarray(readings, dtype=np.float64)
+
+
+def is_integer(value) -> bool:
+    """An int (numpy's too), not a bool: what an embedding's count parameters accept."""
+    return isinstance(value, int | np.integer) and not isinstance(value, bool)

@@ -60,15 +60,18 @@ def measure_fit(embedding: Embedding, readings: torch.Tensor,
     return out
 
 
-def measures_for(cfg) -> dict:
-    """The measures of ``cfg``'s fitted embedding (a composed app config), cached."""
+def measures_for(cfg, embedding: Embedding | None = None,
+                 readings: torch.Tensor | None = None) -> dict:
+    """The measures of ``cfg``'s fitted embedding (a composed app config), cached; pass
+    ``embedding`` and its training ``readings`` where the caller has them already."""
     from omegaconf import OmegaConf
 
     from embedrl.embedding.collect import collect_readings, readings_for
     from embedrl.embedding.fitted import key_parts, readings_digest
     from embedrl.embedding.stage import fitted_embedding, physics_of
 
-    embedding, readings = fitted_embedding(cfg)
+    if embedding is None or readings is None:
+        embedding, readings = fitted_embedding(cfg)
     collect = OmegaConf.to_container(cfg.collect, resolve=True)
     collect["seed"] = int(collect["seed"]) + 1
     held_out = readings_for(collect_readings(collect, physics_of(cfg)), int(cfg.sensors))

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from embedrl.embedding.base import Embedding
+from embedrl.embedding.base import Embedding, is_integer
 
 
 class UMAP(Embedding):
@@ -39,14 +39,14 @@ class UMAP(Embedding):
     def _check_params(self, n_features: int) -> None:
         super()._check_params(n_features)
         # umap-learn declares no scikit-learn constraints; the ones it checks late, here
-        if not _is_int(self.n_neighbors) or self.n_neighbors < 2:
+        if not is_integer(self.n_neighbors) or self.n_neighbors < 2:
             raise ValueError(f"n_neighbors = {self.n_neighbors!r}: expected an integer >= 2")
         if not (isinstance(self.min_dist, int | float) and not isinstance(self.min_dist, bool)
                 and math.isfinite(self.min_dist) and self.min_dist >= 0):
             raise ValueError(f"min_dist = {self.min_dist!r}: expected a finite number >= 0")
-        if self.n_epochs is not None and (not _is_int(self.n_epochs) or self.n_epochs < 1):
+        if self.n_epochs is not None and (not is_integer(self.n_epochs) or self.n_epochs < 1):
             raise ValueError(f"n_epochs = {self.n_epochs!r}: expected null or an integer >= 1")
-        if not _is_int(self.random_state):
+        if not is_integer(self.random_state):
             raise ValueError(f"random_state = {self.random_state!r}: expected an integer "
                              "(a fit without a seed would not repeat)")
         names = sorted(_umap().distances.named_distances)
@@ -80,7 +80,3 @@ def _umap():
         raise ValueError('embedding=umap needs umap-learn: pip install "embedrl[umap]"') \
             from None
     return umap
-
-
-def _is_int(value) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool)

@@ -147,13 +147,13 @@ def _embedding_pictures(jobs, folder: Path) -> list[Path]:
         seen.add((j.family, j.sensors, j.dim))
         cfg = OmegaConf.create(j.config)
         readings72 = collect_readings(cfg.collect, physics_of(cfg))
+        readings = readings_for(readings72, j.sensors)
         emb = fit_cached(instantiate(OmegaConf.to_container(cfg.embedding), str(j.path)),
-                         readings_for(readings72, j.sensors))
+                         readings)
         path = folder / f"{j.family}.{j.sensors}.{j.dim}.png"
-        save(embedding_figure(emb.Y_, readings72,
-                              f"{j.family}.{j.sensors}.{j.dim}: images of the collected "
-                              "readings", measures_for(cfg), getattr(emb, "loss_curve_", None)),
-             path)
+        title = f"{j.family}.{j.sensors}.{j.dim}: images of the collected readings"
+        save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
+                              getattr(emb, "loss_curve_", None)), path)
         made.append(path)
     return made
 

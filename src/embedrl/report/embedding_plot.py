@@ -3,6 +3,7 @@ person can read off each reading (where and how near the nearest obstacle is).""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -46,12 +47,12 @@ def embedding_figure(images: torch.Tensor, readings72: torch.Tensor, title: str,
 def measures_line(m: dict) -> str:
     """The measures of a fit in one line (NaN ones left out)."""
     parts = [f"trustworthiness {m['trustworthiness']:.3f}", f"continuity {m['continuity']:.3f}"]
-    if m["reconstruction_mse"] == m["reconstruction_mse"]:
+    if not math.isnan(m["reconstruction_mse"]):
         parts.append(f"reconstruction MSE {m['reconstruction_mse']:.2e}")
-    if m["native_gap_mean"] == m["native_gap_mean"]:
+    if not math.isnan(m["native_gap_mean"]):
         parts.append(f"native vs line: {m['native_gap_mean']:.3f} mean, "
                      f"{m['native_gap_p95']:.3f} p95")
-    if m["fit_seconds"] == m["fit_seconds"]:
+    if not math.isnan(m["fit_seconds"]):
         parts.append(f"fit {m['fit_seconds']:.1f} s")
     return "; ".join(parts)
 
@@ -59,13 +60,13 @@ def measures_line(m: dict) -> str:
 def render_embedding(cfg, out: Path | None = None) -> Path:
     from embedrl.embedding.measures import measures_for
 
-    emb, _ = fitted_embedding(cfg)
+    emb, readings = fitted_embedding(cfg)
     readings72 = collect_readings(cfg.collect, physics_of(cfg))
     name = embedding_name(cfg)
     k = emb.dim
     title = (f"{name}: {cfg.sensors} sensors -> {k} dims, {emb.X_.shape[0]} readings "
              f"collected in '{cfg.collect.arena}'" + ("" if k <= 2 else " (first 2 dims)"))
     path = out or Path("outputs/render") / f"embedding_{name}_{cfg.sensors}_{k}.png"
-    save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg),
+    save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
                           getattr(emb, "loss_curve_", None)), path)
     return path
