@@ -13,7 +13,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt "$(TORCH)"
-	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e ".[dev,bench,ann,umap,cluster,tune,loggers]"
+	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e ".[dev,bench,ann,umap,optimizers,cluster,tune,loggers]"
 	touch $(STAMP)
 
 run: $(STAMP)

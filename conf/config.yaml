@@ -14,15 +14,16 @@ defaults:
 
 sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)
 dim: 2               # embedding dimension (identity: ignored, = sensors)
-runs: 3              # independent CMA-ES runs (each (seed, run) has a stream of its own)
+runs: 3              # independent runs of the optimizer es (each (seed, run) has a stream of its own)
 max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
 objective: mean_best # what a run returns to an optimizing sweeper: mean_best, median_best, mean_last_best
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k;
-# +native where the embedding's own map replaces the paper's translation
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line}}
+# +native where the embedding's own map replaces the paper's translation; +pgpe (the optimizer)
+# where es is not the paper's cma
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma}}
 paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
 sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
 
@@ -49,6 +50,7 @@ hydra:
         python -m embedrl embedding=isomap sensors=24 dim=2
         python -m embedrl embedding=identity sensors=6 arena=two_obstacles runs=20 max_evals=1000
         python -m embedrl -m embedding=isomap,kpca sensors=72,24,12,6 dim=2,5,10
+        python -m embedrl es=pgpe embedding=identity     # another optimizer (conf/es)
         python -m embedrl +experiment=paper              # the paper's whole grid (a sweep)
       Use --cfg job to see the composed config, --hydra-help for Hydra's own options.
     template: |
@@ -58,7 +60,7 @@ hydra:
       == Main keys (key=value) ==
       sensors    sonars the policy sees: a divisor of 72 (72, 24, 12, 6, 4, 3 in the paper)
       dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
-      runs       independent CMA-ES runs          max_evals  fitness evaluations per run
+      runs       independent optimizer runs       max_evals  fitness evaluations per run
       seed       run r: SeedSequence(seed) child r  device     cpu or cuda
       Any key of the composed config can be set too: es.sigma0=0.3, sim.max_steps=5000,
       embedding.n_neighbors=12, collect.n_d=2000, engine.kind=reference, ...

@@ -120,6 +120,12 @@ def _domains():
         "sim.max_steps": (count, []),
         "es.x0": (["inf", "nan", *numbers[:1]], []), "es.sigma0": (positive, []),
         "es.popsize": (["0", "1", "-3", "2.5", *numbers], []),
+        # the optimizers' own keys, each with the optimizer that has it
+        "es.center_learning_rate": (positive, ["es=pgpe"]),
+        "es.max_speed": (positive, ["es=pgpe"]),
+        "es.stdev_learning_rate": (positive, ["es=pgpe"]),
+        "es.parenthood_ratio": (["0", "1", "1.5", "-0.2", *numbers], ["es=cem"]),
+        "es.budget": (["0", "-1", "2.5", *numbers], ["es=ngopt"]),
         "collect.robots": (count, []), "collect.pool": (count, []),
         "collect.n_d": (["0", "1", "-3", "2.5", *numbers], []),
         "collect.hold_min": (positive, []), "collect.hold_max": (["0.1", *positive], []),

@@ -56,9 +56,9 @@ def test_same_seed_same_bytes_other_seed_differs(tmp_path):
 
 
 def _first_genomes(seed, runs):
-    from embedrl.evolution.loop import new_strategy
-    es = compose(QUICK).es
-    return [np.array(new_strategy(35, es, seed, r).ask()) for r in range(runs)]
+    from embedrl.evolution.loop import first_population
+    genomes, _ = first_population(compose(QUICK).es, 35, seed, runs)
+    return list(genomes)
 
 
 def test_every_seed_and_run_has_a_stream_of_its_own():

@@ -25,7 +25,7 @@ from embedrl.embedding.incremental import IncrementalNearestTwo, brute_nearest_t
 from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.evaluate import evaluate
 from embedrl.evolution.fast import run_episodes_fast, supports
-from embedrl.evolution.loop import ask_genomes, new_strategy
+from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 
@@ -95,8 +95,7 @@ def _setup(arena, embedding, sensors, dim=2, runs=6):
                    f"dim={dim}", f"runs={runs}", *SMALL])
     emb, _ = fitted_embedding(cfg)
     policy = IBP(5, emb.dim)
-    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(runs)]
-    _, genomes = ask_genomes(strategies, torch.device("cpu"))
+    _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, runs)
     return Arena.from_config(cfg.arena), emb, policy, genomes, cfg
 
 

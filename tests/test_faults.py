@@ -13,7 +13,7 @@ import torch
 from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.evaluate import evaluate, fault_keys
-from embedrl.evolution.loop import ask_genomes, new_strategy
+from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 from embedrl.sim import faults as F
@@ -124,9 +124,8 @@ def _setup(arena, embedding, sensors, runs=3):
                    f"runs={runs}", *SMALL])
     emb, _ = fitted_embedding(cfg)
     policy = IBP(5, emb.dim)
-    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(runs)]
-    _, genomes = ask_genomes(strategies, torch.device("cpu"))
-    return Arena.from_config(cfg.arena), emb, policy, genomes, strategies[0].popsize
+    _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, runs)
+    return Arena.from_config(cfg.arena), emb, policy, genomes, genomes.shape[0] // runs
 
 
 @pytest.mark.parametrize("faults", [Faults("dead", p=0.15), Faults("stuck", k=2),

@@ -173,19 +173,17 @@ def late_generation(arena: str, method: str, generation: int):
 
     from omegaconf import OmegaConf
 
-    from embedrl.evolution.loop import new_strategy
+    from embedrl.evolution.optimizers import make_optimizer
     from embedrl.evolution.rebuild import condition_of
     folder = Path(__file__).parents[1] / "results/paper" / arena / method / "seed0"
     condition = condition_of(folder)
     record = np.load(folder / "fitness.npy")
     cfg = condition.config
-    strategies = [new_strategy(condition.policy.n_params, OmegaConf.create(cfg["es"]),
-                               cfg["seed"], r) for r in range(record.shape[1])]
+    optimizer = make_optimizer(OmegaConf.create(cfg["es"]))
+    strategies = optimizer.start(condition.policy.n_params, cfg["seed"], record.shape[1])
     for fitness in record[:generation - 1]:
-        genomes = np.stack([np.array(es.ask()) for es in strategies])
-        for r, es in enumerate(strategies):
-            es.tell(list(genomes[r]), list(-fitness[r]))
-    genomes = np.stack([np.array(es.ask()) for es in strategies])
+        strategies = optimizer.tell(strategies, optimizer.ask(strategies), fitness)
+    genomes = optimizer.ask(strategies)
     return condition, torch.as_tensor(genomes.reshape(-1, genomes.shape[-1]),
                                       dtype=torch.float32), record
 

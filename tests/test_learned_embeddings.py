@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 import torch
 
-from embedrl.config import compose, validate
+from embedrl.config import compose
 from embedrl.embedding import make_embedding
 from embedrl.embedding.base import Embedding
 from embedrl.embedding.measures import measure_fit
+from embedrl.evolution.validate import validate
 
 
 def _readings(n=300, d=12, seed=0):
@@ -98,7 +99,7 @@ class _EncoderByHand(Embedding):
 def test_native_runs_on_the_reference_loop_and_gives_the_encoders_fitness():
     from embedrl.embedding.stage import fitted_embedding
     from embedrl.evolution.evaluate import evaluate
-    from embedrl.evolution.loop import ask_genomes, new_strategy
+    from embedrl.evolution.loop import first_population
     from embedrl.policy import IBP
     from embedrl.sim import Arena, Physics
 
@@ -109,8 +110,7 @@ def test_native_runs_on_the_reference_loop_and_gives_the_encoders_fitness():
     arena = Arena.from_config(cfg.arena)
     physics = Physics(max_steps=150)
     policy = IBP(5, emb.dim)
-    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, 0)]
-    _, genomes = ask_genomes(strategies, torch.device("cpu"))
+    _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, 1)
     hand = _EncoderByHand(emb, dim=2)
     hand.n_features_in_ = 12
     a = evaluate(genomes, arena, 12, emb, policy, physics, engine="auto")

@@ -108,8 +108,9 @@ def test_bad_rl_values_are_refused(override, message):
 
     from hydra import compose, initialize_config_dir
 
-    from embedrl.config import UserError, validate
+    from embedrl.config import UserError
     from embedrl.embedding.stage import embedding_name
+    from embedrl.evolution.validate import validate
     from embedrl.paths import conf_dir
     from embedrl.rl.__main__ import validate_rl
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):

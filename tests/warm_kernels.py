@@ -4,12 +4,11 @@ process a test starts before the cache is written, compiles them again (some 20 
 each on a clean clone).  Every variant the suite runs: raw readings and the line
 projection, faults, recorded paths, lap skipping on and off, an evolved allocation."""
 
-import torch
 
 from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.evaluate import evaluate, fault_keys
-from embedrl.evolution.loop import ask_genomes, new_strategy
+from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
@@ -22,11 +21,11 @@ for name, sensors in (("identity", 6), ("isomap", 6)):
     emb, _ = fitted_embedding(cfg)
     arena = Arena.from_config(cfg.arena)
     policy = IBP(5, emb.dim)
-    _, genomes = ask_genomes([new_strategy(policy.n_params, cfg.es, 0, 0)], torch.device("cpu"))
+    _, genomes = first_population(cfg.es, policy.n_params, 0, 1)
     keys = fault_keys(0, 1, 1, genomes.shape[0], arena.starts.shape[0])
     for kw in ({}, {"record": True}, {"laps": "off"},
                {"faults": Faults("dead", p=0.1), "fault_keys": keys}):
         evaluate(genomes, arena, sensors, emb, policy, physics, engine="fast", **kw)
 policy = Allocation(3, 2)
-_, genomes = ask_genomes([new_strategy(policy.n_params, cfg.es, 0, 0)], torch.device("cpu"))
+_, genomes = first_population(cfg.es, policy.n_params, 0, 1)
 evaluate(genomes, arena, 3, None, policy, physics, engine="fast")

@@ -54,8 +54,9 @@ class EmbedReadings(ObservationTransform):
                    overrides: list[str] | tuple = (), **kw) -> EmbedReadings:
         """The embedding of ``python -m embedrl embedding=... sensors=... dim=...`` (its
         collected readings and fit, from the cache like any run's): one call."""
-        from embedrl.config import compose, validate
+        from embedrl.config import compose
         from embedrl.embedding.stage import fitted_embedding
+        from embedrl.evolution.validate import validate
         cfg = compose([f"embedding={embedding}", f"sensors={sensors}", f"dim={dim}",
                        *overrides])
         validate(cfg, embedding)

@@ -12,7 +12,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from embedrl.config import UserError, compose, run_cli, validate
+from embedrl.config import UserError, compose, run_cli
+from embedrl.evolution.validate import validate
 
 
 def main(argv: list[str]) -> None:

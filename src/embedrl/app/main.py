@@ -16,11 +16,12 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from embedrl.app.names import in_paper_grid, is_condition
-from embedrl.app.objective import objective
-from embedrl.config import UserError, compose, run_cli, validate
+from embedrl.app.objective import check_objective, objective
+from embedrl.config import UserError, compose, run_cli
 from embedrl.embedding.stage import embedding_name
+from embedrl.evolution.validate import validate
 from embedrl.paths import conf_dir
+from embedrl.report.names import in_paper_grid, is_condition
 
 log = logging.getLogger("embedrl")
 
@@ -170,6 +171,7 @@ def check_command_line(argv: list[str]) -> list[str]:
         if _skip_reason(cfg, name, multirun):  # the job would end at once: nothing to check
             continue
         validate(cfg, name)
+        check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
         if multirun and not optimizing:     # an optimizer's trials each have a folder
             job = _folder_and_config(cfg)

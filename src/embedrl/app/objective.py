@@ -20,6 +20,14 @@ import numpy as np
 OBJECTIVES = ("mean_best", "median_best", "mean_last_best")
 
 
+def check_objective(cfg) -> None:
+    """``objective``, where the config has one, is one of OBJECTIVES (else a UserError)."""
+    from embedrl.config import UserError
+    if "objective" in cfg and cfg.objective not in OBJECTIVES:
+        raise UserError(f"objective = {cfg.objective!r}: expected one of "
+                        f"{', '.join(OBJECTIVES)}")
+
+
 def objective(name: str, metrics: Path) -> float:
     """The objective ``name`` of a finished run folder's metrics.csv."""
     if name not in OBJECTIVES:

@@ -1,10 +1,11 @@
-"""``python -m embedrl.bench {sim,embed,evolve,laps} [options]``."""
+"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers} [options]``."""
 
 import importlib
 import sys
 
 BENCHES = {"sim": "embedrl.bench.sim", "embed": "embedrl.bench.embed",
-           "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps"}
+           "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps",
+           "optimizers": "embedrl.bench.optimizers"}
 
 
 def main(argv=None):

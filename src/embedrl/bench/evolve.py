@@ -29,7 +29,8 @@ from embedrl.bench.timing import table
 from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding, physics_of
 from embedrl.evolution.evaluate import evaluate
-from embedrl.evolution.loop import ask_genomes, new_strategy
+from embedrl.evolution.loop import ask_genomes
+from embedrl.evolution.optimizers import make_optimizer
 from embedrl.policy import IBP
 from embedrl.sim import Arena
 
@@ -52,14 +53,15 @@ def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]
     policy = IBP(int(cfg.policy.n_instances), embedding.dim)
     arena = Arena.from_config(cfg.arena, device)
     physics = physics_of(cfg)
-    strategies = [new_strategy(policy.n_params, cfg.es, cfg.seed, r) for r in range(cfg.runs)]
+    optimizer = make_optimizer(cfg.es)
+    strategies = optimizer.start(policy.n_params, cfg.seed, cfg.runs)
     # compile (or load the compiled kernels) before timing, on a genome CMA-ES did not ask
     warm = torch.full((1, policy.n_params), float(cfg.es.x0), device=device)
     evaluate(warm, arena, int(cfg.sensors), embedding, policy, physics, engine="fast")
     t = {"reference": 0.0, "fast": 0.0}
     steps, differ, episodes, hits, queries, first = 0, 0, 0, 0, 0, None
     for _ in range(generations):
-        genomes, flat = ask_genomes(strategies, device)
+        genomes, flat = ask_genomes(optimizer, strategies, device)
         first = flat if first is None else first
         results = {}
         for engine in ("reference", "fast"):
@@ -75,9 +77,9 @@ def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]
         if search is not None and search.queries:
             hits, queries = hits + search.hits, queries + search.queries
         fitness = results["fast"].fitness.numpy().reshape(cfg.runs, -1)
-        for r, es in enumerate(strategies):
-            es.tell(list(genomes[r]), list(-fitness[r]))
-    row = {"condition": cfg.method, "runs x popsize": f"{cfg.runs} x {strategies[0].popsize}",
+        strategies = optimizer.tell(strategies, genomes, fitness)
+    row = {"condition": cfg.method,
+           "runs x popsize": f"{cfg.runs} x {optimizer.popsize(policy.n_params)}",
            "reference s / gen": t["reference"] / generations,
            "fast s / gen": t["fast"] / generations,
            "reference robot-steps/s": steps / t["reference"],
@@ -115,7 +117,8 @@ def late_generation(overrides: list[str], after: int) -> dict:
     folder = cache_dir() / "bench" / f"{cfg.arena.name}_{cfg.method}_runs{cfg.runs}_{after}"
     result = evolve(cfg, folder, show_progress=False)      # resumes: cheap the second time
     state = RunFolder(folder).load()
-    genomes, flat = ask_genomes(state["strategies"], torch.device(cfg.device))
+    genomes, flat = ask_genomes(make_optimizer(cfg.es), state["strategies"],
+                                torch.device(cfg.device))
     args = (flat, result.arena, int(cfg.sensors), result.embedding, result.policy,
             result.physics)
     timing: dict = {}

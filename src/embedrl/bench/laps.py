@@ -34,18 +34,16 @@ ROUNDS = (100, 250)
 def next_generation(folder: Path, generations: int):
     """(condition, genomes [runs * popsize, n]): the job's runs replayed through its first
     ``generations`` recorded generations, and the genomes they ask next."""
-    from embedrl.evolution.loop import new_strategy
+    from embedrl.evolution.optimizers import make_optimizer
     from embedrl.evolution.rebuild import condition_of
     condition = condition_of(folder)
     record = np.load(folder / "fitness.npy")[:generations]
     cfg = condition.config
-    strategies = [new_strategy(condition.policy.n_params, OmegaConf.create(cfg["es"]),
-                               int(cfg["seed"]), r) for r in range(record.shape[1])]
+    optimizer = make_optimizer(OmegaConf.create(cfg["es"]))
+    strategies = optimizer.start(condition.policy.n_params, int(cfg["seed"]), record.shape[1])
     for fitness in record:
-        genomes = np.stack([np.array(es.ask()) for es in strategies])
-        for r, es in enumerate(strategies):
-            es.tell(list(genomes[r]), list(-fitness[r]))
-    genomes = np.stack([np.array(es.ask()) for es in strategies])
+        strategies = optimizer.tell(strategies, optimizer.ask(strategies), fitness)
+    genomes = optimizer.ask(strategies)
     return condition, torch.as_tensor(genomes.reshape(-1, genomes.shape[-1]),
                                       dtype=torch.float32)
 

@@ -77,3 +77,21 @@ def collect_readings(cfg: DictConfig | dict, physics: Physics) -> torch.Tensor:
 def readings_for(readings72: torch.Tensor, sensors: int) -> torch.Tensor:
     """The same readings seen by ``sensors`` sonars (every 72/sensors-th, front kept)."""
     return readings72[:, sensor_subset(sensors)].contiguous()
+
+
+def check_collect(c) -> None:
+    """The ``collect`` group checked; a UserError names a bad value."""
+    from embedrl.config import UserError, check_integer, check_number
+    from embedrl.sim.arena import ArenaError
+    for key in ("robots", "pool", "n_d"):
+        check_integer(f"collect.{key}", c.get(key), low=2 if key == "n_d" else 1)
+    if c.n_d > c.pool:
+        raise UserError(f"collect.n_d = {c.n_d} is more than collect.pool = {c.pool}")
+    check_number("collect.hold_min", c.get("hold_min"), low=0, what=" (seconds)")
+    check_number("collect.hold_max", c.get("hold_max"), low=c.hold_min, open_low=False,
+                 what=" (seconds, at least collect.hold_min)")
+    check_integer("collect.seed", c.get("seed"), low=0)
+    try:
+        Arena.load(str(c.get("arena")))
+    except ArenaError as exc:
+        raise UserError(f"collect.arena: {exc}") from None

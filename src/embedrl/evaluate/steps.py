@@ -29,8 +29,9 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
-from embedrl.config import UserError, faults_of, run_cli
+from embedrl.config import UserError, run_cli
 from embedrl.evaluate import parse_folder_options
+from embedrl.sim.faults import faults_of
 
 COLUMNS = ["run", "generation", "evaluations", "robot_steps"]
 _KEYS = {"runs", "max_evals", "methods", "arenas"}
@@ -43,7 +44,7 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
     from tqdm import tqdm
 
     from embedrl.evolution.evaluate import fault_keys
-    from embedrl.evolution.loop import new_strategy
+    from embedrl.evolution.optimizers import make_optimizer
     from embedrl.evolution.rebuild import condition_of
     condition = condition_of(folder)
     cfg = OmegaConf.create(condition.config)
@@ -52,9 +53,9 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
                         "can be run again")
     record = np.load(folder / "fitness.npy")                 # [generations, runs, popsize]
     runs = min(runs, record.shape[1])
-    strategies = [new_strategy(condition.policy.n_params, cfg.es, int(cfg.seed), r)
-                  for r in range(runs)]
-    popsize, S = strategies[0].popsize, condition.arena.starts.shape[0]
+    optimizer = make_optimizer(cfg.es)
+    strategies = optimizer.start(condition.policy.n_params, int(cfg.seed), runs)
+    popsize, S = optimizer.popsize(condition.policy.n_params), condition.arena.starts.shape[0]
     if record.shape[2] != popsize:
         raise UserError(f"{folder}/fitness.npy has populations of {record.shape[2]}, its "
                         f"config.yaml gives {popsize}")
@@ -65,7 +66,7 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
     bar = tqdm(range(generations), desc=f"{cfg.arena.name} {cfg.method}", leave=False,
                disable=not sys.stderr.isatty() if show is None else not show)
     for g in bar:
-        genomes = np.stack([np.array(es.ask()) for es in strategies])   # [runs, popsize, n]
+        genomes = optimizer.ask(strategies)                             # [runs, popsize, n]
         flat = torch.as_tensor(genomes.reshape(runs * popsize, -1), dtype=torch.float32)
         kw = {}
         if faults is not None and faults.active:
@@ -78,8 +79,8 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
             raise UserError(f"{folder}: generation {g + 1} run again differs from fitness.npy "
                             f"(by up to {worst:.3g}); its episodes are not the recorded ones")
         totals += ev.episodes.steps.view(runs, popsize * S).sum(dim=1).numpy()
-        for r, es in enumerate(strategies):
-            es.tell(list(genomes[r]), list(-record[g, r]))             # pycma minimises
+        strategies = optimizer.tell(strategies, genomes, record[g, :runs])
+        for r in range(runs):
             rows.append({"run": r, "generation": g + 1, "evaluations": (g + 1) * popsize,
                          "robot_steps": int(totals[r])})
     bar.close()

@@ -6,8 +6,8 @@ records the CSV's length.  On resume the CSV is cut back to that length, so rows
 generation that was written but not checkpointed are recomputed, identically, instead of
 duplicated.
 
-``fitness.npy`` [generations, runs, popsize] (float64) is every fitness CMA-ES was told.
-The strategies are a deterministic function of it (each run draws from a stream of its
+``fitness.npy`` [generations, runs, popsize] (float64) is every fitness the optimizer was
+told.  Its state is a deterministic function of it (each run draws from a stream of its
 own), so a folder without ``checkpoint.pkl`` (a few hundred KB to 2 MB) resumes by
 replaying it: ask, tell the recorded fitness, no simulation (``loop.replay``).  That is
 what a committed round keeps (``results/``): metrics.csv, best_genomes.csv, config.yaml,
@@ -80,6 +80,9 @@ def _with_defaults(config: dict) -> dict:
         config = {**config, "online": dict(_ONLINE_BEFORE)}
     if "policy" in config and "faults" not in config:
         config = {**config, "faults": dict(_FAULTS_BEFORE)}
+    es = config.get("es")
+    if isinstance(es, dict) and "kind" not in es:   # before the optimizer was a group: pycma
+        config = {**config, "es": {"kind": "cma", **es}}
     return config
 
 

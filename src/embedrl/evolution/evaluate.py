@@ -26,6 +26,25 @@ from embedrl.sim.faults import Faults, episode_key
 ENGINES = ("auto", "fast", "reference")
 
 
+def check_engine(cfg, embedding: Embedding | None, allocation: bool) -> None:
+    """The ``engine`` group checked against what it will run (``embedding``: the built, not
+    fitted, embedding; None with ``allocation``); a UserError names a bad value."""
+    from embedrl.config import UserError, check_integer, check_number
+    from embedrl.evolution.laps import MODES
+    kind, cached = cfg.engine.get("kind"), cfg.engine.get("cached")
+    if kind not in ENGINES:
+        raise UserError(f"engine.kind = {kind!r}: expected one of {', '.join(ENGINES)}")
+    check_integer("engine.cached", cached, low=2)
+    laps, margin = cfg.engine.get("laps", "skip"), cfg.engine.get("lap_fire_margin", 0.01)
+    if laps not in MODES:
+        raise UserError(f"engine.laps = {laps!r}: expected one of {', '.join(MODES)}")
+    max_range = float(cfg.sim.max_range) if "sim" in cfg else 1.5
+    check_number("engine.lap_fire_margin", margin, low=0, open_low=False, high=max_range,
+                 what=" (metres inside the sonar range, sim.max_range)")
+    if embedding is not None or allocation:
+        resolve_engine(kind, embedding, cfg.get("device", "cpu"))  # fast where it cannot serve
+
+
 def engine_options(engine) -> dict:
     """``evaluate``'s keywords from a config's ``engine`` node (or dict): the loop, its K,
     and lap skipping (a folder written before ``engine.laps`` existed: skipping on, as

@@ -17,13 +17,19 @@ KINDS = ("none", "csv", "tensorboard", "mlflow", "wandb")
 SCALARS = ("best", "mean", "sigma", "successes", "best_so_far")
 
 
-def make_logger(cfg: DictConfig, folder: Path):
-    """torchrl's logger for ``cfg.logger`` writing below the run folder (None: none)."""
-    node = cfg.get("logger") or {"kind": "none"}
+def check_logger(node) -> None:
+    """The ``logger`` group's kind checked; a UserError names a bad one."""
     kind = str(node.get("kind", "none"))
     if kind not in KINDS:
         raise UserError(f"logger.kind = {kind!r}: expected one of {', '.join(KINDS)} (choose "
                         "with logger=...)")
+
+
+def make_logger(cfg: DictConfig, folder: Path):
+    """torchrl's logger for ``cfg.logger`` writing below the run folder (None: none)."""
+    node = cfg.get("logger") or {"kind": "none"}
+    check_logger(node)
+    kind = str(node.get("kind", "none"))
     if kind == "none":
         return None
     from torchrl.record.loggers import get_logger

@@ -1,7 +1,8 @@
 """The evolution loop (SPEC step 5), top to bottom.
 
-``runs`` independent CMA-ES instances (pycma's ask/tell; run r of ``seed`` draws from a
-stream of its own, ``SeedSequence(seed).spawn(runs)[r]``) advance in lockstep.  Each
+``runs`` independent runs of the optimizer ``es`` (CMA-ES by default; ``optimizers``: one
+start/ask/tell for all of them; run r of ``seed`` draws from a stream of its own,
+``SeedSequence(seed).spawn(runs)[r]``) advance in lockstep.  Each
 generation every run's whole population, times the five start poses, is evaluated in one
 simulator batch (``evaluate``: the fast loop where it applies).  After every generation the rows of
 ``metrics.csv`` are appended and a checkpoint is written, so a run that is killed resumes
@@ -17,64 +18,47 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import cma
 import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from embedrl.config import UserError, faults_of, online_mode, validate
+from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.evaluate import engine_options, evaluate, fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
+from embedrl.evolution.online import online_mode
+from embedrl.evolution.optimizers import Optimizer, make_optimizer, run_seed  # noqa: F401
+
+# checkpoints written before optimizers were a group pickled pycma's generator as
+# embedrl.evolution.loop.SeededNormal: the name stays here so that they load
+from embedrl.evolution.optimizers.pycma_es import SeededNormal  # noqa: F401
+from embedrl.evolution.validate import validate
 from embedrl.paths import code_version
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
+from embedrl.sim.faults import faults_of
 
 log = logging.getLogger("embedrl")
 
 
-class SeededNormal:
-    """pycma's ``randn`` option with a generator of its own: pycma otherwise draws from
-    numpy's global state, which runs in lockstep would share.  Pickled with the strategy,
-    so a resumed run continues the same stream."""
-
-    def __init__(self, seed: np.random.SeedSequence):
-        self.rng = np.random.default_rng(seed)
-
-    def __call__(self, *shape):
-        return self.rng.standard_normal(shape)
-
-
-def run_seed(seed: int, run: int) -> np.random.SeedSequence:
-    """Run ``run`` of ``seed``: the run-th child of ``SeedSequence(seed)``.  Every (seed,
-    run) pair has a stream of its own (``seed + run`` made run 1 of seed 0 run 0 of seed 1)."""
-    return np.random.SeedSequence(seed, spawn_key=(run,))
-
-
-def new_strategy(n_params: int, es_cfg: DictConfig, seed: int, run: int
-                 ) -> cma.CMAEvolutionStrategy:
-    stream = run_seed(seed, run)
-    # pycma's own ``seed`` (it seeds numpy's global state with it) comes from the same stream
-    opts = {"seed": int(stream.generate_state(1)[0]), "randn": SeededNormal(stream),
-            "verbose": -9, "verb_log": 0,
-            "verb_disp": 0, "maxiter": math.inf, "tolfun": 0, "tolx": 0, "tolfunhist": 0,
-            "tolstagnation": math.inf, "tolflatfitness": math.inf}
-    if es_cfg.get("popsize"):
-        opts["popsize"] = int(es_cfg.popsize)
-    return cma.CMAEvolutionStrategy([float(es_cfg.x0)] * n_params, float(es_cfg.sigma0), opts)
-
-
-def ask_genomes(strategies: list[cma.CMAEvolutionStrategy], device: torch.device
+def ask_genomes(optimizer: Optimizer, strategies, device: torch.device
                 ) -> tuple[np.ndarray, torch.Tensor]:
-    """Every run's new population: [runs, popsize, n] for pycma, and flat [runs * popsize, n]
-    float32 on ``device`` for the simulator."""
-    genomes = np.stack([np.array(es.ask()) for es in strategies])
+    """Every run's new population: [runs, popsize, n] float64 for the optimizer, and flat
+    [runs * popsize, n] float32 on ``device`` for the simulator."""
+    genomes = optimizer.ask(strategies)
     flat = torch.as_tensor(genomes.reshape(-1, genomes.shape[-1]), dtype=torch.float32,
                            device=device)
     return genomes, flat
+
+
+def first_population(es: DictConfig, n: int, seed: int, runs: int,
+                     device: torch.device | str = "cpu") -> tuple[np.ndarray, torch.Tensor]:
+    """What a fresh start of ``es`` asks first: ``ask_genomes`` of a new state."""
+    optimizer = make_optimizer(es)
+    return ask_genomes(optimizer, optimizer.start(n, seed, runs), torch.device(device))
 
 
 @dataclass
@@ -113,23 +97,23 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
 def run_generations(cfg, folder, embedding, policy, arena, physics, device,
                     show_progress) -> Result:
     """From the folder's checkpoint (or the start) until every run has ``max_evals``."""
+    optimizer = make_optimizer(cfg.es)
     state = folder.load()
     if state is None or "replay" in state:
         recorded = None if state is None else state["replay"]
         state = {"generation": 0, "evaluations": 0, "csv_bytes": 0, "fitness": [],
-                 "strategies": [new_strategy(policy.n_params, cfg.es, cfg.seed, r)
-                                for r in range(cfg.runs)],
+                 # the optimizer's own state (for pycma: one strategy per run)
+                 "strategies": optimizer.start(policy.n_params, cfg.seed, cfg.runs),
                  "best_so_far": [-math.inf] * cfg.runs,
                  "best_genome": [np.full(policy.n_params, float(cfg.es.x0))] * cfg.runs}
         if recorded is not None:
-            replay(state, recorded, cfg, folder)
+            replay(optimizer, state, recorded, cfg, folder)
     state.setdefault("fitness", None)     # None: a folder written before fitness.npy
     if "provenance" not in state:         # a checkpoint written before provenance.csv
         state["provenance"] = folder.read_provenance(state["generation"])
     made_by = {"commit": code_version(), "laps": str(cfg.engine.get("laps", "skip"))}
-    strategies = state["strategies"]
     logger = make_logger(cfg, folder.path) if state["evaluations"] < cfg.max_evals else None
-    popsize = strategies[0].popsize
+    popsize = optimizer.popsize(policy.n_params)
     total_generations = math.ceil(cfg.max_evals / popsize)
     progress = Progress(total_generations, state["generation"], show_progress)
     started_at = state["generation"]
@@ -139,7 +123,7 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
 
     while state["evaluations"] < cfg.max_evals:
         t0 = time.perf_counter()
-        genomes, flat = ask_genomes(strategies, device)
+        genomes, flat = ask_genomes(optimizer, state["strategies"], device)
         refit_now = online != "off" and (state["generation"] + 1) % cfg.online.every == 0
         results = evaluate_runs(flat, state["embeddings"] or [embedding], arena, cfg, policy,
                                 physics, refit_now, state["generation"] + 1)
@@ -148,12 +132,13 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
             cfg.runs, popsize)
 
         rows = []
-        for r, es in enumerate(tell(state, genomes, fitness)):
+        sigmas = tell(optimizer, state, genomes, fitness)
+        for r in range(cfg.runs):
             best = int(np.argmax(fitness[r]))
             rows.append({"run": r, "generation": state["generation"],
                          "evaluations": state["evaluations"], "best": fmt(fitness[r, best]),
                          "mean": fmt(fitness[r].mean()), "worst": fmt(fitness[r].min()),
-                         "best_so_far": fmt(state["best_so_far"][r]), "sigma": fmt(es.sigma),
+                         "best_so_far": fmt(state["best_so_far"][r]), "sigma": fmt(sigmas[r]),
                          "successes": int(successes[r, best])})
         note_provenance(state["provenance"], state["generation"], made_by)
         if refit_now:
@@ -183,39 +168,40 @@ def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
         rows.append({"first_generation": generation, "last_generation": generation, **made_by})
 
 
-def tell(state: dict, genomes: np.ndarray, fitness: np.ndarray) -> list:
-    """One generation's fitness [runs, popsize] to every run's CMA-ES, and the best so far
-    updated; returns the strategies.  The loop and ``replay`` share it, so a replayed run
-    is the run itself."""
+def tell(optimizer: Optimizer, state: dict, genomes: np.ndarray, fitness: np.ndarray
+         ) -> np.ndarray:
+    """One generation's fitness [runs, popsize] to every run's optimizer, and the best so far
+    updated; returns each run's step size after it.  The loop and ``replay`` share it, so a
+    replayed run is the run itself."""
     state["generation"] += 1
     state["evaluations"] += fitness.shape[1]
     if state["fitness"] is not None:
         state["fitness"].append(np.array(fitness, dtype=np.float64))
-    for r, es in enumerate(state["strategies"]):
-        es.tell(list(genomes[r]), list(-fitness[r]))              # pycma minimises
+    state["strategies"] = optimizer.tell(state["strategies"], genomes, fitness)
+    for r in range(fitness.shape[0]):
         best = int(np.argmax(fitness[r]))
         if fitness[r, best] > state["best_so_far"][r]:
             state["best_so_far"][r] = float(fitness[r, best])
             state["best_genome"][r] = genomes[r, best].copy()
-    return state["strategies"]
+    return optimizer.sigma(state["strategies"])
 
 
-def replay(state: dict, recorded: np.ndarray, cfg: DictConfig, folder: RunFolder) -> None:
+def replay(optimizer: Optimizer, state: dict, recorded: np.ndarray, cfg: DictConfig,
+           folder: RunFolder) -> None:
     """Rebuild a run's state from its fitness record [generations, runs, popsize] alone:
-    ask each generation's genomes, tell the recorded fitness (no simulation; pycma is a
-    deterministic function of its seed and what it was told).  metrics.csv is cut to the
+    ask each generation's genomes, tell the recorded fitness (no simulation; every optimizer
+    here asks a deterministic function of its seed and what it was told).  metrics.csv is cut to the
     replayed generations, so the run continues exactly where the record ends."""
     if online_mode(cfg) != "off":
         raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={cfg.online.mode}"
                         " refits its embeddings from its robots' paths and cannot be replayed "
                         "from fitness.npy")
-    popsize = state["strategies"][0].popsize
+    popsize = optimizer.popsize(len(state["best_genome"][0]))
     if recorded.shape[1:] != (cfg.runs, popsize):
         raise UserError(f"{folder.fitness} records {recorded.shape[1]} runs of population "
                         f"{recorded.shape[2]}, but the config asks for {cfg.runs} of {popsize}")
     for fitness in recorded:
-        genomes = np.stack([np.array(es.ask()) for es in state["strategies"]])
-        tell(state, genomes, fitness)
+        tell(optimizer, state, optimizer.ask(state["strategies"]), fitness)
     state["csv_bytes"] = folder.cut_metrics(len(recorded) * cfg.runs)
     state["provenance"] = folder.read_provenance(len(recorded))
     log.info("replayed %d generations from %s", len(recorded), folder.fitness.name)

@@ -2,4 +2,21 @@
 
 from embedrl.policy.ibp import IBP
 
-__all__ = ["IBP"]
+KINDS = ("ibp", "allocation")
+
+
+def check_policy(node) -> str:
+    """The ``policy`` group checked (a UserError names a bad value); returns its kind."""
+    from embedrl.config import UserError, check_integer
+    n = check_integer("policy.n_instances", node.get("n_instances"))
+    kind = node.get("kind", "ibp")
+    if kind not in KINDS:
+        raise UserError(f"policy.kind = {kind!r}: expected ibp or allocation "
+                        "(choose with policy=ibp or policy=allocation)")
+    if kind == "allocation":
+        from embedrl.policy.allocation import Allocation
+        Allocation(node.get("k"), n)      # the one-line error for a bad k
+    return kind
+
+
+__all__ = ["IBP", "KINDS", "check_policy"]

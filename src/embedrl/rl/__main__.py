@@ -24,8 +24,9 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from embedrl.cache import atomic_write_bytes, csv_text
-from embedrl.config import UserError, run_cli, validate
+from embedrl.config import UserError, run_cli
 from embedrl.evolution.checkpoint import COLUMNS, fmt
+from embedrl.evolution.validate import validate
 from embedrl.paths import conf_dir
 
 log = logging.getLogger("embedrl")

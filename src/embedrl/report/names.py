@@ -1,6 +1,13 @@
-"""Names of conditions as the paper's legends write them, and the paper's grid (Table I)."""
+"""Names of conditions as the paper's legends write them, and the paper's grid (Table I).
+
+Importing it registers the configs' resolvers: ``${method:...}`` (a run folder's name) and
+``${digest:...}``; ``embedrl/__init__.py`` imports it, so any use of the package has them."""
 
 from __future__ import annotations
+
+import hashlib
+
+from omegaconf import OmegaConf
 
 LABELS = {"identity": "IBP", "isomap": "Isomap", "kpca": "KernelPCA", "umap": "UMAP",
           "autoencoder": "Autoencoder"}
@@ -14,11 +21,12 @@ PAPER_DIMS = (10, 5, 2)
 
 def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0,
                 online: str = "off", fault: str = "none", p=0.0, fault_k=None,
-                sigma=0.0, projection: str = "line") -> str:
+                sigma=0.0, projection: str = "line", optimizer: str = "cma") -> str:
     """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``, ``Alloc.4`` (evolved sensor
     allocation: no embedding), ``Isomap.72.2+align`` (refitted online),
     ``Isomap.72.2+noise0.05`` (evolved under sonar faults), ``Autoencoder.72.2+native``
-    (the embedding's own out-of-sample map); a plugin keeps its own name."""
+    (the embedding's own out-of-sample map), ``IBP.72+pgpe`` (an optimizer other than the
+    paper's CMA-ES); a plugin keeps its own name."""
     if policy == "allocation":
         name = f"Alloc.{k}"
     elif embedding == "identity":
@@ -29,6 +37,8 @@ def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0
         name = f"{name}+native"
     if online not in ("off", "False"):
         name = f"{name}+{online}"
+    if optimizer != "cma":
+        name = f"{name}+{optimizer}"
     return name + fault_legend(fault, p, fault_k, sigma)
 
 
@@ -52,3 +62,17 @@ def in_paper_grid(embedding: str, sensors: int, dim: int) -> bool:
     if embedding == "identity":
         return sensors in PAPER_SENSORS_IBP and dim == PAPER_DIMS[-1]  # one job per count
     return sensors in PAPER_SENSORS_REDUCED and dim in PAPER_DIMS and (sensors, dim) != (6, 10)
+
+
+def _register_resolvers() -> None:
+    OmegaConf.register_new_resolver(
+        "digest", lambda text: hashlib.sha1(str(text).encode()).hexdigest()[:8], replace=True)
+    OmegaConf.register_new_resolver(
+        "method", lambda e, s, d, policy="ibp", k=0, online="off", fault="none", p=0, fk=None,
+        sigma=0, projection="line", optimizer="cma": method_name(
+            str(e), int(s), int(d), str(policy), k, str(online), fault, p, fk, sigma,
+            str(projection), str(optimizer)),
+        replace=True)
+
+
+_register_resolvers()

@@ -1,0 +1,53 @@
+"""``python -m embedrl.bench optimizers``: each optimizer's own cost per generation (ask and
+tell for 20 runs, no simulation) at the genome sizes of the optimizers experiment: IBP.72's
+365 numbers, IBP.24's 125, IBP.6's 35 and Isomap.72.2's 15, next to the simulation of one
+such generation (``--sim``: a late two_obstacles generation is about 2 s an evaluation of
+20 runs, ``docs/performance.md``).  The fitness told is a fixed random draw: the cost of
+CMA-ES's covariance update does not depend on it."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from embedrl.bench.timing import table
+from embedrl.config import compose
+from embedrl.evolution.optimizers import KINDS, make_optimizer
+
+SIZES = {"IBP.72": 365, "IBP.24": 125, "IBP.6": 35, "Isomap.72.2": 15}
+
+
+def bench_optimizer(kind: str, n: int, runs: int, generations: int) -> dict:
+    opt = make_optimizer(compose([f"es={kind}"]).es)
+    state = opt.start(n, 0, runs)
+    fitness_rng = np.random.default_rng(0)
+    ask = tell = 0.0
+    for _ in range(generations):
+        t0 = time.perf_counter()
+        genomes = opt.ask(state)
+        t1 = time.perf_counter()
+        state = opt.tell(state, genomes, fitness_rng.random(genomes.shape[:2]))
+        ask, tell = ask + t1 - t0, tell + time.perf_counter() - t1
+    return {"ask ms / gen": 1e3 * ask / generations, "tell ms / gen": 1e3 * tell / generations,
+            "popsize": opt.popsize(n)}
+
+
+def main(argv: list[str]) -> None:
+    ap = argparse.ArgumentParser(prog="python -m embedrl.bench optimizers")
+    ap.add_argument("--runs", type=int, default=20)
+    ap.add_argument("--generations", type=int, default=12,
+                    help="generations timed (250 evaluations are 12 to 23 of them)")
+    ap.add_argument("--optimizers", default=",".join(KINDS))
+    args = ap.parse_args(argv)
+    rows = []
+    for kind in args.optimizers.split(","):
+        for method, n in SIZES.items():
+            row = bench_optimizer(kind, n, args.runs, args.generations)
+            rows.append({"es": kind, "condition": method, "genome": n, **row,
+                         "ask + tell ms / gen": row["ask ms / gen"] + row["tell ms / gen"]})
+            print(f"{kind} {method}: {rows[-1]['ask + tell ms / gen']:.1f} ms / generation",
+                  flush=True)
+    print(table(rows, ["es", "condition", "genome", "popsize", "ask ms / gen", "tell ms / gen",
+                       "ask + tell ms / gen"]))

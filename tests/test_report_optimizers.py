@@ -1,0 +1,58 @@
+"""The optimizers comparison: which jobs it takes, its gap column, and its figures (hand-made
+jobs)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from embedrl.config import UserError
+from embedrl.report.collect_runs import Job, parse_method
+from embedrl.report.optimizers import chosen, gap_figure, main, rows_of
+
+
+def _job(arena, method, es="cma", final=0.3, root="a", generations=30):
+    family, sensors, dim = parse_method(method)
+    evals = np.arange(1, generations + 1) * 12.0
+    cols = [{"evaluations": evals, "best_so_far": np.linspace(0, final + d, generations),
+             "best": np.linspace(0, final + d, generations), "successes": np.zeros(generations)}
+            for d in (-0.01, 0.01)]
+    config = {"es": {"kind": es}} if es != "old" else {"es": {"x0": 0.5}}
+    return Job(Path(root) / arena / method, arena, method, family, sensors, dim, 1000, config,
+               dict(enumerate(cols)))
+
+
+def test_the_comparison_takes_the_four_inputs_under_each_optimizer_in_the_obstacle_arenas():
+    jobs = [_job("one_obstacle", "IBP.72"), _job("one_obstacle", "IBP.72+pgpe", "pgpe"),
+            _job("two_obstacles", "Isomap.72.2+cem", "cem"),
+            _job("one_obstacle", "IBP.6", "old"),             # written before es had a kind
+            _job("empty", "IBP.72"),                          # not an obstacle arena
+            _job("one_obstacle", "IBP.12"),                   # not one of the four inputs
+            _job("one_obstacle", "Isomap.72.2+noise0.05"),    # evolved under faults
+            _job("one_obstacle", "IBP.72+pgpe", "cma"),       # the name and es disagree
+            _job("one_obstacle", "IBP.72", root="b")]         # the same condition again
+    kept = [(inp, es, j.arena, j.path.parts[0]) for inp, es, j in chosen(jobs, 250)]
+    assert kept == [("IBP.72", "cma", "one_obstacle", "a"), ("IBP.72", "pgpe", "one_obstacle", "a"),
+                    ("Isomap.72.2", "cem", "two_obstacles", "a"),
+                    ("IBP.6", "cma", "one_obstacle", "a")]
+
+
+def test_the_gap_is_the_inputs_final_fitness_minus_isomaps_under_the_same_optimizer():
+    jobs = [_job("one_obstacle", "IBP.72", final=0.2),
+            _job("one_obstacle", "Isomap.72.2", final=0.5),
+            _job("one_obstacle", "IBP.72+pgpe", "pgpe", final=0.45)]
+    rows = {(r["input"], r["es"]): r for r in rows_of(chosen(jobs, 250), [Path("a")])}
+    # each job's two runs end at final -/+ 0.01 (at the 21st generation of 12 evaluations)
+    assert rows[("IBP.72", "cma")]["evaluations"] == 252
+    ibp = rows[("IBP.72", "cma")]["final_mean"]
+    assert rows[("IBP.72", "cma")]["gap_to_isomap"] == pytest.approx(
+        ibp - rows[("Isomap.72.2", "cma")]["final_mean"])
+    # by hand: both climb linearly to their final over 30 generations, cut after 21
+    assert rows[("IBP.72", "cma")]["gap_to_isomap"] == pytest.approx((0.2 - 0.5) * 20 / 29)
+    assert rows[("IBP.72", "pgpe")]["gap_to_isomap"] == ""     # no Isomap.72.2 under pgpe
+    gap_figure(list(rows.values()))
+
+
+def test_a_folder_without_the_jobs_is_one_line(tmp_path):
+    with pytest.raises(UserError, match="no job of IBP.72"):
+        main([str(tmp_path), "--out", str(tmp_path / "out")])
