@@ -187,3 +187,56 @@ def test_the_optimizer_extras_keep_the_pinned_cma():
             req = Requirement(text)
             if req.name == "cma":
                 assert req.specifier.contains(pins["cma"]), (extra, text)
+
+
+KILLED = [*QUICK, "max_evals=84", "sim.max_steps=400"]   # 6 generations of 14 genomes
+
+
+def test_each_optimizer_killed_mid_run_and_started_again_is_the_run_never_stopped(tmp_path,
+                                                                                  tally):
+    # SIGKILL once two generations are written, start again, compare with a run never
+    # stopped (in process); the five at once, so that their start-ups overlap.  es=cma:
+    # test_soak.py kills a sweep of it 20 times.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    kinds = [k for k in KINDS if k != "cma"]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "NUMBA_NUM_THREADS": "1",
+           "OMP_NUM_THREADS": "1"}
+
+    def command(kind):
+        return [sys.executable, "-m", "embedrl", *KILLED, f"es={kind}",
+                f"hydra.run.dir={tmp_path / kind}"]
+
+    def generations(kind):
+        path = tmp_path / kind / "metrics.csv"
+        return max(len(path.read_text().splitlines()) - 1, 0) // 2 if path.is_file() else 0
+
+    procs = {k: subprocess.Popen(command(k), env=env, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.PIPE, text=True) for k in kinds}
+    deadline = time.time() + 300
+    pending = set(kinds)
+    while pending and time.time() < deadline:
+        for k in list(pending):
+            if generations(k) >= 2:
+                procs[k].kill()
+                pending.discard(k)
+        time.sleep(0.02)
+    for k in kinds:
+        _, err = procs[k].communicate(timeout=120)
+        assert procs[k].returncode == -signal.SIGKILL, (k, err[-2000:])
+        assert generations(k) < 6, f"{k} finished before it was killed"
+    again = {k: subprocess.Popen(command(k), env=env, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.PIPE, text=True) for k in kinds}
+    for k in kinds:
+        evolve(compose([*KILLED, f"es={k}"]), tmp_path / f"{k}-whole", show_progress=False)
+    for k in kinds:
+        _, err = again[k].communicate(timeout=600)
+        assert again[k].returncode == 0, (k, err[-2000:])
+        for name in ("metrics.csv", "best_genomes.csv", "fitness.npy"):
+            assert (tmp_path / k / name).read_bytes() == \
+                (tmp_path / f"{k}-whole" / name).read_bytes(), (k, name)
+        tally["optimizers: SIGKILLed runs resumed byte for byte (one each but cma)"] += 1

@@ -1,5 +1,4 @@
-"""A kill soak: a small multirun (4 jobs, one per optimizer of four: pycma's CMA-ES,
-EvoTorch's PGPE and CEM, nevergrad's NGOpt; joblib, 2 workers) killed with SIGKILL at 20
+"""A kill soak: a small multirun (4 jobs, joblib, 2 workers) killed with SIGKILL at 20
 random moments and started again each time ends with every job's metrics.csv,
 best_genomes.csv and fitness.npy byte for byte those of the same sweep never killed.
 
@@ -21,13 +20,10 @@ import pytest
 
 pytest.importorskip("hydra_plugins.hydra_joblib_launcher")
 
-# one job per library behind the es group (every optimizer resumes byte for byte in
-# tests/test_optimizers.py; here the kills land anywhere in a real sweep)
-KINDS = ("cma", "pgpe", "cem", "ngopt")
-SWEEP = ["-m", "arena=one_obstacle", "embedding=identity", "sensors=3", f"es={','.join(KINDS)}",
-         "runs=2", "max_evals=42", "sim.max_steps=300", "collect.pool=3000", "collect.n_d=300",
+SWEEP = ["-m", "arena=one_obstacle", "embedding=identity", "sensors=3,6", "seed=0,1",
+         "runs=2", "max_evals=60", "sim.max_steps=300", "collect.pool=3000", "collect.n_d=300",
          "es.popsize=6", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]
-JOBS = [f"one_obstacle/IBP.3{'' if k == 'cma' else '+' + k}/seed0" for k in KINDS]
+JOBS = [f"one_obstacle/IBP.{s}/seed{seed}" for s in (3, 6) for seed in (0, 1)]
 FILES = ("metrics.csv", "best_genomes.csv", "fitness.npy")
 KILLS = 20
 
@@ -72,7 +68,7 @@ def test_a_sweep_killed_twenty_times_ends_byte_for_byte_as_one_never_killed(tmp_
         if kills == KILLS:
             break
     assert kills == KILLS
-    tally["kill soak: SIGKILLs of a 4-job joblib sweep (cma, pgpe, cem, ngopt) survived"] += kills
+    tally["kill soak: SIGKILLs of a 4-job joblib sweep survived"] += kills
     _finish(killed, tmp_path)
     for job in JOBS:
         for name in FILES:
