@@ -240,3 +240,20 @@ def test_each_optimizer_killed_mid_run_and_started_again_is_the_run_never_stoppe
             assert (tmp_path / k / name).read_bytes() == \
                 (tmp_path / f"{k}-whole" / name).read_bytes(), (k, name)
         tally["optimizers: SIGKILLed runs resumed byte for byte (one each but cma)"] += 1
+
+
+def test_the_experiment_names_forty_jobs_apart_and_none_is_a_grid_job():
+    import itertools
+    cfg = compose(["+experiment=optimizers"], keep_hydra=True)
+    params = cfg.hydra.sweeper.params
+    assert (cfg.runs, cfg.max_evals, cfg.hydra.sweep.dir) == (20, 250, "results/optimizers")
+    names = set()
+    for arena, condition, es in itertools.product(*(str(params[k]).split(",") for k in
+                                                    ("arena", "+condition", "es"))):
+        job = compose(["+experiment=optimizers", f"arena={arena}", f"+condition={condition}",
+                       f"es={es}"])
+        assert job.es.kind == es != "cma"               # cma's jobs are the grid's
+        names.add((arena, job.method))
+    assert len(names) == 40
+    assert ("two_obstacles", "IBP.72+pgpe") in names
+    assert ("one_obstacle", "Isomap.72.2+ngopt") in names

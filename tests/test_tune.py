@@ -91,6 +91,18 @@ def _states(db):
         return []
 
 
+def _last_has_params(db):
+    """The last trial's values are drawn (its params written): Optuna marks a trial RUNNING
+    before the sampler writes them, and a kill between the two leaves nothing to run again."""
+    try:
+        with sqlite3.connect(db) as con:
+            return con.execute("select count(*) from trial_params p join trials t on "
+                               "t.trial_id = p.trial_id where t.number = (select max(number) "
+                               "from trials)").fetchone()[0] > 0
+    except sqlite3.OperationalError:
+        return False
+
+
 @pytest.mark.slow
 def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path):
     args = ["hydra/sweeper=optuna_resumable", "hydra.sweeper.n_trials=3",
@@ -102,7 +114,7 @@ def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path):
     deadline = time.time() + 300
     while time.time() < deadline:         # one trial finished, the next one running
         states = _states(db) if db.is_file() else []
-        if states.count("COMPLETE") >= 1 and states[-1] == "RUNNING":
+        if states.count("COMPLETE") >= 1 and states[-1] == "RUNNING" and _last_has_params(db):
             break
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
