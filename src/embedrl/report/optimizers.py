@@ -104,6 +104,9 @@ def curves_figure(arena: str, picked):
         ax.grid(alpha=0.3)
         if ax.lines:
             ax.legend(fontsize=7, loc="lower right")
+        else:
+            ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
+                    color="0.5")
     axes[0].set_ylabel("best fitness so far (mean, 95 % band)", fontsize=8)
     fig.suptitle(f"'{arena}': each input under each optimizer", fontsize=10)
     fig.tight_layout()
@@ -118,6 +121,8 @@ def gap_figure(rows: list[dict]):
     for ax, arena in zip(axes[0], arenas, strict=True):
         for i, inp in enumerate(INPUTS):
             mine = [r for r in rows if r["arena"] == arena and r["input"] == inp]
+            if not mine:
+                continue
             xs = [KINDS.index(r["es"]) + (i - 1.5) * 0.12 for r in mine]
             ys = [r["final_mean"] for r in mine]
             err = [[r["final_mean"] - r["ci95_low"] for r in mine],
