@@ -133,20 +133,27 @@ def scatter_figure(rows: list[dict]):
     return fig
 
 
-def main(argv: list[str]) -> None:
-    ap = argparse.ArgumentParser(prog="python -m embedrl.report.embeddings", description=__doc__,
+def comparison_args(argv: list[str], name: str, doc: str) -> argparse.Namespace:
+    """The command line of a comparison at one budget (``python -m embedrl.report.<name>
+    results/<name> results/paper --out docs/<name> [--evals 250]``), checked."""
+    ap = argparse.ArgumentParser(prog=f"python -m embedrl.report.{name}", description=doc,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("folders", type=Path, nargs="+", metavar="folder",
-                    help="multirun folders (results/embeddings results/paper)")
-    ap.add_argument("--out", type=Path, default=Path("docs/embeddings"))
+                    help=f"multirun folders (results/{name} results/paper)")
+    ap.add_argument("--out", type=Path, default=Path(f"docs/{name}"))
     ap.add_argument("--evals", type=int, default=250, help="the budget every job is cut at")
     args = ap.parse_args(argv)
     for folder in args.folders:
         if not folder.is_dir():
             raise UserError(f"{folder} is not a folder: give multirun folders such as "
-                            "results/embeddings results/paper")
+                            f"results/{name} results/paper")
     if args.evals < 1:
         raise UserError(f"--evals {args.evals}: expected a budget >= 1")
+    return args
+
+
+def main(argv: list[str]) -> None:
+    args = comparison_args(argv, "embeddings", __doc__)
     jobs = chosen([j for f in args.folders for j in find_jobs(f)], args.evals)
     if not jobs:
         raise UserError(f"no job reducing 72 or 24 sonars to 2 dims in {', '.join(ARENAS)} "

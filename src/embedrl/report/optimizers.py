@@ -15,7 +15,6 @@ budget (``--evals``, default 250: the generation that reaches it).  Writes:
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -23,7 +22,7 @@ from embedrl.cache import csv_text
 from embedrl.config import UserError, run_cli
 from embedrl.evolution.optimizers import KINDS, es_kind
 from embedrl.report.collect_runs import Job, find_jobs
-from embedrl.report.embeddings import cut
+from embedrl.report.embeddings import comparison_args, cut
 
 ARENAS = ("one_obstacle", "two_obstacles")
 INPUTS = ("IBP.72", "IBP.24", "IBP.6", "Isomap.72.2")
@@ -141,19 +140,7 @@ def gap_figure(rows: list[dict]):
 
 
 def main(argv: list[str]) -> None:
-    ap = argparse.ArgumentParser(prog="python -m embedrl.report.optimizers", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("folders", type=Path, nargs="+", metavar="folder",
-                    help="multirun folders (results/optimizers results/paper)")
-    ap.add_argument("--out", type=Path, default=Path("docs/optimizers"))
-    ap.add_argument("--evals", type=int, default=250, help="the budget every job is cut at")
-    args = ap.parse_args(argv)
-    for folder in args.folders:
-        if not folder.is_dir():
-            raise UserError(f"{folder} is not a folder: give multirun folders such as "
-                            "results/optimizers results/paper")
-    if args.evals < 1:
-        raise UserError(f"--evals {args.evals}: expected a budget >= 1")
+    args = comparison_args(argv, "optimizers", __doc__)
     picked = chosen([j for f in args.folders for j in find_jobs(f)], args.evals)
     if not picked:
         raise UserError(f"no job of {', '.join(INPUTS)} in {', '.join(ARENAS)} under "
