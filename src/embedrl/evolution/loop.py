@@ -29,7 +29,7 @@ from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.evaluate import engine_options, evaluate, fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
 from embedrl.evolution.online import online_mode
-from embedrl.evolution.optimizers import Optimizer, make_optimizer, run_seed  # noqa: F401
+from embedrl.evolution.optimizers import Optimizer, make_optimizer
 
 # checkpoints written before optimizers were a group pickled pycma's generator as
 # embedrl.evolution.loop.SeededNormal: the name stays here so that they load

@@ -61,7 +61,7 @@ def train(cfg: DictConfig, folder: Path) -> float:
     """All of ``cfg.runs`` PPO runs into ``folder``; returns the mean best fitness."""
     from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
     from embedrl.evolution.loggers import close_logger, make_logger
-    from embedrl.evolution.loop import run_seed
+    from embedrl.evolution.optimizers import run_seed
     from embedrl.rl.ppo import Trainer, fitness_of, make_agent, make_env
     from embedrl.sim import Arena
 
