@@ -74,16 +74,26 @@ collect:
 engine:
   kind: auto
   cached: 64
+  laps: skip
+  lap_fire_margin: 0.01
 online:
   mode: 'off'
   every: 5
   fresh: 300
+faults:
+  kind: none
+  p: 0.0
+  k: null
+  sigma: 0.0
+logger:
+  kind: none
 sensors: 72
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
+objective: mean_best
 method: KernelPCA.72.2
 paper_grid: true
 sweep_name: paper
