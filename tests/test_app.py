@@ -68,12 +68,16 @@ def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message):
     assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
 
 
-def test_unwritable_output_folder(tmp_path):
+def test_unwritable_output_folder(tmp_path, monkeypatch, capsys):
+    from embedrl.app.main import cli
     blocker = tmp_path / "file"
     blocker.write_text("a file, not a folder")
-    r = run(TINY + [f"hydra.run.dir={blocker}/run"], tmp_path)
-    assert r.returncode == 2 and "Traceback" not in r.stderr
-    assert "cannot be created" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["embedrl"])
+    assert cli(TINY + [f"hydra.run.dir={blocker}/run"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert "cannot be created" in err and len(err.strip().splitlines()) == 1
 
 
 def test_damaged_checkpoint_from_the_command_line(tmp_path):

@@ -162,6 +162,25 @@ def test_bad_params(readings):
             type(make_embedding("umap"))(dim=2, random_state=None).fit(readings)
 
 
+@pytest.mark.skipif("umap" not in NAMES, reason="umap-learn not installed")
+def test_umap_asks_for_the_layout_results_embeddings_used(readings):
+    """umap-learn 0.6 warns that its default layout will change; embedding=umap names the
+    0.5 pipeline, so a later umap-learn cannot change a fit: the same images as 0.6's
+    default (that pipeline), and no warning."""
+    import warnings
+
+    import umap
+    X = np.asarray(readings[:300], dtype=np.float64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FutureWarning)
+        ours = build("umap")._embed(X)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        default = umap.UMAP(n_components=2, n_epochs=30, random_state=0,
+                            n_jobs=1).fit_transform(X)
+    assert ours.tobytes() == default.tobytes()
+
+
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 @pytest.mark.parametrize("name", NAMES)
 def test_cuda_agrees_with_cpu(name, readings):

@@ -2,7 +2,6 @@
 and any batch layout, and the one-line errors."""
 
 import math
-import subprocess
 import sys
 
 import numba
@@ -181,18 +180,23 @@ def test_evolving_under_noise_repeats_and_is_named(tmp_path):
     ("faults.sigma=-0.1", "faults.sigma = -0.1: expected a finite number >= 0 (metres)"),
     ("faults.kind=melted", "faults.kind = 'melted': expected one of none, dead, stuck"),
 ])
-def test_bad_fault_values_are_one_line(tmp_path, override, message):
-    r = subprocess.run([sys.executable, "-m", "embedrl", "faults=dead", override,
-                        "embedding=identity", "sensors=6", f"hydra.run.dir={tmp_path / 'r'}"],
-                       capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
-    assert r.stderr.strip().count("\n") == 0 and message in r.stderr
+def test_bad_fault_values_are_one_line(tmp_path, monkeypatch, capsys, override, message):
+    # in-process, through the command's own entry point (test_bad_input.py runs such
+    # commands as processes too: a process each would spend 4 s importing)
+    from embedrl.app.main import cli
+    monkeypatch.setattr(sys, "argv", ["embedrl"])
+    assert cli(["faults=dead", override, "embedding=identity", "sensors=6",
+                f"hydra.run.dir={tmp_path / 'r'}"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.strip().count("\n") == 0 and message in err, err
     assert not (tmp_path / "r").exists()
 
 
-def _evaluate(*args):
-    return subprocess.run([sys.executable, "-m", "embedrl.evaluate", *map(str, args)],
-                          capture_output=True, text=True, timeout=600)
+def _evaluate(*args) -> int:
+    """``python -m embedrl.evaluate ARGS``, in this process (its exit status)."""
+    from embedrl.config import run_cli
+    from embedrl.evaluate.__main__ import main
+    return run_cli(main, [str(a) for a in args])
 
 
 def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
@@ -203,15 +207,13 @@ def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
            "sim.max_steps=600", *SMALL]
     evolve(compose(run), tmp_path / "sweep/one_obstacle/Isomap.24.2/seed0", show_progress=False)
     folder = tmp_path / "sweep"
-    r = _evaluate(folder, "faults=none")
-    assert r.returncode == 0, r.stderr
+    assert _evaluate(folder, "faults=none") == 0
     recorded = [float(line.split(",")[1]) for line in
                 (folder / "one_obstacle/Isomap.24.2/seed0/best_genomes.csv").read_text()
                 .splitlines()[1:]]
     rows = list(csv.DictReader(open(folder / "robustness.csv")))
     assert [float(r["fitness"]) for r in rows] == recorded          # exactly, run by run
-    r = _evaluate(folder, "faults=dead", "faults.p=0,0.3,1", "draws=4")
-    assert r.returncode == 0, r.stderr
+    assert _evaluate(folder, "faults=dead", "faults.p=0,0.3,1", "draws=4") == 0
     rows = list(csv.DictReader(open(folder / "robustness.csv")))
     dead = [r for r in rows if r["kind"] == "dead"]
     assert len(dead) == 9                  # level 0 draws nothing, so it is evaluated once
@@ -231,14 +233,16 @@ def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
     (["faults=rust", "faults.p=0.1"], "faults = 'rust': expected one of none, dead"),
     (["faults=dead", "faults.p=0.1", "methods=IBP.72"], "no finished run under"),
 ])
-def test_evaluate_refuses_bad_values_and_writes_nothing(tmp_path, args, message):
+def test_evaluate_refuses_bad_values_and_writes_nothing(tmp_path, capsys, args, message):
     from embedrl.evolution import evolve
     run = ["arena=empty", "embedding=identity", "sensors=6", "runs=1", "max_evals=12",
            "sim.max_steps=200", *SMALL]
     evolve(compose(run), tmp_path / "r", show_progress=False)
-    r = _evaluate(tmp_path / "r", *args)
-    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
-    assert message in r.stderr and r.stderr.strip().count("\n") == 0
+    capsys.readouterr()
+    assert _evaluate(tmp_path / "r", *args) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err, err
+    assert message in err and err.strip().count("\n") == 0, err
     assert not (tmp_path / "r/robustness.csv").exists()
 
 

@@ -195,8 +195,10 @@ KILLED = [*QUICK, "max_evals=84", "sim.max_steps=400"]   # 6 generations of 14 g
 def test_each_optimizer_killed_mid_run_and_started_again_is_the_run_never_stopped(tmp_path,
                                                                                   tally):
     # SIGKILL once two generations are written, start again, compare with a run never
-    # stopped (in process); the five at once, so that their start-ups overlap.  es=cma:
-    # test_soak.py kills a sweep of it 20 times.
+    # stopped; the five at once, so that their start-ups overlap.  Started again in this
+    # process (the command's own evolve on the killed folder: a process each would spend
+    # most of its time importing); test_soak.py kills and restarts a sweep of es=cma as
+    # processes 20 times.
     import os
     import signal
     import subprocess
@@ -229,13 +231,10 @@ def test_each_optimizer_killed_mid_run_and_started_again_is_the_run_never_stoppe
         _, err = procs[k].communicate(timeout=120)
         assert procs[k].returncode == -signal.SIGKILL, (k, err[-2000:])
         assert generations(k) < 6, f"{k} finished before it was killed"
-    again = {k: subprocess.Popen(command(k), env=env, stdout=subprocess.DEVNULL,
-                                 stderr=subprocess.PIPE, text=True) for k in kinds}
     for k in kinds:
-        evolve(compose([*KILLED, f"es={k}"]), tmp_path / f"{k}-whole", show_progress=False)
-    for k in kinds:
-        _, err = again[k].communicate(timeout=600)
-        assert again[k].returncode == 0, (k, err[-2000:])
+        cfg = compose([*KILLED, f"es={k}"])
+        evolve(cfg, tmp_path / k, show_progress=False)                   # started again
+        evolve(cfg, tmp_path / f"{k}-whole", show_progress=False)
         for name in ("metrics.csv", "best_genomes.csv", "fitness.npy"):
             assert (tmp_path / k / name).read_bytes() == \
                 (tmp_path / f"{k}-whole" / name).read_bytes(), (k, name)

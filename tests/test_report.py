@@ -80,10 +80,16 @@ def test_statuses(sweep):
     assert len(failed) == 1 and "dim = 99" in failed[0].note
 
 
+def _report(*args: str) -> int:
+    """``python -m embedrl.report ARGS`` in this process (its exit status); a real process
+    runs it in test_report_on_a_real_sweep_with_a_plugin."""
+    from embedrl.config import run_cli
+    from embedrl.report.__main__ import main
+    return run_cli(main, list(args))
+
+
 def test_report_command(sweep, tmp_path):
-    r = subprocess.run([sys.executable, "-m", "embedrl.report", str(sweep), "--no-embeddings"],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
+    assert _report(str(sweep), "--no-embeddings") == 0
     out = sweep / "report"
     assert (out / "curves_empty.png").stat().st_size > 10_000
     rows = {ln.split(",")[1]: ln.split(",") for ln in
@@ -107,9 +113,7 @@ def test_report_command(sweep, tmp_path):
     (out / "trajectories").mkdir(exist_ok=True)
     for stale in (out / "curves_mars.png", out / "trajectories" / "mars_IBP.3.png"):
         stale.write_bytes(b"png")
-    r = subprocess.run([sys.executable, "-m", "embedrl.report", str(sweep), "--no-embeddings"],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
+    assert _report(str(sweep), "--no-embeddings") == 0
     assert (out / "curves_empty.png").is_file()
     assert not (out / "curves_mars.png").exists()
     assert not (out / "trajectories" / "mars_IBP.3.png").exists()
@@ -145,10 +149,10 @@ def test_report_on_a_real_sweep_with_a_plugin(tmp_path):
     assert "Not finished" not in (out / "report.md").read_text()
 
 
-def test_not_a_folder_is_one_line(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "embedrl.report", str(tmp_path / "nope")],
-                       capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "is not a folder" in r.stderr and "Traceback" not in r.stderr
+def test_not_a_folder_is_one_line(tmp_path, capsys):
+    assert _report(str(tmp_path / "nope")) == 2
+    err = capsys.readouterr().err
+    assert "is not a folder" in err and "Traceback" not in err and err.count("\n") == 1, err
 
 
 def test_a_job_of_one_generation_is_drawn(tmp_path):

@@ -62,10 +62,11 @@ class UMAP(Embedding):
 
         with warnings.catch_warnings():      # "n_jobs overridden to 1 by random_state": meant
             warnings.filterwarnings("ignore", message=".*n_jobs value.*")
-            self.estimator_ = _umap().UMAP(
+            umap = _umap()
+            self.estimator_ = umap.UMAP(
                 n_components=self.dim, n_neighbors=self.n_neighbors, min_dist=self.min_dist,
                 metric=self.metric, n_epochs=self.n_epochs, random_state=self.random_state,
-                n_jobs=1)
+                n_jobs=1, **_legacy_layout(umap.UMAP))
             return self.estimator_.fit_transform(X)
 
     def _native(self, X: np.ndarray) -> np.ndarray:
@@ -80,3 +81,12 @@ def _umap():
         raise ValueError('embedding=umap needs umap-learn: pip install "embedrl[umap]"') \
             from None
     return umap
+
+
+def _legacy_layout(estimator) -> dict:
+    """umap-learn 0.6 warns that a later release will change its default layout (and so
+    every embedding); the 0.5 pipeline, which results/embeddings used, is asked for by name
+    where the option exists (0.5 has only that pipeline)."""
+    import inspect
+    return ({"compatibility_layout": True}
+            if "compatibility_layout" in inspect.signature(estimator).parameters else {})

@@ -19,6 +19,26 @@ import torch
 from embedrl.config import UserError, check_number
 from embedrl.evolution.optimizers import Optimizer, run_seed
 
+# EvoTorch's own loggers import these at its import when they are installed (embedrl's
+# logger extras install mlflow and wandb): 1.5 to 3 s a process for loggers never used here.
+_LOGGER_MODULES = ("mlflow", "wandb", "neptune", "sacred")
+
+
+def _functional():
+    """``evotorch.algorithms.functional``, imported without EvoTorch's logger back-ends
+    (imported here, not above: checking a command line need not load EvoTorch)."""
+    import importlib
+    import sys
+    blocked = [] if "evotorch" in sys.modules else [m for m in _LOGGER_MODULES
+                                                     if m not in sys.modules]
+    sys.modules.update(dict.fromkeys(blocked))           # None: "import mlflow" fails
+    try:
+        return importlib.import_module("evotorch.algorithms.functional")
+    finally:
+        for m in blocked:
+            if m in sys.modules and sys.modules[m] is None:
+                del sys.modules[m]
+
 
 def _torch_seed(seed: int, run: int) -> int:
     return int(run_seed(seed, run).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
@@ -85,7 +105,7 @@ class PGPE(_Functional):
         return popsize + popsize % 2                     # pycma's default, made even
 
     def new_state(self, center):
-        from evotorch.algorithms.functional import pgpe
+        pgpe = _functional().pgpe
         n = center.shape[-1]
         max_speed = self.es.get("max_speed") or self.sigma0 * math.sqrt(n) / 15
         lr = self.es.get("center_learning_rate") or max_speed / 2
@@ -97,12 +117,10 @@ class PGPE(_Functional):
                     stdev_max_change=float(self.es.stdev_max_change))
 
     def ask_one(self, st, popsize):
-        from evotorch.algorithms.functional import pgpe_ask
-        return pgpe_ask(st, popsize=popsize)
+        return _functional().pgpe_ask(st, popsize=popsize)
 
     def tell_one(self, st, genomes, fitness):
-        from evotorch.algorithms.functional import pgpe_tell
-        return pgpe_tell(st, genomes, fitness)
+        return _functional().pgpe_tell(st, genomes, fitness)
 
 
 class CEM(_Functional):
@@ -120,16 +138,14 @@ class CEM(_Functional):
                          what=" (or null)")
 
     def new_state(self, center):
-        from evotorch.algorithms.functional import cem
+        cem = _functional().cem
         change = self.es.get("stdev_max_change")
         return cem(center_init=center, parenthood_ratio=float(self.es.parenthood_ratio),
                    objective_sense="max", stdev_init=self.sigma0,
                    stdev_max_change=None if change is None else float(change))
 
     def ask_one(self, st, popsize):
-        from evotorch.algorithms.functional import cem_ask
-        return cem_ask(st, popsize=popsize)
+        return _functional().cem_ask(st, popsize=popsize)
 
     def tell_one(self, st, genomes, fitness):
-        from evotorch.algorithms.functional import cem_tell
-        return cem_tell(st, genomes, fitness)
+        return _functional().cem_tell(st, genomes, fitness)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import cma
 import numpy as np
 
 from embedrl.evolution.optimizers import Optimizer, run_seed
@@ -31,10 +30,14 @@ class CMA(Optimizer):
     about = "CMA-ES, full covariance (pycma)"
     extra_options: dict = {}
 
-    def start(self, n: int, seed: int, runs: int) -> list[cma.CMAEvolutionStrategy]:
+    def start(self, n: int, seed: int, runs: int) -> list:
         return [self.strategy(n, seed, r) for r in range(runs)]
 
-    def strategy(self, n: int, seed: int, run: int) -> cma.CMAEvolutionStrategy:
+    def strategy(self, n: int, seed: int, run: int):
+        """Run ``run``'s ``cma.CMAEvolutionStrategy``."""
+        # imported here, not above: checking a command line need not load pycma (2 s)
+        import cma
+
         stream = run_seed(seed, run)
         # pycma's own ``seed`` (it seeds numpy's global state with it) from the same stream
         opts = {"seed": int(stream.generate_state(1)[0]), "randn": SeededNormal(stream),
