@@ -50,7 +50,27 @@ def test_the_gap_is_the_inputs_final_fitness_minus_isomaps_under_the_same_optimi
     # by hand: both climb linearly to their final over 30 generations, cut after 21
     assert rows[("IBP.72", "cma")]["gap_to_isomap"] == pytest.approx((0.2 - 0.5) * 20 / 29)
     assert rows[("IBP.72", "pgpe")]["gap_to_isomap"] == ""     # no Isomap.72.2 under pgpe
+    # Welch by hand: each side two runs at m -/+ d (d = 0.01 * 20/29), sample variance 2 d^2,
+    # standard error sqrt(2 d^2 / 2 + 2 d^2 / 2) = sqrt(2) d, 2 degrees of freedom
+    d, t975_2 = 0.01 * 20 / 29, 4.302652729911275
+    row = rows[("IBP.72", "cma")]
+    assert row["gap_ci95_high"] - row["gap_to_isomap"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
+    assert row["gap_to_isomap"] - row["gap_ci95_low"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
+    assert rows[("Isomap.72.2", "cma")]["gap_ci95_low"] == pytest.approx(-t975_2 * 2 ** 0.5 * d)
+    assert rows[("IBP.72", "pgpe")]["gap_ci95_low"] == ""
     gap_figure(list(rows.values()))
+
+
+def test_the_gap_interval_is_welchs_on_unequal_runs():
+    from embedrl.report.optimizers import gap_ci
+    # a: 3 runs, mean 2, sample variance 1; b: 2 runs, mean 0, sample variance 2
+    gap, lo, hi = gap_ci([1.0, 2.0, 3.0], [-1.0, 1.0])
+    va, vb = 1 / 3, 2 / 2
+    df = (va + vb) ** 2 / (va ** 2 / 2 + vb ** 2 / 1)                # 16/9 / (19/18) = 32/19
+    assert gap == 2.0 and df == pytest.approx(32 / 19)
+    from scipy import stats
+    assert hi - gap == pytest.approx(stats.t.ppf(0.975, df) * (va + vb) ** 0.5)
+    assert gap_ci([0.5] * 4, [0.5] * 3) == (0.0, 0.0, 0.0)          # nothing varies
 
 
 def test_a_folder_without_the_jobs_is_one_line(tmp_path):

@@ -8,7 +8,8 @@ budget (``--evals``, default 250: the generation that reaches it).  Writes:
 - ``curves_<arena>.png``: best so far against evaluations, a panel per input, a line per
   optimizer (mean of the runs, 95 % band);
 - ``summary.csv`` / ``summary.md``: final fitness with its 95 % interval, successes, and
-  ``gap_to_isomap``: the input's final mean minus Isomap.72.2's under the same optimizer;
+  ``gap_to_isomap``: the input's final mean minus Isomap.72.2's under the same optimizer,
+  with Welch's 95 % interval of that difference (``gap_ci95_low``, ``gap_ci95_high``);
 - ``gap.png``: final fitness per optimizer, a point per input: does any optimizer bring
   IBP.72 up to Isomap.72.2?
 """
@@ -28,8 +29,8 @@ ARENAS = ("one_obstacle", "two_obstacles")
 INPUTS = ("IBP.72", "IBP.24", "IBP.6", "Isomap.72.2")
 REFERENCE = "Isomap.72.2"
 COLUMNS = ["arena", "input", "es", "method", "runs", "evaluations", "final_mean", "ci95_low",
-           "ci95_high", "gap_to_isomap", "success_rate", "runs_full_success",
-           "evals_to_full_success_median", "status", "source"]
+           "ci95_high", "gap_to_isomap", "gap_ci95_low", "gap_ci95_high", "success_rate",
+           "runs_full_success", "evals_to_full_success_median", "status", "source"]
 INPUT_COLORS = {"IBP.72": "tab:blue", "IBP.24": "tab:orange", "IBP.6": "tab:red",
                 "Isomap.72.2": "tab:green"}
 ES_COLORS = {k: f"C{i}" for i, k in enumerate(KINDS)}
@@ -60,28 +61,49 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
 
 def rows_of(picked, roots: list[Path]) -> list[dict]:
     from embedrl.report.summary import row_of
-    rows = []
+    rows, finals = [], {}
     for inp, es, j in picked:
         root = next((r for r in roots if r in j.path.resolve().parents), j.path)
         rows.append({**row_of(j), "input": inp, "es": es, "source": str(root)})
-    reference = {(r["arena"], r["es"]): r["final_mean"] for r in rows if r["input"] == REFERENCE}
+        finals[(j.arena, inp, es)] = [c["best_so_far"][-1] for _, c in sorted(j.metrics.items())]
     for r in rows:
-        ref = reference.get((r["arena"], r["es"]))
-        r["gap_to_isomap"] = "" if ref is None else r["final_mean"] - ref
+        ref = finals.get((r["arena"], REFERENCE, r["es"]))
+        gap = ("", "", "") if ref is None else gap_ci(finals[(r["arena"], r["input"], r["es"])],
+                                                      ref)
+        r["gap_to_isomap"], r["gap_ci95_low"], r["gap_ci95_high"] = gap
     order = {k: i for i, k in enumerate(KINDS)}
     return sorted(rows, key=lambda r: (r["arena"], INPUTS.index(r["input"]), order[r["es"]]))
 
 
+def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean of ``finals`` minus mean of ``reference`` (the runs' final best-so-far), and
+    Welch's interval of that difference (0 wide where neither set varies)."""
+    import numpy as np
+    from scipy import stats
+    a, b = np.asarray(finals, dtype=float), np.asarray(reference, dtype=float)
+    gap = float(a.mean() - b.mean())
+    if len(a) < 2 or len(b) < 2:
+        return gap, gap, gap
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    if va + vb == 0:
+        return gap, gap, gap
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    half = float(stats.t.ppf(0.5 + level / 2, df) * (va + vb) ** 0.5)
+    return gap, gap - half, gap + half
+
+
 def to_markdown(rows: list[dict]) -> str:
     head = ["arena", "input", "es", "runs", "evals", "final fitness (95% CI)",
-            "minus Isomap.72.2 (same es)", "success rate", "runs with 5/5"]
+            "minus Isomap.72.2, same es (95% CI)", "success rate", "runs with 5/5"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         gap = r["gap_to_isomap"]
         lines.append("| " + " | ".join([
             r["arena"], r["input"], r["es"], str(r["runs"]), str(r["evaluations"]),
             f"{r['final_mean']:.3f} ({r['ci95_low']:.3f} to {r['ci95_high']:.3f})",
-            "-" if gap == "" else f"{gap:+.3f}", f"{r['success_rate']:.2f}",
+            "-" if gap == "" else (f"{gap:+.3f}" if r["gap_ci95_low"] == r["gap_ci95_high"]
+                                   else f"{gap:+.3f} ({r['gap_ci95_low']:+.3f} to "
+                                   f"{r['gap_ci95_high']:+.3f})"), f"{r['success_rate']:.2f}",
             r["runs_full_success"]]) + " |")
     return "\n".join(lines) + "\n"
 
