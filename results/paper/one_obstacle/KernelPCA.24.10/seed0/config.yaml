@@ -74,16 +74,26 @@ collect:
 engine:
   kind: auto
   cached: 64
+  laps: skip
+  lap_fire_margin: 0.01
 online:
   mode: 'off'
   every: 5
   fresh: 300
+faults:
+  kind: none
+  p: 0.0
+  k: null
+  sigma: 0.0
+logger:
+  kind: none
 sensors: 24
 dim: 10
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
+objective: mean_best
 method: KernelPCA.24.10
 paper_grid: true
 sweep_name: paper

@@ -74,6 +74,8 @@ collect:
 engine:
   kind: auto
   cached: 64
+  laps: skip
+  lap_fire_margin: 0.01
 online:
   mode: 'off'
   every: 5
@@ -88,7 +90,7 @@ logger:
 sensors: 24
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
