@@ -1,4 +1,5 @@
-"""The render and bench commands, as a user types them."""
+"""The render and bench commands, as a user types them (render's through its entry point
+in this process: a process would spend most of its time importing)."""
 
 import subprocess
 import sys
@@ -11,19 +12,25 @@ def run(*args, cwd=None):
                           cwd=cwd, timeout=300)
 
 
+def render(*args: str) -> int:
+    """``python -m embedrl.render ARGS`` (its exit status)."""
+    from embedrl.config import run_cli
+    from embedrl.render import main
+    return run_cli(main, list(args))
+
+
 @pytest.mark.parametrize("arena", ["collect", "two_obstacles"])
 def test_render_arena_writes_png(tmp_path, arena):
     out = tmp_path / "a.png"
-    r = run("embedrl.render", f"arena={arena}", f"out={out}")
-    assert r.returncode == 0, r.stderr
+    assert render(f"arena={arena}", f"out={out}") == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
 
 
-def test_render_unknown_arena_is_one_line():
-    r = run("embedrl.render", "arena=mars")
-    assert r.returncode == 2
-    assert r.stderr.strip().count("\n") == 0 and "Traceback" not in r.stderr
-    assert "arena/mars" in r.stderr and "two_obstacles" in r.stderr
+def test_render_unknown_arena_is_one_line(capsys):
+    assert render("arena=mars") == 2
+    err = capsys.readouterr().err
+    assert err.strip().count("\n") == 0 and "Traceback" not in err
+    assert "arena/mars" in err and "two_obstacles" in err
 
 
 def test_bench_sim_prints_table():

@@ -120,9 +120,11 @@ def test_bad_rl_values_are_refused(override, message):
         validate_rl(cfg)
 
 
-def test_a_bad_rl_value_is_one_line(tmp_path):
+def test_a_bad_rl_value_is_one_line(tmp_path, capsys):
+    # through the command's entry point, in this process (the check runs before Hydra)
+    from embedrl.rl.__main__ import cli
     override, message = "rl.reward=fun", "rl.reward = 'fun': expected one of paper, progress"
-    r = rl(*QUICK, override, f"hydra.run.dir={tmp_path / 'r'}", timeout=120)
-    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr[-1000:]
-    assert message in r.stderr and r.stderr.strip().count("\n") == 0
+    assert cli([*QUICK, override, f"hydra.run.dir={tmp_path / 'r'}"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and message in err and err.strip().count("\n") == 0, err
     assert not (tmp_path / "r").exists()

@@ -54,9 +54,10 @@ def test_a_sweep_killed_twenty_times_ends_byte_for_byte_as_one_never_killed(tmp_
     lifetime = time.time() - t0
     rng = random.Random(26)
     killed = tmp_path / "killed"
-    kills = 0
+    kills = launches = 0
     for _ in range(3 * KILLS):
         proc = _start(killed, tmp_path)
+        launches += 1
         started = time.time()
         time.sleep(rng.uniform(0.1, 0.95) * lifetime)
         if proc.poll() is None:
@@ -69,6 +70,7 @@ def test_a_sweep_killed_twenty_times_ends_byte_for_byte_as_one_never_killed(tmp_
             break
     assert kills == KILLS
     tally["kill soak: SIGKILLs of a 4-job joblib sweep survived"] += kills
+    tally["kill soak: launches it took (each killed or ended)"] += launches
     _finish(killed, tmp_path)
     for job in JOBS:
         for name in FILES:

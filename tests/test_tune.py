@@ -59,12 +59,13 @@ def test_interval_sweeps_pass_the_check_and_get_a_folder_per_trial():
                             *SMALL])
 
 
-def test_an_unknown_objective_is_one_line():
-    r = subprocess.run([sys.executable, "-m", "embedrl", "objective=best", *SMALL],
-                       capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "Traceback" not in r.stderr
-    assert r.stderr.strip() == "error: objective = 'best': expected one of mean_best, " \
-                               "median_best, mean_last_best"
+def test_an_unknown_objective_is_one_line(tmp_path, monkeypatch, capsys):
+    from embedrl.app.main import cli
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["embedrl"])
+    assert cli(["objective=best", *SMALL]) == 2
+    assert capsys.readouterr().err.strip() == "error: objective = 'best': expected one of " \
+                                              "mean_best, median_best, mean_last_best"
 
 
 @pytest.mark.slow
