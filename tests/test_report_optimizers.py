@@ -56,7 +56,7 @@ def test_the_gap_is_the_inputs_final_fitness_minus_isomaps_under_the_same_optimi
     row = rows[("IBP.72", "cma")]
     assert row["gap_ci95_high"] - row["gap_to_isomap"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
     assert row["gap_to_isomap"] - row["gap_ci95_low"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
-    assert rows[("Isomap.72.2", "cma")]["gap_ci95_low"] == pytest.approx(-t975_2 * 2 ** 0.5 * d)
+    assert rows[("Isomap.72.2", "cma")]["gap_ci95_low"] == ""       # the reference itself
     assert rows[("IBP.72", "pgpe")]["gap_ci95_low"] == ""
     gap_figure(list(rows.values()))
 

@@ -68,8 +68,12 @@ def rows_of(picked, roots: list[Path]) -> list[dict]:
         finals[(j.arena, inp, es)] = [c["best_so_far"][-1] for _, c in sorted(j.metrics.items())]
     for r in rows:
         ref = finals.get((r["arena"], REFERENCE, r["es"]))
-        gap = ("", "", "") if ref is None else gap_ci(finals[(r["arena"], r["input"], r["es"])],
-                                                      ref)
+        if ref is None:
+            gap = ("", "", "")
+        elif r["input"] == REFERENCE:          # itself: no difference, and no interval
+            gap = (0.0, "", "")
+        else:
+            gap = gap_ci(finals[(r["arena"], r["input"], r["es"])], ref)
         r["gap_to_isomap"], r["gap_ci95_low"], r["gap_ci95_high"] = gap
     order = {k: i for i, k in enumerate(KINDS)}
     return sorted(rows, key=lambda r: (r["arena"], INPUTS.index(r["input"]), order[r["es"]]))
@@ -92,18 +96,24 @@ def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]
     return gap, gap - half, gap + half
 
 
+def _gap_text(r: dict) -> str:
+    gap, lo, hi = r["gap_to_isomap"], r["gap_ci95_low"], r["gap_ci95_high"]
+    if gap == "":
+        return "-"
+    if r["input"] == REFERENCE:
+        return "(the reference)"
+    return f"{gap:+.3f}" if lo == hi else f"{gap:+.3f} ({lo:+.3f} to {hi:+.3f})"
+
+
 def to_markdown(rows: list[dict]) -> str:
     head = ["arena", "input", "es", "runs", "evals", "final fitness (95% CI)",
             "minus Isomap.72.2, same es (95% CI)", "success rate", "runs with 5/5"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        gap = r["gap_to_isomap"]
         lines.append("| " + " | ".join([
             r["arena"], r["input"], r["es"], str(r["runs"]), str(r["evaluations"]),
             f"{r['final_mean']:.3f} ({r['ci95_low']:.3f} to {r['ci95_high']:.3f})",
-            "-" if gap == "" else (f"{gap:+.3f}" if r["gap_ci95_low"] == r["gap_ci95_high"]
-                                   else f"{gap:+.3f} ({r['gap_ci95_low']:+.3f} to "
-                                   f"{r['gap_ci95_high']:+.3f})"), f"{r['success_rate']:.2f}",
+            _gap_text(r), f"{r['success_rate']:.2f}",
             r["runs_full_success"]]) + " |")
     return "\n".join(lines) + "\n"
 
