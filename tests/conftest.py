@@ -85,7 +85,7 @@ def pytest_configure(config):
 
 # The longest files first, so that on two workers they run beside the rest, not after it.
 FIRST = ("test_soak.py", "test_launchers.py", "test_app.py", "test_embeddings.py",
-         "test_bad_input.py", "test_optimizers.py", "test_rl.py", "test_tune.py")
+         "test_faults.py", "test_bad_input.py")
 
 
 def pytest_collection_modifyitems(items):
