@@ -60,12 +60,12 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
 
 
 def rows_of(picked, roots: list[Path]) -> list[dict]:
-    from embedrl.report.summary import row_of
+    from embedrl.report.summary import finals_of, row_of
     rows, finals = [], {}
     for inp, es, j in picked:
         root = next((r for r in roots if r in j.path.resolve().parents), j.path)
         rows.append({**row_of(j), "input": inp, "es": es, "source": str(root)})
-        finals[(j.arena, inp, es)] = [c["best_so_far"][-1] for _, c in sorted(j.metrics.items())]
+        finals[(j.arena, inp, es)] = finals_of(j)
     for r in rows:
         ref = finals.get((r["arena"], REFERENCE, r["es"]))
         if ref is None:
@@ -88,12 +88,10 @@ def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]
     gap = float(a.mean() - b.mean())
     if len(a) < 2 or len(b) < 2:
         return gap, gap, gap
-    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
-    if va + vb == 0:
+    if a.var() == b.var() == 0:          # scipy's interval would be nan
         return gap, gap, gap
-    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
-    half = float(stats.t.ppf(0.5 + level / 2, df) * (va + vb) ** 0.5)
-    return gap, gap - half, gap + half
+    ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(level)
+    return gap, float(ci.low), float(ci.high)
 
 
 def _gap_text(r: dict) -> str:

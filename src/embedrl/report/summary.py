@@ -32,8 +32,13 @@ def best_policy_successes(cols: dict) -> int:
     return int(cols["successes"][idx])
 
 
+def finals_of(job: Job) -> np.ndarray:
+    """[runs]: each run's final best-so-far, in run order."""
+    return np.array([c["best_so_far"][-1] for _, c in sorted(job.metrics.items())])
+
+
 def row_of(job: Job) -> dict:
-    finals = np.array([c["best_so_far"][-1] for _, c in sorted(job.metrics.items())])
+    finals = finals_of(job)
     m, lo, hi = mean_ci(finals)
     successes = [best_policy_successes(c) for c in job.metrics.values()]
     firsts = []
