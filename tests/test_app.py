@@ -68,6 +68,18 @@ def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message):
     assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
 
 
+def test_an_experiment_that_sweeps_takes_a_list_without_m(tmp_path, monkeypatch):
+    # +experiment=embeddings sets hydra.mode: MULTIRUN, so Hydra sweeps a list without -m;
+    # the check must let it through (and still check each listed value)
+    from embedrl.app.main import check_command_line
+    from embedrl.config import UserError
+    monkeypatch.chdir(tmp_path)
+    assert check_command_line(["+experiment=embeddings", "embedding=autoencoder",
+                               "arena=two_obstacles,one_obstacle"]) == []
+    with pytest.raises(UserError, match="arena/mars"):
+        check_command_line(["+experiment=embeddings", "arena=two_obstacles,mars"])
+
+
 def test_unwritable_output_folder(tmp_path, monkeypatch, capsys):
     from embedrl.app.main import cli
     blocker = tmp_path / "file"

@@ -143,11 +143,10 @@ def check_command_line(argv: list[str]) -> list[str]:
                 options = sorted(available())
             raise UserError(f"{text}: {key} takes the name of one of its options "
                             f"({', '.join(options)})")
-    base, sweeps = [], []
+    base, sweeps, listed = [], [], None
     for text, o in zip(overrides, parsed, strict=True):
         if o.is_sweep_override():
-            if not multirun:
-                raise UserError(f"{text}: a list of values needs -m (multirun)")
+            listed = listed or text
             if o.is_interval_sweep():       # an optimizer draws from it: check its ends
                 interval = o.value()
                 values = [str(interval.start), str(interval.end)]
@@ -166,14 +165,16 @@ def check_command_line(argv: list[str]) -> list[str]:
         cfg = compose(overrides_, keep_hydra=True)
         # an experiment may sweep without -m (hydra.mode: MULTIRUN, the sweeper's own params)
         sweeping = multirun or str(cfg.hydra.get("mode")) == "RunMode.MULTIRUN"
+        if listed and not sweeping:
+            raise UserError(f"{listed}: a list of values needs -m (multirun)")
         optimizing = sweeping and _optimizing(cfg)
         name = cfg.hydra.runtime.choices.get("embedding")
-        if _skip_reason(cfg, name, multirun):  # the job would end at once: nothing to check
+        if _skip_reason(cfg, name, sweeping):  # the job would end at once: nothing to check
             continue
         validate(cfg, name)
         check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
-        if multirun and not optimizing:     # an optimizer's trials each have a folder
+        if sweeping and not optimizing:     # an optimizer's trials each have a folder
             job = _folder_and_config(cfg)
             if change is None:
                 base_job = job
