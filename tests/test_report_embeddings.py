@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from embedrl.report.collect_runs import Job, parse_method
 from embedrl.report.embeddings import chosen, cut
@@ -39,3 +40,31 @@ def test_the_comparison_takes_two_dims_from_72_and_24_sonars_in_the_obstacle_are
     kept = [(j.arena, j.method, j.path.parts[0]) for j in chosen(jobs, 250)]
     assert kept == [("one_obstacle", "pca.72.2", "a"), ("two_obstacles", "umap.24.2", "a"),
                     ("one_obstacle", "Autoencoder.72.2+native", "a")]
+
+
+def _finals_job(arena, method, finals):
+    """A job of one generation whose runs end at ``finals`` (12 evaluations)."""
+    family, sensors, dim = parse_method(method)
+    metrics = {run: {"evaluations": np.array([252.0]), "best_so_far": np.array([f]),
+                     "best": np.array([f]), "successes": np.array([5.0 if f > 0.5 else 0.0])}
+               for run, f in enumerate(finals)}
+    return Job(Path("a") / arena / method, arena, method, family, sensors, dim, 250, {},
+               metrics)
+
+
+def test_a_native_job_stands_beside_its_line_job_with_welchs_interval():
+    from embedrl.report.embeddings import native_pairs, native_rows
+    line = _finals_job("two_obstacles", "Autoencoder.72.2", [0.504, 0.504])
+    native = _finals_job("two_obstacles", "Autoencoder.72.2+native", [0.104, 0.304])
+    lonely = _finals_job("one_obstacle", "Autoencoder.24.2+native", [0.5, 0.5])
+    pairs = native_pairs([line, native, lonely, _finals_job("one_obstacle", "pca.72.2", [0.1])])
+    assert [(a.method, b.method) for a, b in pairs] == [("Autoencoder.72.2",
+                                                         "Autoencoder.72.2+native")]
+    (row,) = native_rows(pairs)
+    # by hand: gap 0.204 - 0.504 = -0.3; the line runs do not vary, so Welch's standard
+    # error is sqrt(0.02 / 2) = 0.1 on 1 degree of freedom, t(0.975, 1) = 12.7062
+    assert row["gap"] == pytest.approx(-0.3)
+    assert row["gap_ci95_low"] == pytest.approx(-0.3 - 1.27062, abs=1e-4)
+    assert row["gap_ci95_high"] == pytest.approx(-0.3 + 1.27062, abs=1e-4)
+    assert row["native_mean"] == pytest.approx(0.204) and row["line_mean"] == 0.504
+    assert row["line_runs_full_success"] == "2/2" and row["native_runs_full_success"] == "0/2"

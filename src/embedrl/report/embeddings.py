@@ -11,7 +11,11 @@ the experiment's at equal evaluations.  Writes:
   the measures of each fit (``embedding/measures.py``: trustworthiness, continuity,
   reconstruction error, fit time, native map against the translation);
 - ``fitness_vs_trustworthiness.png``: a point per condition, both arenas;
-- ``embeddings/``: each embedding's picture (the paper's Figure 7) with its measures.
+- ``embeddings/``: each embedding's picture (the paper's Figure 7) with its measures;
+- where a folder holds ``+native`` jobs (the embedding's own out-of-sample map instead of
+  the translation): ``native.csv`` / ``native.md``, each beside its ``line`` job with the
+  gap's Welch interval, and ``native_vs_line.png``.  summary.csv keeps the ``line`` jobs
+  (the comparison's conditions).
 """
 
 from __future__ import annotations
@@ -82,6 +86,84 @@ def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
                    source=str(root), **measures)
         rows.append(row)
     return rows
+
+
+NATIVE_COLUMNS = ["arena", "method", "runs_line", "runs_native", "evaluations",
+                  "line_mean", "line_ci95_low", "line_ci95_high", "native_mean",
+                  "native_ci95_low", "native_ci95_high", "gap", "gap_ci95_low",
+                  "gap_ci95_high", "line_runs_full_success", "native_runs_full_success"]
+
+
+def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
+    """(line job, native job) of each ``+native`` job whose ``line`` job is there too."""
+    line = {(j.arena, j.method): j for j in jobs if not j.method.endswith("+native")}
+    return [(line[(j.arena, j.method.removesuffix("+native"))], j) for j in jobs
+            if j.method.endswith("+native")
+            and (j.arena, j.method.removesuffix("+native")) in line]
+
+
+def native_rows(pairs: list[tuple[Job, Job]]) -> list[dict]:
+    """Final fitness of each pair and native minus line, with Welch's 95 % interval."""
+    from embedrl.report.optimizers import gap_ci
+    from embedrl.report.summary import finals_of, mean_ci, row_of
+
+    rows = []
+    for line, native in pairs:
+        a, b = finals_of(line), finals_of(native)
+        (lm, llo, lhi), (nm, nlo, nhi) = mean_ci(a), mean_ci(b)
+        gap, glo, ghi = gap_ci(b, a)
+        on_line, on_native = row_of(line), row_of(native)
+        rows.append({"arena": line.arena, "method": line.label, "runs_line": len(a),
+                     "runs_native": len(b),
+                     "evaluations": min(on_line["evaluations"], on_native["evaluations"]),
+                     "line_mean": lm, "line_ci95_low": llo, "line_ci95_high": lhi,
+                     "native_mean": nm, "native_ci95_low": nlo, "native_ci95_high": nhi,
+                     "gap": gap, "gap_ci95_low": glo, "gap_ci95_high": ghi,
+                     "line_runs_full_success": on_line["runs_full_success"],
+                     "native_runs_full_success": on_native["runs_full_success"]})
+    return rows
+
+
+def native_markdown(rows: list[dict]) -> str:
+    head = ["arena", "method", "evals", "line (95% CI)", "native (95% CI)",
+            "native - line (95% CI, Welch)", "runs with 5/5 (line, native)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        lines.append("| " + " | ".join([
+            r["arena"], r["method"], str(r["evaluations"]),
+            f"{r['line_mean']:.3f} ({r['line_ci95_low']:.3f} to {r['line_ci95_high']:.3f})",
+            f"{r['native_mean']:.3f} ({r['native_ci95_low']:.3f} to "
+            f"{r['native_ci95_high']:.3f})",
+            f"{r['gap']:+.3f} ({r['gap_ci95_low']:+.3f} to {r['gap_ci95_high']:+.3f})",
+            f"{r['line_runs_full_success']}, {r['native_runs_full_success']}"]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def native_figure(pairs: list[tuple[Job, Job]]):
+    """Best so far of each pair: the translation solid, the native map dashed."""
+    import matplotlib.pyplot as plt
+
+    from embedrl.report.curves import SENSOR_COLORS, curve
+
+    arenas = sorted({line.arena for line, _ in pairs})
+    fig, axes = plt.subplots(1, len(arenas), figsize=(6 * len(arenas), 4.2), squeeze=False)
+    for ax, arena in zip(axes[0], arenas, strict=True):
+        for line, native in (p for p in pairs if p[0].arena == arena):
+            color = SENSOR_COLORS.get(line.sensors)
+            for job, style, what in ((line, "-", "line"), (native, "--", "native")):
+                x, m, lo, hi = curve(job)
+                ax.plot(x, m, style, color=color,
+                        label=f"{line.label} {what} ({len(job.metrics)} runs)")
+                ax.fill_between(x, lo, hi, color=color, alpha=0.12)
+        ax.set_title(arena, fontsize=10)
+        ax.set_xlabel("evaluations")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    axes[0][0].set_ylabel("best fitness so far, mean of runs (95 % CI)")
+    fig.suptitle("The encoder itself (native) against the paper's translation (line)",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig
 
 
 def to_markdown(rows: list[dict]) -> str:
@@ -163,6 +245,8 @@ def main(argv: list[str]) -> None:
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
+    pairs = native_pairs(jobs)
+    jobs = [j for j in jobs if not j.method.endswith("+native")]
     rows = rows_of(jobs, [f.resolve() for f in args.folders])
     (out / "summary.csv").write_text(csv_text(
         [{k: (f"{v:.4f}" if isinstance(v, float) and k != "reconstruction_mse" else v)
@@ -174,7 +258,15 @@ def main(argv: list[str]) -> None:
     save(scatter_figure(rows), out / "fitness_vs_trustworthiness.png")
     from embedrl.report.__main__ import _embedding_pictures
     _embedding_pictures(jobs, out / "embeddings")
-    print(f"wrote {out}: {len(rows)} conditions")
+    if pairs:
+        native = native_rows(pairs)
+        (out / "native.csv").write_text(csv_text(
+            [{k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()}
+             for r in native], NATIVE_COLUMNS))
+        (out / "native.md").write_text(native_markdown(native))
+        save(native_figure(pairs), out / "native_vs_line.png")
+    print(f"wrote {out}: {len(rows)} conditions"
+          + (f", {len(pairs)} native pairs" if pairs else ""))
 
 
 if __name__ == "__main__":

@@ -82,6 +82,8 @@ def rows_of(picked, roots: list[Path]) -> list[dict]:
 def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]:
     """Mean of ``finals`` minus mean of ``reference`` (the runs' final best-so-far), and
     Welch's interval of that difference (0 wide where neither set varies)."""
+    import warnings
+
     import numpy as np
     from scipy import stats
     a, b = np.asarray(finals, dtype=float), np.asarray(reference, dtype=float)
@@ -90,7 +92,9 @@ def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]
         return gap, gap, gap
     if a.var() == b.var() == 0:          # scipy's interval would be nan
         return gap, gap, gap
-    ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(level)
+    with warnings.catch_warnings():     # a set of equal finals (runs at the ceiling)
+        warnings.simplefilter("ignore", RuntimeWarning)   # is a variance of 0, not a loss
+        ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(level)
     return gap, float(ci.low), float(ci.high)
 
 
