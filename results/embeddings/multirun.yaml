@@ -39,6 +39,7 @@ hydra:
     footer: "Examples:\n  python -m embedrl embedding=isomap sensors=24 dim=2\n  python\
       \ -m embedrl embedding=identity sensors=6 arena=two_obstacles runs=20 max_evals=1000\n\
       \  python -m embedrl -m embedding=isomap,kpca sensors=72,24,12,6 dim=2,5,10\n\
+      \  python -m embedrl es=pgpe embedding=identity     # another optimizer (conf/es)\n\
       \  python -m embedrl +experiment=paper              # the paper's whole grid\
       \ (a sweep)\nUse --cfg job to see the composed config, --hydra-help for Hydra's\
       \ own options.\n"
@@ -55,7 +56,7 @@ hydra:
 
       dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
 
-      runs       independent CMA-ES runs          max_evals  fitness evaluations per
+      runs       independent optimizer runs       max_evals  fitness evaluations per
       run
 
       seed       run r: SeedSequence(seed) child r  device     cpu or cuda
@@ -258,6 +259,7 @@ policy:
   kind: ibp
   n_instances: 5
 es:
+  kind: cma
   x0: 0.5
   sigma0: 0.25
   popsize: null
@@ -299,6 +301,6 @@ max_evals: 250
 seed: 0
 device: cpu
 objective: mean_best
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line}}
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma}}
 paper_grid: false
 sweep_name: embeddings
