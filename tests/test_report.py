@@ -209,3 +209,23 @@ def test_allocation_and_online_variants_get_their_own_lines(tmp_path):
     # a sweep of reductions only (the online experiment) has no empty IBP panel
     fig = arena_figure("one_obstacle", [j for j in find_jobs(root) if j.dim is not None])
     assert [ax.get_title() for ax in fig.axes] == ["Isomap, 2 dims"]
+
+
+def test_many_reductions_at_one_dimension_wrap_onto_rows(tmp_path):
+    # the embeddings comparison: seven families at 2 dims, four panels a row at most
+    from embedrl.report.curves import arena_figure
+    root = tmp_path / "multirun" / "many"
+    two = [[(12, 0.2, 0.2, 2), (24, 0.4, 0.4, 4)]]
+    families = ("Isomap", "KernelPCA", "pca", "lle", "laplacian")
+    for family in families:
+        make_job(root, "two_obstacles", f"{family}.72.2", two, max_evals=24)
+    fig = arena_figure("two_obstacles", find_jobs(root), max_columns=3)
+    spots = [(ax.get_subplotspec().rowspan.start, ax.get_subplotspec().colspan.start)
+             for ax in fig.axes]
+    assert [ax.get_title() for ax in fig.axes] == [
+        "Isomap, 2 dims", "KernelPCA, 2 dims", "laplacian, 2 dims", "lle, 2 dims",
+        "pca, 2 dims"]
+    assert spots == [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1)]
+    assert fig.get_size_inches()[0] == pytest.approx(3 * 5.2)
+    one_row = arena_figure("two_obstacles", find_jobs(root))
+    assert {ax.get_subplotspec().rowspan.start for ax in one_row.axes} == {0}

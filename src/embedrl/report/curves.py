@@ -30,7 +30,9 @@ def curve(job: Job) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return x, stats[:, 0], stats[:, 1], stats[:, 2]
 
 
-def arena_figure(arena: str, jobs: list[Job]):
+def arena_figure(arena: str, jobs: list[Job], max_columns: int | None = None):
+    """``max_columns``: wrap each dimension's row of reductions onto rows of at most that
+    many panels (a comparison of many families at one dimension); None: one row each."""
     jobs = [j for j in jobs if j.arena == arena and j.metrics]
     reduced = sorted({j.family for j in jobs if j.dim is not None},
                      key=lambda f: (FAMILY_ORDER.get(f, 9), f))
@@ -39,15 +41,17 @@ def arena_figure(arena: str, jobs: list[Job]):
     # empty panel only where there is nothing else to draw
     unreduced = sorted({j.family for j in jobs if j.dim is None},
                        key=lambda f: (f != "IBP", f)) or ([] if reduced else ["IBP"])
-    ncols = max(1, len(reduced))
-    nrows = len(unreduced) + len(dims)
+    ncols = max(1, min(len(reduced), max_columns or len(reduced)))
+    wraps = -(-len(reduced) // ncols) if reduced else 1      # rows a dimension takes
+    nrows = len(unreduced) + len(dims) * wraps
     fig = plt.figure(figsize=(5.2 * ncols, 2.9 * nrows))
     grid = fig.add_gridspec(nrows, ncols)
     panels = {(fam, None): fig.add_subplot(grid[r, :]) for r, fam in enumerate(unreduced)}
     lowest = min((c["best_so_far"].min() for j in jobs for c in j.metrics.values()), default=0)
     for c, fam in enumerate(reduced):
         for r, d in enumerate(dims):
-            panels[(fam, d)] = fig.add_subplot(grid[len(unreduced) + r, c])
+            panels[(fam, d)] = fig.add_subplot(
+                grid[len(unreduced) + r * wraps + c // ncols, c % ncols])
     for (fam, d), ax in panels.items():
         members = sorted((j for j in jobs if j.family == fam and j.dim == d),
                          key=lambda j: (-j.sensors, j.method))

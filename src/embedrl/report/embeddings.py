@@ -97,9 +97,10 @@ NATIVE_COLUMNS = ["arena", "method", "runs_line", "runs_native", "evaluations",
 def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
     """(line job, native job) of each ``+native`` job whose ``line`` job is there too."""
     line = {(j.arena, j.method): j for j in jobs if not j.method.endswith("+native")}
-    return [(line[(j.arena, j.method.removesuffix("+native"))], j) for j in jobs
-            if j.method.endswith("+native")
-            and (j.arena, j.method.removesuffix("+native")) in line]
+    pairs = [(line[(j.arena, j.method.removesuffix("+native"))], j) for j in jobs
+             if j.method.endswith("+native")
+             and (j.arena, j.method.removesuffix("+native")) in line]
+    return sorted(pairs, key=lambda p: (p[0].arena, -p[0].sensors, p[0].method))
 
 
 def native_rows(pairs: list[tuple[Job, Job]]) -> list[dict]:
@@ -189,6 +190,7 @@ def to_markdown(rows: list[dict]) -> str:
 def scatter_figure(rows: list[dict]):
     """Final fitness (mean, 95 % interval) against trustworthiness, a point per condition."""
     import matplotlib.pyplot as plt
+    from scipy import stats
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
     families = sorted({r["family"] for r in rows})
@@ -200,6 +202,9 @@ def scatter_figure(rows: list[dict]):
             low, high = r["final_mean"] - r["ci95_low"], r["ci95_high"] - r["final_mean"]
             ax.errorbar(r[measure], r["final_mean"], yerr=[[low], [high]],
                         fmt=marker, color=colors[r["family"]], mfc=face, ms=7, capsize=2)
+        rho = stats.spearmanr([r[measure] for r in rows], [r["final_mean"] for r in rows])
+        ax.set_title(f"Spearman's rank correlation {rho.statistic:+.2f} over {len(rows)} "
+                     "conditions", fontsize=9)
         ax.set_xlabel(f"{measure} of the fit (k = 10)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("final best fitness, mean of runs (95 % CI)")
@@ -254,7 +259,7 @@ def main(argv: list[str]) -> None:
     table = to_markdown(rows)
     (out / "summary.md").write_text(table)
     for arena in sorted({j.arena for j in jobs}):
-        save(arena_figure(arena, jobs), out / f"curves_{arena}.png")
+        save(arena_figure(arena, jobs, max_columns=4), out / f"curves_{arena}.png")
     save(scatter_figure(rows), out / "fitness_vs_trustworthiness.png")
     from embedrl.report.__main__ import _embedding_pictures
     _embedding_pictures(jobs, out / "embeddings")
