@@ -90,3 +90,18 @@ def _legacy_layout(estimator) -> dict:
     import inspect
     return ({"compatibility_layout": True}
             if "compatibility_layout" in inspect.signature(estimator).parameters else {})
+
+
+def warm_up() -> None:
+    """Compile umap-learn's and pynndescent's numba kernels once for this environment:
+    a small fit and transform of the types a run uses.  They are cached beside the
+    installed packages (``cache=True``), so the first ``embedding=umap`` run (or test)
+    of a new environment does not spend two minutes of one core compiling them;
+    ``make setup`` calls it.  Nothing happens without the ``umap`` extra."""
+    try:
+        _umap()
+    except ValueError:
+        return
+    import torch
+    readings = torch.rand(600, 24, generator=torch.Generator().manual_seed(0)) * 1.5
+    UMAP(dim=2, n_epochs=30, projection="native").fit(readings).transform(readings[:50])
