@@ -55,6 +55,7 @@ policy:
   kind: ibp
   n_instances: 5
 es:
+  kind: cma
   x0: 0.5
   sigma0: 0.25
   popsize: null
@@ -76,6 +77,8 @@ collect:
 engine:
   kind: auto
   cached: 64
+  laps: skip
+  lap_fire_margin: 0.01
 online:
   mode: 'off'
   every: 5
@@ -90,7 +93,7 @@ logger:
 sensors: 12
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
