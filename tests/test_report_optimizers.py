@@ -62,7 +62,7 @@ def test_the_gap_is_the_inputs_final_fitness_minus_isomaps_under_the_same_optimi
 
 
 def test_the_gap_interval_is_welchs_on_unequal_runs():
-    from embedrl.report.optimizers import gap_ci
+    from embedrl.report.summary import gap_ci
     # a: 3 runs, mean 2, sample variance 1; b: 2 runs, mean 0, sample variance 2
     gap, lo, hi = gap_ci([1.0, 2.0, 3.0], [-1.0, 1.0])
     va, vb = 1 / 3, 2 / 2

@@ -105,23 +105,20 @@ def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
 
 def native_rows(pairs: list[tuple[Job, Job]]) -> list[dict]:
     """Final fitness of each pair and native minus line, with Welch's 95 % interval."""
-    from embedrl.report.optimizers import gap_ci
-    from embedrl.report.summary import finals_of, mean_ci, row_of
+    from embedrl.report.summary import finals_of, gap_ci, row_of
 
     rows = []
     for line, native in pairs:
-        a, b = finals_of(line), finals_of(native)
-        (lm, llo, lhi), (nm, nlo, nhi) = mean_ci(a), mean_ci(b)
-        gap, glo, ghi = gap_ci(b, a)
-        on_line, on_native = row_of(line), row_of(native)
-        rows.append({"arena": line.arena, "method": line.label, "runs_line": len(a),
-                     "runs_native": len(b),
-                     "evaluations": min(on_line["evaluations"], on_native["evaluations"]),
-                     "line_mean": lm, "line_ci95_low": llo, "line_ci95_high": lhi,
-                     "native_mean": nm, "native_ci95_low": nlo, "native_ci95_high": nhi,
-                     "gap": gap, "gap_ci95_low": glo, "gap_ci95_high": ghi,
-                     "line_runs_full_success": on_line["runs_full_success"],
-                     "native_runs_full_success": on_native["runs_full_success"]})
+        gap, glo, ghi = gap_ci(finals_of(native), finals_of(line))
+        row = {"arena": line.arena, "method": line.label, "gap": gap, "gap_ci95_low": glo,
+               "gap_ci95_high": ghi}
+        on = {"line": row_of(line), "native": row_of(native)}
+        row["evaluations"] = min(r["evaluations"] for r in on.values())
+        for side, r in on.items():
+            row.update({f"runs_{side}": r["runs"], f"{side}_mean": r["final_mean"],
+                        f"{side}_ci95_low": r["ci95_low"], f"{side}_ci95_high": r["ci95_high"],
+                        f"{side}_runs_full_success": r["runs_full_success"]})
+        rows.append(row)
     return rows
 
 

@@ -60,7 +60,7 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
 
 
 def rows_of(picked, roots: list[Path]) -> list[dict]:
-    from embedrl.report.summary import finals_of, row_of
+    from embedrl.report.summary import finals_of, gap_ci, row_of
     rows, finals = [], {}
     for inp, es, j in picked:
         root = next((r for r in roots if r in j.path.resolve().parents), j.path)
@@ -77,25 +77,6 @@ def rows_of(picked, roots: list[Path]) -> list[dict]:
         r["gap_to_isomap"], r["gap_ci95_low"], r["gap_ci95_high"] = gap
     order = {k: i for i, k in enumerate(KINDS)}
     return sorted(rows, key=lambda r: (r["arena"], INPUTS.index(r["input"]), order[r["es"]]))
-
-
-def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]:
-    """Mean of ``finals`` minus mean of ``reference`` (the runs' final best-so-far), and
-    Welch's interval of that difference (0 wide where neither set varies)."""
-    import warnings
-
-    import numpy as np
-    from scipy import stats
-    a, b = np.asarray(finals, dtype=float), np.asarray(reference, dtype=float)
-    gap = float(a.mean() - b.mean())
-    if len(a) < 2 or len(b) < 2:
-        return gap, gap, gap
-    if a.var() == b.var() == 0:          # scipy's interval would be nan
-        return gap, gap, gap
-    with warnings.catch_warnings():     # a set of equal finals (runs at the ceiling)
-        warnings.simplefilter("ignore", RuntimeWarning)   # is a variance of 0, not a loss
-        ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(level)
-    return gap, float(ci.low), float(ci.high)
 
 
 def _gap_text(r: dict) -> str:

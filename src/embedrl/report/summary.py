@@ -3,6 +3,8 @@ success rate of the best policies, and evaluations to the first full success."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import stats
 
@@ -22,6 +24,21 @@ def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, floa
     half = float(stats.t.ppf(0.5 + level / 2, len(values) - 1) * values.std(ddof=1)
                  / np.sqrt(len(values)))
     return m, m - half, m + half
+
+
+def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean of ``finals`` minus mean of ``reference`` (the runs' final best-so-far), and
+    Welch's interval of that difference (0 wide where neither set varies)."""
+    a, b = np.asarray(finals, dtype=float), np.asarray(reference, dtype=float)
+    gap = float(a.mean() - b.mean())
+    if len(a) < 2 or len(b) < 2:
+        return gap, gap, gap
+    if a.var() == b.var() == 0:          # scipy's interval would be nan
+        return gap, gap, gap
+    with warnings.catch_warnings():     # a set of equal finals (runs at the ceiling)
+        warnings.simplefilter("ignore", RuntimeWarning)   # is a variance of 0, not a loss
+        ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(level)
+    return gap, float(ci.low), float(ci.high)
 
 
 def best_policy_successes(cols: dict) -> int:
