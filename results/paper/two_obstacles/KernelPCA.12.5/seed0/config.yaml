@@ -57,6 +57,7 @@ policy:
   kind: ibp
   n_instances: 5
 es:
+  kind: cma
   x0: 0.5
   sigma0: 0.25
   popsize: null
@@ -78,6 +79,8 @@ collect:
 engine:
   kind: auto
   cached: 64
+  laps: skip
+  lap_fire_margin: 0.01
 online:
   mode: 'off'
   every: 5
@@ -92,7 +95,7 @@ logger:
 sensors: 12
 dim: 5
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
