@@ -109,6 +109,12 @@ def test_report_command(sweep, tmp_path):
     assert "empty Isomap.12.2: missing" in report and "empty IBP.12: missing" in report
     assert "pca.24.2: running" in report
     assert "Isomap.24.2" in (out / "summary.md").read_text()
+    # the paper's findings over the sets the folder holds: empty's "every method" pools the
+    # 3 runs of IBP.72 (0.1, 0.2, 0.3, none at 5 of 5) and the 2 of Isomap.24.2 (0.505, 0.506)
+    contrasts = (out / "contrasts.csv").read_text().splitlines()
+    assert len(contrasts) == 2 and contrasts[1].startswith("empty,every method learns,")
+    assert contrasts[1].split(",")[4:7] == ["5", "", "0.3222"]
+    assert "## The paper's findings as contrasts" in report
     # written again after a job went away: its pictures go too
     (out / "trajectories").mkdir(exist_ok=True)
     for stale in (out / "curves_mars.png", out / "trajectories" / "mars_IBP.3.png"):

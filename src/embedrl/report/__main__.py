@@ -2,9 +2,11 @@
 
 Writes into ``FOLDER/report/`` (or ``--out``): ``curves_<arena>.png`` (the paper's
 Figures 9 to 11), ``summary.csv`` and ``summary.md``, ``embeddings/`` (Figure 7 for each
-embedding, sensor count and dim), ``trajectories/`` (each condition's best policy), and
-``report.md`` with all of them.  A sweep still running, or with failed jobs, is reported on
-what has finished, and the report says what is missing.
+embedding, sensor count and dim), ``trajectories/`` (each condition's best policy),
+``contrasts.csv`` (the paper's findings as gaps between sets of its conditions, where the
+folder holds them: ``findings.py``) and ``report.md`` with all of them.  A sweep still
+running, or with failed jobs, is reported on what has finished, and the report says what
+is missing.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import sys
 from pathlib import Path
 
 from embedrl.config import UserError, run_cli
+from embedrl.report import findings
 from embedrl.report.collect_runs import expected_jobs, find_jobs
 from embedrl.report.curves import arena_figure
 from embedrl.report.draw import save
@@ -56,6 +59,11 @@ def main(argv: list[str]) -> None:
         save(arena_figure(arena, done), out / name)
         lines += [f"## {arena}", "", f"![{arena}]({name})", ""]
     lines += ["## Summary", "", table]
+    contrasts = findings.contrast_rows(done)
+    (out / "contrasts.csv").unlink(missing_ok=True)     # an earlier report's, of other jobs
+    if contrasts:
+        (out / "contrasts.csv").write_text(findings.to_csv(contrasts))
+        lines += ["## The paper's findings as contrasts", "", findings.to_markdown(contrasts)]
 
     problems = [p for f in args.folders
                 for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)])]

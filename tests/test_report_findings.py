@@ -1,0 +1,64 @@
+"""The paper's findings as contrasts (report.findings): the gap's Welch interval and
+Fisher's exact test against hand-worked values, pooling, sets the folder lacks, and the
+contrasts' conditions against the paper's grid."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from embedrl.report.collect_runs import Job, parse_method
+from embedrl.report.findings import Contrast, contrast_rows, paper_contrasts
+from embedrl.report.names import in_paper_grid
+
+
+def _job(arena, method, finals, full):
+    """A job whose runs end at ``finals``, the runs in ``full`` having reached 5 of 5."""
+    family, sensors, dim = parse_method(method)
+    runs = {r: {"evaluations": np.array([12.0, 24.0]), "best": np.array([0.0, f]),
+                "best_so_far": np.array([0.0, f]),
+                "successes": np.array([0.0, 5.0 if r in full else 4.0])}
+            for r, f in enumerate(finals)}
+    return Job(Path(arena) / method, arena, method, family, sensors, dim, 24, {}, runs)
+
+
+def test_gap_and_fisher_hand_worked():
+    jobs = [_job("one_obstacle", "IBP.72", [0.5, 0.5, 0.5, 0.1], {0, 1, 2}),
+            _job("one_obstacle", "Isomap.72.2", [0.5, 0.1, 0.1, 0.1], {0})]
+    c = Contrast("one_obstacle", "f", ("IBP.72", ("IBP.72",)), ("Isomap.72.2", ("Isomap.72.2",)))
+    (row,) = contrast_rows(jobs, [c])
+    # means 0.4 and 0.2, sample variances 0.04 each: Welch's standard error sqrt(0.02), 6
+    # degrees of freedom, t(0.975, 6) = 2.447 from a table
+    assert row["gap"] == pytest.approx(0.2)
+    assert row["gap_low"] == pytest.approx(0.2 - 2.447 * 0.02 ** 0.5, abs=1e-4)
+    assert row["gap_high"] == pytest.approx(0.2 + 2.447 * 0.02 ** 0.5, abs=1e-4)
+    # 3 of 4 against 1 of 4 at 5 of 5: hypergeometric C(4,a) C(4,4-a) / C(8,4) = 1, 16, 36,
+    # 16, 1 over 70 for a = 0..4; as or less likely than a = 3: (1 + 16 + 16 + 1) / 70
+    assert (row["left_full"], row["right_full"]) == (3, 1)
+    assert row["fisher_p"] == pytest.approx(34 / 70)
+
+
+def test_a_set_pools_its_conditions_runs_and_absent_sets_give_no_row():
+    jobs = [_job("two_obstacles", "Isomap.72.2", [0.5, 0.5], {0, 1}),
+            _job("two_obstacles", "Isomap.24.2", [0.3, 0.3], set()),
+            _job("two_obstacles", "Isomap.72.10", [0.1, 0.3], set())]
+    rows = {(r["left"], r["right"]): r for r in contrast_rows(jobs)}
+    pooled = rows[("10-dim", "2-dim")]
+    assert (pooled["left_runs"], pooled["right_runs"]) == (2, 4)
+    assert pooled["right_mean"] == pytest.approx(0.4) and pooled["gap"] == pytest.approx(-0.2)
+    assert pooled["right_full"] == 2
+    assert ("Isomap.72.10", "Isomap.72.2") in rows
+    assert ("Isomap.24.10", "Isomap.24.2") not in rows        # no 10-dim job from 24
+    assert not any(r["arena"] == "one_obstacle" for r in rows.values())
+    assert ("Isomap.6.2", "the other 2-dim") not in rows      # Isomap.6.2 has no job
+
+
+def test_the_contrasts_name_the_paper_grid_and_every_method_of_it():
+    embedding = {"IBP": "identity", "Isomap": "isomap", "KernelPCA": "kpca"}
+    named = {m for c in paper_contrasts() for side in (c.left, c.right) if side
+             for m in side[1]}
+    for method in named:
+        family, sensors, dim = parse_method(method)
+        assert in_paper_grid(embedding[family], sensors, dim or 2), method
+    (every,) = [c for c in paper_contrasts() if c.arena == "empty"]
+    assert len(set(every.left[1])) == 28 == len(named)
