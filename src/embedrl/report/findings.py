@@ -2,7 +2,7 @@
 conditions of one arena, the gap in final fitness with Welch's 95 % interval and the runs
 that reached 5 of 5 goals counted, with Fisher's exact test on those counts.
 
-``python -m embedrl.report`` writes them as ``findings.csv`` (and a table in ``report.md``)
+``python -m embedrl.report`` writes them as ``contrasts.csv`` (and a table in ``report.md``)
 for the sets its folder holds; ``docs/paper/findings.md`` quotes them.  A set of several
 conditions pools their runs, each run one sample: its mean is the mean over its runs (20
 a condition in the grid, so every condition weighs the same), and the gap's interval is
@@ -18,12 +18,18 @@ from scipy import stats
 
 from embedrl.cache import csv_text
 from embedrl.report.collect_runs import Job
-from embedrl.report.names import PAPER_DIMS, PAPER_SENSORS_REDUCED
-from embedrl.report.summary import finals_of, gap_ci
+from embedrl.report.names import (
+    LABELS,
+    PAPER_DIMS,
+    PAPER_SENSORS_IBP,
+    PAPER_SENSORS_REDUCED,
+    in_paper_grid,
+)
+from embedrl.report.summary import finals_of, full_successes, gap_ci
 
 COLUMNS = ["arena", "finding", "left", "right", "left_runs", "right_runs", "left_mean",
            "right_mean", "gap", "gap_low", "gap_high", "left_full", "right_full", "fisher_p"]
-FAMILIES = ("Isomap", "KernelPCA")
+REDUCTIONS = ("isomap", "kpca")
 
 
 @dataclass(frozen=True)
@@ -36,16 +42,20 @@ class Contrast:
     right: tuple[str, tuple[str, ...]] | None = None
 
 
+def _reduced(dim: int) -> tuple[str, ...]:
+    """The grid's reductions to ``dim`` (Table I: not 6 sensors to 10 dims)."""
+    return tuple(f"{LABELS[e]}.{s}.{dim}" for e in REDUCTIONS for s in PAPER_SENSORS_REDUCED
+                 if in_paper_grid(e, s, dim))
+
+
 def paper_contrasts() -> list[Contrast]:
     """The contrasts of SPEC's findings, in the paper's grid (Table I)."""
-    two = tuple(f"{f}.{s}.2" for f in FAMILIES for s in PAPER_SENSORS_REDUCED)
+    two = _reduced(2)
     well = ("2-dim Isomap, KernelPCA 6.2 / 12.2",
-            tuple(f"Isomap.{s}.2" for s in PAPER_SENSORS_REDUCED)
-            + ("KernelPCA.6.2", "KernelPCA.12.2"))
+            tuple(m for m in two if m.startswith("Isomap.")) + ("KernelPCA.6.2", "KernelPCA.12.2"))
     many = ("IBP.72", "IBP.24", "IBP.12")
-    every = tuple(f"IBP.{s}" for s in (72, 24, 12, 6, 4, 3)) + tuple(
-        f"{f}.{s}.{d}" for f in FAMILIES for s in PAPER_SENSORS_REDUCED for d in PAPER_DIMS
-        if (s, d) != (6, 10))
+    every = tuple(f"IBP.{s}" for s in PAPER_SENSORS_IBP) + tuple(
+        m for d in PAPER_DIMS for m in _reduced(d))
     out = [Contrast("empty", "every method learns", ("every method", every))]
     learns = "Isomap to 2 dims and KernelPCA 6.2 / 12.2 do well, IBP with many sensors behind"
     out.append(Contrast("one_obstacle", learns, ("IBP with 72, 24, 12 sensors", many), well))
@@ -55,20 +65,18 @@ def paper_contrasts() -> list[Contrast]:
         others = tuple(c for c in two if c != m)
         out.append(Contrast("two_obstacles", high, (m, (m,)), ("the other 2-dim", others)))
     worse = "higher reduced dimensions do worse"
-    for d in PAPER_DIMS[:-1]:
-        dims = tuple(f"{f}.{s}.{d}" for f in FAMILIES for s in PAPER_SENSORS_REDUCED
-                     if (s, d) != (6, 10))
-        out.append(Contrast("two_obstacles", worse, (f"{d}-dim", dims), ("2-dim", two)))
-    for d in PAPER_DIMS[:-1]:
-        out += [Contrast("two_obstacles", worse, (f"{f}.{s}.{d}", (f"{f}.{s}.{d}",)),
-                         (f"{f}.{s}.2", (f"{f}.{s}.2",)))
-                for f in FAMILIES for s in PAPER_SENSORS_REDUCED if (s, d) != (6, 10)]
+    higher = [d for d in PAPER_DIMS if d != 2]
+    out += [Contrast("two_obstacles", worse, (f"{d}-dim", _reduced(d)), ("2-dim", two))
+            for d in higher]
+    for d in higher:    # each condition against the same method and sensors at 2 dims
+        out += [Contrast("two_obstacles", worse, (m, (m,)), (base + ".2", (base + ".2",)))
+                for m in _reduced(d) for base in [m.rsplit(".", 1)[0]]]
     return out
 
 
 def reached_full(job: Job) -> np.ndarray:
     """[runs] bool: whether the run's generations ever had a policy at 5 of 5 goals."""
-    return np.array([bool((c["successes"] >= 5).any()) for _, c in sorted(job.metrics.items())])
+    return np.array([full_successes(c).size > 0 for _, c in sorted(job.metrics.items())])
 
 
 def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None) -> list[dict]:

@@ -49,6 +49,11 @@ def best_policy_successes(cols: dict) -> int:
     return int(cols["successes"][idx])
 
 
+def full_successes(cols: dict) -> np.ndarray:
+    """Indices of the run's generations whose best policy reached 5 of 5 goals."""
+    return np.flatnonzero(cols["successes"] >= 5)
+
+
 def finals_of(job: Job) -> np.ndarray:
     """[runs]: each run's final best-so-far, in run order."""
     return np.array([c["best_so_far"][-1] for _, c in sorted(job.metrics.items())])
@@ -60,7 +65,7 @@ def row_of(job: Job) -> dict:
     successes = [best_policy_successes(c) for c in job.metrics.values()]
     firsts = []
     for cols in job.metrics.values():
-        full = np.flatnonzero(cols["successes"] >= 5)
+        full = full_successes(cols)
         if full.size:
             firsts.append(int(cols["evaluations"][full[0]]))
     evals = int(min(c["evaluations"][-1] for c in job.metrics.values()))
