@@ -55,6 +55,7 @@ policy:
   kind: ibp
   n_instances: 5
 es:
+  kind: cma
   x0: 0.5
   sigma0: 0.25
   popsize: null
@@ -92,7 +93,7 @@ logger:
 sensors: 72
 dim: 10
 runs: 20
-max_evals: 500
+max_evals: 1000
 seed: 0
 device: cpu
 objective: mean_best
