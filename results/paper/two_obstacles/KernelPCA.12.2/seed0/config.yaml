@@ -95,7 +95,7 @@ logger:
 sensors: 12
 dim: 2
 runs: 20
-max_evals: 500
+max_evals: 1000
 seed: 0
 device: cpu
 objective: mean_best
