@@ -69,8 +69,9 @@ def paper_contrasts() -> list[Contrast]:
     out += [Contrast("two_obstacles", worse, (f"{d}-dim", _reduced(d)), ("2-dim", two))
             for d in higher]
     for d in higher:    # each condition against the same method and sensors at 2 dims
-        out += [Contrast("two_obstacles", worse, (m, (m,)), (base + ".2", (base + ".2",)))
-                for m in _reduced(d) for base in [m.rsplit(".", 1)[0]]]
+        for m in _reduced(d):
+            at_two = m.rsplit(".", 1)[0] + ".2"
+            out.append(Contrast("two_obstacles", worse, (m, (m,)), (at_two, (at_two,))))
     return out
 
 
