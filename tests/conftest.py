@@ -26,8 +26,10 @@ os.environ.pop("EMBEDRL_PLUGIN_PATH", None)
 
 # Generated cases are the same on every run (derandomized, no example database), bounded
 # in number and not timed: CI's count of cases is the same each time.
+from budget import EXAMPLES  # noqa: E402  (tests/ on the path above)
+
 settings.register_profile("ci", derandomize=True, database=None, deadline=None,
-                          max_examples=int(os.environ.get("EMBEDRL_EXAMPLES", 20)),
+                          max_examples=EXAMPLES,
                           suppress_health_check=[HealthCheck.too_slow,
                                                  HealthCheck.filter_too_much])
 settings.load_profile("ci")
@@ -54,6 +56,21 @@ def _import_every_local_module() -> None:
 
 
 _import_every_local_module()
+
+
+def _freeze_hypothesis_constants() -> None:
+    """Hypothesis adds the constants of every local module imported later, which tests do
+    at run time (plugins written to temporary folders, on whichever worker runs them): a
+    worker's draws, and so the counts printed, then depended on the tests it had run
+    before.  The constants of the modules imported above are kept for the whole session.
+    (A private name of hypothesis: where it is gone, draws are as hypothesis makes them.)"""
+    from hypothesis.internal.conjecture import providers
+    if hasattr(providers, "_get_local_constants"):
+        frozen = providers._get_local_constants()
+        providers._get_local_constants = lambda: frozen
+
+
+_freeze_hypothesis_constants()
 
 _TALLY: collections.Counter = collections.Counter()
 

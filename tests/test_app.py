@@ -54,7 +54,7 @@ def test_help_and_cfg(tmp_path):
     (["online=raw", "embedding=identity"], "online=raw refits an embedding"),
     (["online=align", "online.fresh=5000"], "online.fresh = 5000: expected an integer from 1"),
 ])
-def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message):
+def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message, tally):
     # in-process: the command line is checked before Hydra starts (a process each would
     # spend 4 s importing); test_bad_input.py runs generated ones as a user does too
     from embedrl.app.main import cli
@@ -66,6 +66,7 @@ def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message):
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
     assert err.startswith("error: ") and message in err, err
     assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
+    tally["bad input: hand-written cases, each with its expected message (test_app.py)"] += 1
 
 
 def test_an_experiment_that_sweeps_takes_a_list_without_m(tmp_path, monkeypatch):

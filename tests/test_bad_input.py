@@ -16,13 +16,15 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 import yaml
+from budget import scaled
 
 from embedrl.paths import conf_dir
 from embedrl.sim.arena import Arena, ArenaError
 
 ARENAS = {name: yaml.safe_load((conf_dir() / "arena" / f"{name}.yaml").read_text())
           for name in ("empty", "one_obstacle", "two_obstacles", "collect")}
-N_ARENAS, N_OVERRIDES, N_PROCESSES = 300, 200, 24
+N_ARENAS, N_OVERRIDES = scaled(300), scaled(200)
+N_PROCESS_OVERRIDES, N_PROCESS_ARENAS = scaled(18), scaled(6)   # through the real command
 
 
 def _mutate(rng: random.Random, data: dict) -> tuple[object, str]:
@@ -109,6 +111,7 @@ def _domains():
         "dim": (["0", "-1", "2.5", "73", *numbers], []),
         "runs": (count, []), "max_evals": (count, []), "seed": (["-1", "2.5", *numbers], []),
         "device": (["tpu", "gpu", "42"], []), "objective": (["best", "42"], []),
+        "paper_grid": (["maybe", "2", "[1]"], []), "+experiment": (["nope", "42"], []),
         # the groups' options
         "arena": (["mars", "nowhere.yaml"], []), "embedding": (["umap2", "42"], []),
         "policy": (["alloc"], []), "es": (["pso"], []), "sim": (["fast"], []),
@@ -150,23 +153,46 @@ def _domains():
     return d
 
 
+# Top-level keys whose every value is valid: names, not settings (``method`` names the
+# condition's folder, ``sweep_name`` a sweep's)
+FREE = {"method", "sweep_name"}
+
+
 def _bad_overrides(n: int, seed: int) -> list[tuple[list[str], str, str]]:
-    """n random (overrides, key, value): a bad value of a key drawn at random, in a random
-    valid context (arena, sensors, dim) around it."""
+    """n random (overrides, key, value): a bad value of a key, in a random valid context
+    (arena, sensors, dim) around it.  The keys come in shuffled rounds, each key once a
+    round, so that every key is drawn once n reaches the number of keys."""
     rng = random.Random(seed)
     domains = _domains()
-    keys = sorted(domains)
+    keys: list[str] = []
     out = []
     for _ in range(n):
-        key = rng.choice(keys)
+        if not keys:
+            keys = rng.sample(sorted(domains), len(domains))
+        key = keys.pop()
         values, context = domains[key]
         value = rng.choice(values)
         around = [f"arena={rng.choice(['empty', 'one_obstacle', 'two_obstacles'])}"]
         if key not in ("sensors", "dim") and not key.startswith("policy"):
             around.append(rng.choice(["sensors=72", "sensors=24 dim=5", "sensors=6"]))
         args = " ".join(around).split() + context + [f"{key}={value}"]
-        out.append((args, key, value))
+        out.append((args, key.lstrip("+"), value))
     return out
+
+
+def test_the_generated_overrides_cover_every_group_and_top_level_key():
+    """Every config group of the app and every top-level key has bad values, and the
+    in-process draws reach each of them (a new group or key fails here until it does)."""
+    from hydra import compose, initialize_config_dir
+    with initialize_config_dir(str(conf_dir()), version_base=None):
+        cfg = compose("config", return_hydra_config=True)
+    groups = set(cfg.hydra.runtime.choices) - {k for k in cfg.hydra.runtime.choices
+                                                if k.startswith("hydra")}
+    top = {k for k in cfg if k != "hydra" and k not in groups} - FREE
+    domains = set(_domains())
+    assert groups | top | {"+experiment"} <= domains, (groups | top) - domains
+    drawn = {key for _, key, _ in _bad_overrides(N_OVERRIDES, 26)}
+    assert {k.lstrip("+") for k in domains} <= drawn, domains - drawn
 
 
 def _check_cli(args, monkeypatch, capsys, tmp_path):
@@ -191,8 +217,8 @@ def test_generated_bad_overrides_are_one_line_errors(tmp_path, monkeypatch, caps
 def test_bad_input_through_the_real_command(tmp_path, tally):
     """A few dozen of the same kind, as a user types them: a process each (two at once)."""
     rng = random.Random(126)
-    cases = [(args, key, value) for args, key, value in _bad_overrides(N_PROCESSES - 6, 126)]
-    for i in range(6):                       # and some broken arena files
+    cases = _bad_overrides(N_PROCESS_OVERRIDES, 126)
+    for i in range(N_PROCESS_ARENAS):        # and some broken arena files
         doc, _ = _mutate(rng, ARENAS["one_obstacle"])
         path = tmp_path / f"arena{i}.yaml"
         path.write_text(doc if isinstance(doc, str) else yaml.safe_dump(doc))

@@ -119,10 +119,11 @@ def test_compare_on_hand_worked_folders(tmp_path):
     assert float(s["cmaes_mean"]) == pytest.approx(0.35) and s["cmaes_full"] == "1/2"
     assert float(s["ppo_mean"]) == pytest.approx(0.3)
     assert (tmp_path / "out/compare_one_obstacle.png").stat().st_size > 10_000
-    # the table as read: t(0.975, 1) = 12.706 times the standard error, 0.05 and 0.1
+    # the table as read: a bootstrap of two runs resamples the lower run twice, both, or
+    # the upper twice (1/4, 1/2, 1/4), so its 95 % percentile interval is the two runs
     md = (tmp_path / "out/compare.md").read_text()
-    assert ("| one_obstacle | IBP.6 | 60 episodes | 0.150 (-0.485 to 0.785) | 0/2, median inf | "
-            "0.300 (-0.971 to 1.571) | 1/2, median inf |") in md
+    assert ("| one_obstacle | IBP.6 | 60 episodes | 0.150 (0.100 to 0.200) | 0/2, median inf | "
+            "0.300 (0.200 to 0.400) | 1/2, median inf |") in md
 
 
 def test_the_reduction_difference_by_hand():
@@ -135,7 +136,7 @@ def test_the_reduction_difference_by_hand():
     rows = {r["method"]: r for r in compare.reduction_rows(pairs)}
     assert set(rows) == {"PPO.Isomap.72.2", "PPO.IBP.6"}
     iso = rows["PPO.Isomap.72.2"]
-    assert iso["minus"] == "PPO.IBP.72" and iso["difference"] == pytest.approx(0.3)
+    assert iso["minus"] == "PPO.IBP.72" and iso["gap"] == pytest.approx(0.3)
     # equal spreads 0.1, n 3 each: Welch's df is 4, half width t(0.975, 4) * sqrt(2 * 0.01 / 3)
     half = 2.7764451051977987 * math.sqrt(2 * 0.01 / 3)
-    assert (iso["low"], iso["high"]) == pytest.approx((0.3 - half, 0.3 + half))
+    assert (iso["welch_low"], iso["welch_high"]) == pytest.approx((0.3 - half, 0.3 + half))

@@ -42,7 +42,7 @@ def test_builtins_and_example_plugins_are_registered():
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_every_registered_embedding_passes_check_embedding(name, readings):
+def test_every_registered_embedding_passes_check_embedding(name, readings, tally):
     """The plugin authors' conformance check (``check_embedding``), on every registered
     embedding: no work in __init__, fit returns self and sets the fitted attributes, the
     same images twice, transform's shapes and range, training readings to their own
@@ -56,6 +56,7 @@ def test_every_registered_embedding_passes_check_embedding(name, readings):
     assert set(results) == set(CHECKS)
     skipped = {k for k, v in results.items() if v != "passed"}
     assert skipped <= {"moves_to_cuda"} and (torch.cuda.is_available() or skipped)
+    tally["plugins: registered embeddings passing check_embedding"] += 1
 
 
 class WrongShape(Embedding):
@@ -100,10 +101,11 @@ class Busy(Embedding):
     (Restless, "deterministic: two fits on the same readings gave different images"),
     (Busy, r"no_work_in_init: __init__ set fitted attributes \['components_'\]")])
 def test_a_broken_plugin_fails_check_embedding_with_a_line_naming_the_check(cls, message,
-                                                                             readings):
+                                                                             readings, tally):
     with pytest.raises(EmbeddingCheckError, match=message) as info:
         check_embedding(cls, readings)
     assert "\n" not in str(info.value)
+    tally["plugins: broken plugins failing check_embedding with one line"] += 1
 
 
 def test_the_cache_key_is_the_same_in_a_fresh_process(readings):

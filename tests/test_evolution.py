@@ -138,7 +138,8 @@ def test_fitness_record_holds_every_evaluation_of_metrics(tmp_path):
 
 
 @pytest.mark.parametrize("cut", [0, 1])
-def test_a_folder_without_checkpoint_replays_its_record_and_continues_bytewise(tmp_path, cut):
+def test_a_folder_without_checkpoint_replays_its_record_and_continues_bytewise(tmp_path, cut,
+                                                                               tally):
     """A committed round keeps metrics.csv, best_genomes.csv, config.yaml and fitness.npy:
     continued from them alone it ends with the bytes of a run never stopped (``cut``: a
     kill after the metrics rows of a generation but before its record)."""
@@ -158,6 +159,7 @@ def test_a_folder_without_checkpoint_replays_its_record_and_continues_bytewise(t
     with pytest.raises(UserError, match="holds a run of another config.*seed"):
         (kept / "checkpoint.pkl").unlink()
         evolve(compose(_longer(70) + ["seed=3"]), kept, show_progress=False)
+    tally["resume: folders without a checkpoint, replayed from fitness.npy and continued"] += 1
 
 
 def test_a_record_that_does_not_fit_the_config_is_a_clear_error(tmp_path):
@@ -199,7 +201,7 @@ def uninterrupted(tmp_path_factory):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT])   # SIGKILL: test_soak.py, 20 times
-def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted):
+def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted, tally):
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     out = tmp_path / "killed"
     # Ctrl-C as at a terminal, even where the test runs in the background of a shell
@@ -222,3 +224,5 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted):
     assert (out / "metrics.csv").read_bytes() == (uninterrupted / "metrics.csv").read_bytes()
     assert (out / "best_genomes.csv").read_bytes() == \
         (uninterrupted / "best_genomes.csv").read_bytes()
+    assert (out / "fitness.npy").read_bytes() == (uninterrupted / "fitness.npy").read_bytes()
+    tally["resume: runs stopped by Ctrl-C (SIGINT) mid-generation, resumed to the same bytes"] += 1

@@ -15,6 +15,7 @@ import math
 import numpy as np
 import reference
 import torch
+from budget import scaled
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -73,21 +74,24 @@ def _both_loops(arena, n, starts, genomes, owner, physics, record=False):
     return {"fast": fast, "reference": ref}
 
 
-@settings(max_examples=60)
-@given(world=worlds(), seed=st.integers(0, 2**31 - 1), n=st.sampled_from([3, 6, 24, 72]))
-def test_sonar_in_generated_arenas_is_the_float64_reference(world, seed, n, tally):
+@settings(max_examples=scaled(60))
+@given(world=worlds(), seed=st.integers(0, 2**31 - 1))
+def test_sonar_in_generated_arenas_is_the_float64_reference(world, seed, tally):
+    """Each world at its five starts and six random free poses, with 3, 6, 24 and 72 sonars
+    (every count in every world: the readings checked are a fixed number a world)."""
     poses = torch.cat([world.starts, random_free_poses(world, 6, torch.Generator()
                                                        .manual_seed(seed))]).double()
-    got = cast_sonar(world, poses[:, :2], poses[:, 2], n)
     rects = world.rects.double().tolist()
-    for b in range(len(poses)):
-        want = reference.sonar(rects, *poses[b].tolist(), n)
-        np.testing.assert_allclose(got[b].numpy(), want, atol=1e-9)
+    for n in (3, 6, 24, 72):
+        got = cast_sonar(world, poses[:, :2], poses[:, 2], n)
+        for b in range(len(poses)):
+            want = reference.sonar(rects, *poses[b].tolist(), n)
+            np.testing.assert_allclose(got[b].numpy(), want, atol=1e-9)
+        tally["sonar: poses x sensors checked"] += len(poses) * n
     tally["sonar: generated arenas"] += 1
-    tally["sonar: poses x sensors checked"] += len(poses) * n
 
 
-@settings(max_examples=12)
+@settings(max_examples=scaled(12))
 @given(world=worlds(), seed=st.integers(0, 2**31 - 1), n=st.sampled_from([3, 6, 12]))
 def test_no_step_ends_inside_an_obstacle_without_a_bump(world, seed, n, tally):
     physics = Physics(max_steps=200)
@@ -112,7 +116,7 @@ def test_no_step_ends_inside_an_obstacle_without_a_bump(world, seed, n, tally):
         tally[f"bump test: {loop} loop episodes"] += 20
 
 
-@settings(max_examples=8)
+@settings(max_examples=scaled(8))
 @given(world=worlds(), seed=st.integers(0, 2**31 - 1), n=st.sampled_from([3, 6, 12]),
        order=st.randoms(use_true_random=False), cut=st.integers(1, 29))
 def test_outcomes_do_not_depend_on_the_batch_layout(world, seed, n, order, cut, tally):

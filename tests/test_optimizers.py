@@ -137,7 +137,7 @@ QUICK = ["arena=one_obstacle", "embedding=identity", "sensors=6", "runs=2",
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_a_run_continued_or_replayed_is_the_run_never_stopped(kind, tmp_path):
+def test_a_run_continued_or_replayed_is_the_run_never_stopped(kind, tmp_path, tally):
     def run(folder, evals, *extra):
         cfg = compose([*QUICK, f"es={kind}", f"max_evals={evals}", *extra])
         return evolve(cfg, tmp_path / folder, show_progress=False)
@@ -157,6 +157,8 @@ def test_a_run_continued_or_replayed_is_the_run_never_stopped(kind, tmp_path):
     # legends and folders tell the optimizers apart; the paper's names stay for cma
     method = OmegaConf.load(tmp_path / "whole/config.yaml").method
     assert method == ("IBP.6" if kind == "cma" else f"IBP.6+{kind}")
+    tally["optimizers: runs continued from a checkpoint to the same 3 files"] += 1
+    tally["optimizers: runs replayed from fitness.npy alone to the same 3 files"] += 1
 
 
 def test_a_folder_written_before_the_group_had_a_kind_resumes_as_cma(tmp_path):

@@ -1,6 +1,7 @@
 """The report on small synthetic multirun folders: numbers against hand-worked values,
 a missing job, a failed job, a partly written metrics.csv, a plugin embedding."""
 
+import csv
 import subprocess
 import sys
 
@@ -8,7 +9,7 @@ import pytest
 import yaml
 
 from embedrl.report.collect_runs import find_jobs
-from embedrl.report.summary import mean_ci
+from embedrl.report.stats import mean_ci
 
 HEADER = "run,generation,evaluations,best,mean,worst,best_so_far,sigma,successes\n"
 
@@ -92,17 +93,27 @@ def test_report_command(sweep, tmp_path):
     assert _report(str(sweep), "--no-embeddings") == 0
     out = sweep / "report"
     assert (out / "curves_empty.png").stat().st_size > 10_000
-    rows = {ln.split(",")[1]: ln.split(",") for ln in
-            (out / "summary.csv").read_text().splitlines()[1:]}
+    rows = {r["method"]: r for r in csv.DictReader(open(out / "summary.csv"))}
     ibp = rows["IBP.72"]
-    assert ibp[2:5] == ["3", "8", "0.2000"]
-    assert float(ibp[5]) == pytest.approx(0.2 - 0.24841, abs=1e-4)
+    assert [ibp[k] for k in ("runs", "evaluations", "final_mean")] == ["3", "8", "0.2000"]
+    assert float(ibp["t_low"]) == pytest.approx(0.2 - 0.24841, abs=1e-4)
+    # finals 0.1, 0.2, 0.3: the median is the middle one, the IQM (rliable's: a quarter
+    # cut from each end of 3 runs cuts none) the mean; the bootstrap stays inside the runs
+    assert float(ibp["median"]) == pytest.approx(0.2) and float(ibp["iqm"]) == pytest.approx(0.2)
+    assert 0.1 <= float(ibp["boot_low"]) < 0.2 < float(ibp["boot_high"]) <= 0.3
     # best policies: run 0's best (0.1) had 1 goal, run 1's (0.2, gen 1) 2, run 2's 3 -> 6/15
-    assert float(ibp[7]) == pytest.approx(6 / 15, abs=1e-4)
-    assert ibp[8:10] == ["0/3", ""]
+    assert float(ibp["best_goal_share"]) == pytest.approx(6 / 15, abs=1e-4)
+    assert [ibp[k] for k in ("runs_full_success", "evals_to_full_success_median")] == ["0/3", ""]
+    # no run at 5 of 5: the rate 0 with Wilson's interval 0 to z^2 / (n + z^2), ERT inf
+    assert float(ibp["success_rate"]) == 0 and float(ibp["success_low"]) == 0
+    assert float(ibp["success_high"]) == pytest.approx(1.96 ** 2 / (3 + 1.96 ** 2), abs=1e-3)
+    assert ibp["ert"] == ibp["ert_low"] == ibp["ert_high"] == "inf"
     iso = rows["Isomap.24.2"]
-    assert iso[8:10] == ["2/2", "6"]                       # first 5/5 at 4 and 8 evaluations
-    assert rows["pca.24.2"][-1] == "running"
+    # first 5/5 at 4 and 8 evaluations: the median 6, the ERT (4 + 8) / 2 successes = 6
+    assert [iso[k] for k in ("runs_full_success", "evals_to_full_success_median")] == ["2/2", "6"]
+    assert float(iso["ert"]) == pytest.approx(6.0)
+    assert 4 <= float(iso["ert_low"]) <= 6 <= float(iso["ert_high"]) <= 8
+    assert rows["pca.24.2"]["status"] == "running"
     report = (out / "report.md").read_text()
     assert "## Not finished" in report
     assert "empty KernelPCA.24.2: failed" in report
@@ -111,9 +122,10 @@ def test_report_command(sweep, tmp_path):
     assert "Isomap.24.2" in (out / "summary.md").read_text()
     # the paper's findings over the sets the folder holds: empty's "every method" pools the
     # 3 runs of IBP.72 (0.1, 0.2, 0.3, none at 5 of 5) and the 2 of Isomap.24.2 (0.505, 0.506)
-    contrasts = (out / "contrasts.csv").read_text().splitlines()
-    assert len(contrasts) == 2 and contrasts[1].startswith("empty,every method learns,")
-    assert contrasts[1].split(",")[4:7] == ["5", "", "0.3222"]
+    (contrast,) = csv.DictReader(open(out / "contrasts.csv"))
+    assert (contrast["arena"], contrast["finding"]) == ("empty", "every method learns")
+    assert [contrast[k] for k in ("left_runs", "right_runs", "left_mean")] == ["5", "", "0.3222"]
+    assert contrast["verdict"] == "not shown"              # 2 of 5 runs at 5 of 5
     assert "## The paper's findings as contrasts" in report
     # written again after a job went away: its pictures go too
     (out / "trajectories").mkdir(exist_ok=True)

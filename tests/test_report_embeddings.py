@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from embedrl.report.collect_runs import Job, parse_method
-from embedrl.report.embeddings import chosen, cut
+from embedrl.report.embeddings import chosen
+from embedrl.report.select import cut
 
 
 def _job(arena, method, evals_per_gen=12, generations=30, root="a"):
@@ -64,7 +65,16 @@ def test_a_native_job_stands_beside_its_line_job_with_welchs_interval():
     # by hand: gap 0.204 - 0.504 = -0.3; the line runs do not vary, so Welch's standard
     # error is sqrt(0.02 / 2) = 0.1 on 1 degree of freedom, t(0.975, 1) = 12.7062
     assert row["gap"] == pytest.approx(-0.3)
-    assert row["gap_ci95_low"] == pytest.approx(-0.3 - 1.27062, abs=1e-4)
-    assert row["gap_ci95_high"] == pytest.approx(-0.3 + 1.27062, abs=1e-4)
+    assert row["welch_low"] == pytest.approx(-0.3 - 1.27062, abs=1e-4)
+    assert row["welch_high"] == pytest.approx(-0.3 + 1.27062, abs=1e-4)
+    # every native run (0.104, 0.304) below every line run (0.504): P(native > line) = 0.
+    # The rank test, by hand: U = 0 against its mean n1 n2 / 2 = 2; with the line's tie its
+    # variance is n1 n2 / 12 (n + 1 - (2^3 - 2) / (n (n - 1))) = 4/12 (5 - 1/2) = 1.5, so
+    # with the continuity correction z = (2 - 0.5) / sqrt(1.5) and p = 2 (1 - Phi(z))
+    from math import erf, sqrt
+    z = 1.5 / sqrt(1.5)
+    assert row["prob_improvement"] == 0.0
+    assert row["p_rank"] == pytest.approx(2 * (1 - 0.5 * (1 + erf(z / sqrt(2)))))
+    assert row["p_holm"] == row["p_rank"]                   # the only pair: Holm changes nothing
     assert row["native_mean"] == pytest.approx(0.204) and row["line_mean"] == 0.504
     assert row["line_runs_full_success"] == "2/2" and row["native_runs_full_success"] == "0/2"

@@ -30,8 +30,8 @@ def test_gap_and_fisher_hand_worked():
     # means 0.4 and 0.2, sample variances 0.04 each: Welch's standard error sqrt(0.02), 6
     # degrees of freedom, t(0.975, 6) = 2.447 from a table
     assert row["gap"] == pytest.approx(0.2)
-    assert row["gap_low"] == pytest.approx(0.2 - 2.447 * 0.02 ** 0.5, abs=1e-4)
-    assert row["gap_high"] == pytest.approx(0.2 + 2.447 * 0.02 ** 0.5, abs=1e-4)
+    assert row["welch_low"] == pytest.approx(0.2 - 2.447 * 0.02 ** 0.5, abs=1e-4)
+    assert row["welch_high"] == pytest.approx(0.2 + 2.447 * 0.02 ** 0.5, abs=1e-4)
     # 3 of 4 against 1 of 4 at 5 of 5: hypergeometric C(4,a) C(4,4-a) / C(8,4) = 1, 16, 36,
     # 16, 1 over 70 for a = 0..4; as or less likely than a = 3: (1 + 16 + 16 + 1) / 70
     assert (row["left_full"], row["right_full"]) == (3, 1)

@@ -49,20 +49,25 @@ def test_the_gap_is_the_inputs_final_fitness_minus_isomaps_under_the_same_optimi
         ibp - rows[("Isomap.72.2", "cma")]["final_mean"])
     # by hand: both climb linearly to their final over 30 generations, cut after 21
     assert rows[("IBP.72", "cma")]["gap_to_isomap"] == pytest.approx((0.2 - 0.5) * 20 / 29)
-    assert rows[("IBP.72", "pgpe")]["gap_to_isomap"] == ""     # no Isomap.72.2 under pgpe
+    assert rows[("IBP.72", "pgpe")]["gap_to_isomap"] is None   # no Isomap.72.2 under pgpe
     # Welch by hand: each side two runs at m -/+ d (d = 0.01 * 20/29), sample variance 2 d^2,
     # standard error sqrt(2 d^2 / 2 + 2 d^2 / 2) = sqrt(2) d, 2 degrees of freedom
     d, t975_2 = 0.01 * 20 / 29, 4.302652729911275
     row = rows[("IBP.72", "cma")]
-    assert row["gap_ci95_high"] - row["gap_to_isomap"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
-    assert row["gap_to_isomap"] - row["gap_ci95_low"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
-    assert rows[("Isomap.72.2", "cma")]["gap_ci95_low"] == ""       # the reference itself
-    assert rows[("IBP.72", "pgpe")]["gap_ci95_low"] == ""
+    assert row["welch_high_isomap"] - row["gap_to_isomap"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
+    assert row["gap_to_isomap"] - row["welch_low_isomap"] == pytest.approx(t975_2 * 2 ** 0.5 * d)
+    assert rows[("Isomap.72.2", "cma")]["welch_low_isomap"] is None   # the reference itself
+    assert rows[("IBP.72", "pgpe")]["welch_low_isomap"] is None
+    # IBP.72 under pgpe against IBP.72 under cma: both runs of pgpe above both of cma's
+    assert row["gap_to_cma"] is None and rows[("IBP.72", "pgpe")]["prob_improvement_cma"] == 1.0
+    # two rank tests against Isomap.72.2 (IBP.72 under cma only) and one against cma: Holm
+    # over a family of one is the p itself
+    assert row["p_holm_isomap"] == row["p_rank_isomap"]
     gap_figure(list(rows.values()))
 
 
 def test_the_gap_interval_is_welchs_on_unequal_runs():
-    from embedrl.report.summary import gap_ci
+    from embedrl.report.stats import gap_ci
     # a: 3 runs, mean 2, sample variance 1; b: 2 runs, mean 0, sample variance 2
     gap, lo, hi = gap_ci([1.0, 2.0, 3.0], [-1.0, 1.0])
     va, vb = 1 / 3, 2 / 2

@@ -17,6 +17,7 @@ import sys
 import time
 
 import pytest
+from budget import scaled
 
 pytest.importorskip("hydra_plugins.hydra_joblib_launcher")
 
@@ -25,7 +26,7 @@ SWEEP = ["-m", "arena=one_obstacle", "embedding=identity", "sensors=3,6", "seed=
          "es.popsize=6", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]
 JOBS = [f"one_obstacle/IBP.{s}/seed{seed}" for s in (3, 6) for seed in (0, 1)]
 FILES = ("metrics.csv", "best_genomes.csv", "fitness.npy")
-KILLS = 20
+KILLS = scaled(20)       # EMBEDRL_EXAMPLES scales it with the other generated counts
 
 
 def _start(folder, cwd):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import reference
 import torch
+from budget import scaled
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -98,9 +99,9 @@ def test_sensor_subset_indices_and_errors():
 
 
 @pytest.mark.parametrize("name", ["collect", "empty", "one_obstacle", "two_obstacles"])
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=scaled(25), deadline=None)
 @given(seed=st.integers(0, 2**31 - 1))
-def test_against_reference_on_random_free_poses(name, seed):
+def test_against_reference_on_random_free_poses(name, seed, tally):
     arena = Arena.load(name)
     poses = random_free_poses(arena, 8, torch.Generator().manual_seed(seed))
     got = cast_sonar(arena, poses[:, :2], poses[:, 2], 72)
@@ -109,6 +110,7 @@ def test_against_reference_on_random_free_poses(name, seed):
         x, y, h = poses[b].double().tolist()
         want = reference.sonar(rects, x, y, h, 72)
         np.testing.assert_allclose(got[b].double().numpy(), want, atol=1e-4)
+    tally["sonar: random free poses x 72 sensors in the four arenas"] += len(poses) * 72
 
 
 def test_float64_and_batch_independence():

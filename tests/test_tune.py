@@ -105,7 +105,7 @@ def _last_has_params(db):
 
 
 @pytest.mark.slow
-def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path):
+def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path, tally):
     args = ["hydra/sweeper=optuna_resumable", "hydra.sweeper.n_trials=3",
             "hydra.sweeper.sampler.seed=1", "es.sigma0=interval(0.1,0.4)", "max_evals=28"]
     cmd = [sys.executable, "-m", "embedrl", "-m", *args, *SMALL, f"hydra.sweep.dir={tmp_path}"]
@@ -139,6 +139,7 @@ def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path):
     assert interrupted[0] in [v for n, s, v in params if s == "COMPLETE"]   # run again
     # 3 trials, and the interrupted run's folder if Hydra had made it before the kill
     assert 3 <= len(trial_folders(tmp_path)) <= 4
+    tally["tune: Optuna studies killed mid-trial that kept their finished trials"] += 1
 
 
 def test_the_study_report_draws_optunas_figures(tmp_path):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import math
 import sys
 from pathlib import Path
 
@@ -114,18 +113,13 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
     for job in tqdm(jobs, desc=f"faults={kind}", unit="job", disable=not sys.stderr.isatty()):
         rows += evaluate_job(job, levels, draws)
     path = folder / "robustness.csv"
-    merged = _merge(_read(path), rows)
+    merged = _merge(read_rows(path), rows)
     _write(path, merged)
-    figure = folder / f"robustness_{kind}.png"
-    from embedrl.report.draw import save
-    these = [r for r in merged if r["kind"] == kind]
-    save(robustness_figure(these, kind), figure)
-    table = folder / f"robustness_{kind}.md"
-    table.write_text(summary_table(these, kind))
-    return [path, figure, table]
+    return [path, *write_reports(merged, kind, folder, f"robustness_{kind}")]
 
 
-def _read(path: Path) -> list[dict]:
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a ``robustness.csv`` (none where there is no file)."""
     if not path.is_file():
         return []
     with open(path, newline="") as f:
@@ -148,18 +142,20 @@ def _write(path: Path, rows: list[dict]) -> None:
     atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())
 
 
-def summarise(rows: list[dict]) -> dict[tuple[str, str, float], tuple[float, float, int]]:
-    """(arena, method, level) -> (mean fitness over runs, 95 % half-width, runs)."""
-    from scipy import stats
+def summarise(rows: list[dict]) -> dict[tuple[str, str, float], dict]:
+    """(arena, method, level) -> the runs' fitness at that level: ``mean``, its percentile
+    bootstrap 95 % interval (``boot_low``, ``boot_high``), ``median``, ``runs`` and the
+    values themselves (``fitness``, in run order)."""
+    from embedrl.report import stats
     groups: dict = {}
-    for r in rows:
+    for r in sorted(rows, key=lambda r: r["run"]):
         groups.setdefault((r["arena"], r["method"], r["level"]), []).append(r["fitness"])
     out = {}
     for k, values in groups.items():
         v = np.asarray(values)
-        half = float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v))) \
-            if len(v) > 1 else 0.0
-        out[k] = (float(v.mean()), half, len(v))
+        low, high = stats.boot_mean_ci(v)
+        out[k] = {"mean": float(v.mean()), "boot_low": low, "boot_high": high,
+                  "median": float(np.median(v)), "runs": len(v), "fitness": v}
     return out
 
 
@@ -174,31 +170,109 @@ def half_level(levels, means) -> float | None:
     return None
 
 
-def summary_table(rows: list[dict], kind: str) -> str:
-    """Markdown: per arena and method, the mean fitness over runs (95 % interval) at each
-    level, and the level at which it falls to half its value at the lowest level."""
+SUMMARY_COLUMNS = ["arena", "method", "kind", "level", "runs", "mean", "boot_low", "boot_high",
+                   "median", "kept", "half_at"]
+CONTRAST_COLUMNS = ["arena", "method", "against", "kind", "level", "runs", "against_runs",
+                    "gap", "welch_low", "welch_high", "p_rank", "p_holm", "prob_improvement",
+                    "pi_low", "pi_high"]
+P_FORMATS = {"p_rank": ".4g", "p_holm": ".4g", "half_at": ".4g"}
+
+
+def summary_rows(rows: list[dict], kind: str) -> list[dict]:
+    """Per arena, method and level: the runs' mean fitness with its bootstrap interval, the
+    median, the share of the mean at the lowest level it keeps (``kept``) and the level at
+    which the mean falls to half that (``half_at``, on the method's first row; missing
+    where it does not by the highest level)."""
     table = summarise(rows)
     levels = sorted({lv for _, _, lv in table})
-    head = ["arena", "method"] + [f"{kind} {lv:g}" for lv in levels] + ["half at"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out = []
     for arena, method in sorted({(a, m) for a, m, _ in table}):
-        cells, means = [], []
-        for lv in levels:
-            if (arena, method, lv) in table:
-                mean, h, _ = table[(arena, method, lv)]
-                cells.append(f"{mean:.3f} ({mean - h:.3f} to {mean + h:.3f})")
-                means.append(mean)
-            else:
-                cells.append("-")
-        half = half_level(levels, means) if len(means) == len(levels) and means[0] > 0 \
-            else None
-        lines.append(f"| {arena} | {method} | " + " | ".join(cells) +
-                     f" | {'-' if half is None else f'{half:.3g}'} |")
-    return "\n".join(lines) + "\n"
+        mine = [(lv, table[(arena, method, lv)]) for lv in levels if (arena, method, lv) in table]
+        means = [t["mean"] for _, t in mine]
+        whole = len(mine) == len(levels) and means[0] > 0
+        half = half_level(levels, means) if whole else None
+        for i, (lv, t) in enumerate(mine):
+            out.append({"arena": arena, "method": method, "kind": kind, "level": lv,
+                        "runs": t["runs"], "mean": t["mean"], "boot_low": t["boot_low"],
+                        "boot_high": t["boot_high"], "median": t["median"],
+                        "kept": t["mean"] / means[0] if means[0] > 0 else None,
+                        "half_at": half if i == 0 else None})
+    return out
+
+
+def contrast_rows(rows: list[dict], kind: str) -> list[dict]:
+    """Each method with a variant in its name (``IBP.72+noise0.05``) against its base
+    (``IBP.72``) at each level where both have runs: the gap with Welch's interval, the
+    rank test (Holm over the rows), P(variant run > base run) with its interval."""
+    from embedrl.report import stats
+    table = summarise(rows)
+    out = []
+    for (arena, method, level), t in sorted(table.items()):
+        base = method.split("+", 1)[0]
+        if base == method or (arena, base, level) not in table:
+            continue
+        ref = table[(arena, base, level)]
+        out.append({"arena": arena, "method": method, "against": base, "kind": kind,
+                    "level": level, "runs": t["runs"], "against_runs": ref["runs"],
+                    **stats.two_sets(t["fitness"], ref["fitness"])})
+    for row, p in zip(out, stats.holm([r["p_rank"] for r in out]), strict=True):
+        row["p_holm"] = p
+    return out
+
+
+def summary_table(rows: list[dict], kind: str) -> str:
+    """Markdown: per arena and method, the mean fitness over runs (bootstrap 95 % interval)
+    at each level, and the level at which it falls to half its value at the lowest level."""
+    from embedrl.report import tables
+    summary = summary_rows(rows, kind)
+    levels = sorted({r["level"] for r in summary})
+    head = ["arena", "method"] + [f"{kind} {lv:g}" for lv in levels] + ["half at"]
+    cells = []
+    for arena, method in sorted({(r["arena"], r["method"]) for r in summary}):
+        mine = {r["level"]: r for r in summary if (r["arena"], r["method"]) == (arena, method)}
+        first = mine[min(mine)]
+        cells.append([arena, method] + [
+            tables.interval(mine[lv]["mean"], mine[lv]["boot_low"], mine[lv]["boot_high"])
+            if lv in mine else tables.MISSING_MD for lv in levels]
+            + [tables.num(first["half_at"], ".3g")])
+    return tables.markdown(head, cells)
+
+
+def contrast_table(rows: list[dict], kind: str) -> str:
+    from embedrl.report import tables
+    return tables.markdown(
+        ["arena", "method", "against", f"{kind}", "difference (Welch 95%)",
+         "P(method > against) (95%)", "rank p (Holm)"],
+        [[r["arena"], r["method"], r["against"], f"{r['level']:g}",
+          tables.interval(r["gap"], r["welch_low"], r["welch_high"], "+.3f"),
+          tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
+          tables.pvalue(r["p_holm"])] for r in contrast_rows(rows, kind)])
+
+
+def write_reports(rows: list[dict], kind: str, folder: Path, stem: str) -> list[Path]:
+    """``<stem>.md`` / ``<stem>_summary.csv`` (the summary), ``<stem>.png`` (the figure) and,
+    where methods have variants, ``<stem>_contrasts.csv`` / ``.md``, into ``folder``."""
+    from embedrl.report import tables
+    from embedrl.report.draw import save
+    these = [r for r in rows if r["kind"] == kind]
+    if not these:
+        raise UserError(f"no row of faults={kind} to report")
+    written = [folder / f"{stem}.png", folder / f"{stem}.md", folder / f"{stem}_summary.csv"]
+    save(robustness_figure(these, kind), written[0])
+    written[1].write_text(summary_table(these, kind))
+    written[2].write_text(tables.write_csv(summary_rows(these, kind), SUMMARY_COLUMNS,
+                                           P_FORMATS))
+    contrasts = contrast_rows(these, kind)
+    if contrasts:
+        written += [folder / f"{stem}_contrasts.csv", folder / f"{stem}_contrasts.md"]
+        written[3].write_text(tables.write_csv(contrasts, CONTRAST_COLUMNS, P_FORMATS))
+        written[4].write_text(contrast_table(these, kind))
+    return written
 
 
 def robustness_figure(rows: list[dict], kind: str):
-    """Fitness against level, a line per method with its 95 % band, a panel per arena; with
+    """Fitness against level, a line per method with its bootstrap 95 % band, a panel per
+    arena; with
     more than eight methods, a row of panels per family (IBP, Isomap, ...) keeps it legible."""
     import matplotlib.pyplot as plt
     table = summarise(rows)
@@ -217,17 +291,18 @@ def robustness_figure(rows: list[dict], kind: str):
             colours = plt.get_cmap("tab10" if len(these) <= 10 else "tab20").colors
             for i, method in enumerate(these):
                 colour = colours[i % len(colours)]
-                pts = sorted((lv, *table[(a, m, lv)][:2]) for a, m, lv in table
+                pts = sorted((lv, table[(a, m, lv)]["mean"], table[(a, m, lv)]["boot_low"],
+                              table[(a, m, lv)]["boot_high"]) for a, m, lv in table
                              if a == arena and m == method)
                 if not pts:
                     continue
-                x, y, h = (np.array(c) for c in zip(*pts, strict=True))
+                x, y, lo, hi = (np.array(c) for c in zip(*pts, strict=True))
                 ax.plot(x, y, marker="o", ms=3, label=method, color=colour)
-                ax.fill_between(x, y - h, y + h, color=colour, alpha=0.12)
+                ax.fill_between(x, lo, hi, color=colour, alpha=0.12)
             ax.set_title(f"{arena}: {fam + ' ' if fam else ''}best genomes under {kind}")
             ax.set_xlabel(label)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=2, loc="best")
-        row[0].set_ylabel("fitness (mean over runs, 95 % band)")
+        row[0].set_ylabel("fitness (mean over runs, bootstrap 95 % band)")
     fig.tight_layout()
     return fig

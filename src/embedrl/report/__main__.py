@@ -3,8 +3,14 @@
 Writes into ``FOLDER/report/`` (or ``--out``): ``curves_<arena>.png`` (the paper's
 Figures 9 to 11), ``summary.csv`` and ``summary.md``, ``embeddings/`` (Figure 7 for each
 embedding, sensor count and dim), ``trajectories/`` (each condition's best policy),
-``contrasts.csv`` (the paper's findings as gaps between sets of its conditions, where the
-folder holds them: ``findings.py``) and ``report.md`` with all of them.  A sweep still
+``contrasts.csv`` (the paper's findings tested as contrasts between sets of its conditions,
+with a verdict each, where the folder holds them: ``findings.py``), ``km_<arena>.png`` and
+``profiles_<arena>.png`` (Kaplan-Meier curves of the evaluations to the first 5 of 5 and
+performance profiles of the final fitness, for the sets the findings compare:
+``distributions.py``) and ``report.md`` with all of them.  ``--evals N`` reports every run
+cut at the first generation that reaches N evaluations (an earlier round of a grid
+continued since): tables, curves and the distributions, no best policies or embeddings
+(those are of the runs' ends).  A sweep still
 running, or with failed jobs, is reported on what has finished, and the report says what
 is missing.
 """
@@ -22,6 +28,8 @@ from embedrl.report import findings
 from embedrl.report.collect_runs import expected_jobs, find_jobs
 from embedrl.report.curves import arena_figure
 from embedrl.report.draw import save
+from embedrl.report.embedding_plot import embedding_pictures
+from embedrl.report.select import cut
 from embedrl.report.summary import summary_rows, to_csv, to_markdown
 
 
@@ -33,8 +41,13 @@ def main(argv: list[str]) -> None:
                          "(results/rl results/paper: PPO's curves beside CMA-ES's)")
     ap.add_argument("--out", type=Path, help="where to write (default FIRST_FOLDER/report)")
     ap.add_argument("--no-embeddings", action="store_true",
-                    help="skip the embedding pictures (they refit from the cache)")
+                    help="draw no embedding pictures (they refit from the cache); those "
+                         "in the folder are kept")
+    ap.add_argument("--evals", type=int, metavar="N",
+                    help="cut every run at the first generation reaching N evaluations")
     args = ap.parse_args(argv)
+    if args.evals is not None and args.evals < 1:
+        raise UserError(f"--evals {args.evals}: expected a budget >= 1")
     for folder in args.folders:
         if not folder.is_dir():
             raise UserError(f"{folder} is not a folder: give a run folder (outputs/...) or a "
@@ -46,14 +59,19 @@ def main(argv: list[str]) -> None:
         raise UserError(f"no experiment found under {' '.join(map(str, args.folders))} "
                         "(looked for config.yaml written by python -m embedrl)")
     out.mkdir(parents=True, exist_ok=True)
-    _clear_earlier_pictures(out, embeddings=not args.no_embeddings)
+    cut_short = args.evals is not None
+    _clear_earlier_pictures(out, embeddings=not (args.no_embeddings or cut_short))
     done = [j for j in jobs if j.metrics]
+    if cut_short:
+        done = [cut(j, args.evals) for j in done]
     rows = summary_rows(done)
     (out / "summary.csv").write_text(to_csv(rows))
     table = to_markdown(rows)
     (out / "summary.md").write_text(table)
 
-    lines = [f"# embedrl report: {', '.join(map(str, args.folders))}", ""]
+    title = ', '.join(map(str, args.folders))
+    lines = [f"# embedrl report: {title}"
+             + (f", cut at {args.evals} evaluations" if cut_short else ""), ""]
     for arena in sorted({j.arena for j in done}):
         name = f"curves_{arena}.png"
         save(arena_figure(arena, done), out / name)
@@ -64,6 +82,7 @@ def main(argv: list[str]) -> None:
     if contrasts:
         (out / "contrasts.csv").write_text(findings.to_csv(contrasts))
         lines += ["## The paper's findings as contrasts", "", findings.to_markdown(contrasts)]
+        lines += _distribution_pictures(done, out)
 
     problems = [p for f in args.folders
                 for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)])]
@@ -72,7 +91,7 @@ def main(argv: list[str]) -> None:
 
     traj = out / "trajectories"
     shown = []
-    for j in done:
+    for j in [] if cut_short else done:
         src = j.path / "trajectories.png"
         dst = traj / (re.sub(r"[^\w.=-]+", "_", f"{j.arena}_{j.label}").strip("_") + ".png")
         traj.mkdir(exist_ok=True)
@@ -83,8 +102,9 @@ def main(argv: list[str]) -> None:
         shown.append(f"![{j.arena} {j.label}](trajectories/{dst.name})")
     if shown:
         lines += ["## Best policies", ""] + shown + [""]
-    if not args.no_embeddings:
-        pictures = _embedding_pictures(done, out / "embeddings")
+    if not cut_short:      # --no-embeddings: those an earlier report drew are kept, and shown
+        pictures = (sorted((out / "embeddings").glob("*.png")) if args.no_embeddings
+                    else embedding_pictures(done, out / "embeddings"))
         if pictures:
             lines += ["## Embeddings", ""] + [f"![{p.stem}](embeddings/{p.name})"
                                                for p in pictures] + [""]
@@ -98,11 +118,27 @@ def main(argv: list[str]) -> None:
 def _clear_earlier_pictures(out: Path, embeddings: bool) -> None:
     """A report written again into its folder must not keep the pictures of jobs that are
     gone: remove the PNGs an earlier report wrote there, and nothing else."""
-    stale = [*out.glob("curves_*.png"), *(out / "trajectories").glob("*.png")]
+    stale = [*out.glob("curves_*.png"), *out.glob("km_*.png"), *out.glob("profiles_*.png"),
+             *(out / "trajectories").glob("*.png")]
     if embeddings:
         stale += (out / "embeddings").glob("*.png")
     for picture in stale:
         picture.unlink()
+
+
+def _distribution_pictures(jobs, out: Path) -> list[str]:
+    """Kaplan-Meier curves and performance profiles of each arena's findings' sets."""
+    from embedrl.report import distributions
+    lines = []
+    for arena in sorted({j.arena for j in jobs}):
+        pools = distributions.arena_pools(jobs, arena)
+        if not pools:
+            continue
+        save(distributions.km_figure(arena, pools), out / f"km_{arena}.png")
+        save(distributions.profile_figure(arena, pools), out / f"profiles_{arena}.png")
+        lines += [f"![{arena} time to 5 of 5](km_{arena}.png)",
+                  f"![{arena} performance profiles](profiles_{arena}.png)", ""]
+    return ["## The findings' sets: time to 5 of 5, and final fitness", "", *lines] if lines else []
 
 
 def _problems(folder: Path, jobs) -> list[str]:
@@ -136,34 +172,6 @@ def _draw_best_policy(job, path: Path) -> bool:
     save(best_policy_figure(ev, condition.arena, condition.physics, condition.policy, genome,
                             f"{job.method} in '{job.arena}'", run), path)
     return True
-
-
-def _embedding_pictures(jobs, folder: Path) -> list[Path]:
-    from omegaconf import OmegaConf
-
-    from embedrl.embedding.collect import collect_readings, readings_for
-    from embedrl.embedding.fitted import fit_cached
-    from embedrl.embedding.measures import measures_for
-    from embedrl.embedding.registry import instantiate
-    from embedrl.embedding.stage import physics_of
-    from embedrl.report.embedding_plot import embedding_figure
-
-    made, seen = [], set()
-    for j in jobs:
-        if j.dim is None or j.family.startswith("PPO.") or (j.family, j.sensors, j.dim) in seen:
-            continue
-        seen.add((j.family, j.sensors, j.dim))
-        cfg = OmegaConf.create(j.config)
-        readings72 = collect_readings(cfg.collect, physics_of(cfg))
-        readings = readings_for(readings72, j.sensors)
-        emb = fit_cached(instantiate(OmegaConf.to_container(cfg.embedding), str(j.path)),
-                         readings)
-        path = folder / f"{j.family}.{j.sensors}.{j.dim}.png"
-        title = f"{j.family}.{j.sensors}.{j.dim}: images of the collected readings"
-        save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
-                              getattr(emb, "loss_curve_", None)), path)
-        made.append(path)
-    return made
 
 
 if __name__ == "__main__":

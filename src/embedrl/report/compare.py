@@ -10,13 +10,16 @@ not counted, as CMA-ES's fitness is its only measurement).  CMA-ES's robot-steps
 and counts them); the runs it counted are the CMA-ES curve on that axis.
 
 A run's best fitness so far is a step function of what it has spent; the mean over runs, with
-its 95 % t-interval, is taken at each point of a common grid where every run has a value.
+its percentile bootstrap 95 % band, is taken at each point of a common grid where every run
+has a value.
 
 Writes ``compare_<arena>.png`` (a column per input; episodes on top, robot-steps below) and
 ``compare.md`` / ``compare.csv``: per arena and input, each learner's best so far at the
 budget both reached (PPO's fewest episodes, or robot-steps, over its runs), with intervals,
 the runs that found a policy reaching all five goals and the median spent to get there; and
-for PPO the difference each reduction makes against the raw sonars of the same learner.
+for PPO the difference each reduction makes against the raw sonars of the same learner
+(Welch's interval, the rank test with Holm's adjustment over the file, the probability of
+improvement with its interval).
 """
 
 from __future__ import annotations
@@ -27,11 +30,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
-from embedrl.cache import csv_text
 from embedrl.config import UserError, run_cli
-from embedrl.report.summary import mean_ci
+from embedrl.report import stats, tables
 
 AXES = ("episodes", "robot_steps")
 LEARNER_COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red"}
@@ -121,10 +122,12 @@ def pair_jobs(rl_folder: Path, es_folder: Path) -> list[tuple[Runs, Runs]]:
 
 
 def curve(runs: Runs, axis: str, grid: np.ndarray) -> np.ndarray:
-    """[len(grid), 3] mean, low, high over runs of best so far on ``grid``."""
+    """[len(grid), 3] mean, low, high over runs of best so far on ``grid`` (the mean's
+    percentile bootstrap band)."""
     ys = np.stack([value_at(x, y, grid) for x, y in zip(runs.x[axis], runs.best[axis],
                                                          strict=True)])
-    return np.array([mean_ci(ys[:, i]) for i in range(len(grid))])
+    low, high = stats.boot_band(ys)
+    return np.stack([ys.mean(axis=0), low, high], axis=1)
 
 
 def budget_row(es: Runs, ppo: Runs, axis: str) -> dict | None:
@@ -141,7 +144,8 @@ def budget_row(es: Runs, ppo: Runs, axis: str) -> dict | None:
         # a CMA-ES run whose first generation is not over at the budget has no policy yet:
         # the mean is over the runs that have one, and "runs" says how many of how many
         have = values[~np.isnan(values)]
-        m, lo, hi = mean_ci(have) if have.size else (np.nan, np.nan, np.nan)
+        m, (lo, hi) = (float(have.mean()), stats.boot_mean_ci(have)) if have.size else (
+            np.nan, (np.nan, np.nan))
         spent = np.array([first_full(x, g) for x, g in zip(runs.x[axis], runs.goals[axis],
                                                            strict=True)])
         key = runs.learner.lower().replace("-", "")
@@ -153,8 +157,9 @@ def budget_row(es: Runs, ppo: Runs, axis: str) -> dict | None:
 
 
 def reduction_rows(pairs: list[tuple[Runs, Runs]]) -> list[dict]:
-    """PPO with each input minus PPO with the most raw sonars, per arena, at the end of both
-    (Welch's 95 % interval)."""
+    """PPO with each input against PPO with the most raw sonars, per arena, at the end of
+    both: the gap with Welch's 95 % interval, the rank test (Holm over the rows), and the
+    probability of improvement with its interval."""
     out = []
     for arena in sorted({p.arena for _, p in pairs}):
         ppo = {p.method: p for _, p in pairs if p.arena == arena}
@@ -167,14 +172,15 @@ def reduction_rows(pairs: list[tuple[Runs, Runs]]) -> list[dict]:
             if m == ref:
                 continue
             finals = np.array([y[-1] for y in runs.best["episodes"]])
-            d = finals.mean() - base.mean()
-            lo = hi = np.nan
-            if len(finals) > 1 and len(base) > 1:
-                ci = stats.ttest_ind(finals, base, equal_var=False).confidence_interval(0.95)
-                lo, hi = float(ci.low), float(ci.high)
             out.append({"arena": arena, "method": f"PPO.{m}", "minus": f"PPO.{ref}",
-                        "difference": float(d), "low": lo, "high": hi})
+                        **stats.two_sets(finals, base)})
+    for row, p in zip(out, stats.holm([r["p_rank"] for r in out]), strict=True):
+        row["p_holm"] = p
     return out
+
+
+REDUCTION_COLUMNS = ["arena", "method", "minus", "gap", "welch_low", "welch_high", "p_rank",
+                     "p_holm", "prob_improvement", "pi_low", "pi_high"]
 
 
 def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
@@ -216,8 +222,8 @@ def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
             for k in range(1, 6):
                 ax.axhline(0.1 * k, color="0.9", linewidth=0.5, zorder=0)
             ax.legend(fontsize=7, loc="lower right")
-    fig.suptitle(f"'{arena}': PPO and CMA-ES on the same inputs, mean over runs with 95% band",
-                 fontsize=10)
+    fig.suptitle(f"'{arena}': PPO and CMA-ES on the same inputs, mean over runs with a "
+                 "bootstrap 95% band", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -226,11 +232,9 @@ def _table(rows: list[dict], columns: list[str]) -> str:
     def cell(v):
         if isinstance(v, float) and np.isnan(v):
             return "no generation yet"
-        return f"{v:.3f}" if isinstance(v, float) and abs(v) < 10 else (
-            f"{v:,.0f}" if isinstance(v, float) else str(v))
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    lines += ["| " + " | ".join(cell(r.get(c, "")) for c in columns) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
+        return tables.num(v, ".3f" if abs(v) < 10 else ",.0f") if isinstance(v, float) else (
+            tables.MISSING_MD if v is None else str(v))
+    return tables.markdown(columns, [[cell(r.get(c)) for c in columns] for r in rows])
 
 
 READABLE = ["arena", "input", "at", "CMA-ES best so far", "CMA-ES all five goals",
@@ -279,19 +283,30 @@ def main(argv: list[str]) -> None:
     columns = ["arena", "method", "axis", "budget"] + [
         f"{k}_{c}" for k in ("cmaes", "ppo")
         for c in ("runs", "mean", "low", "high", "full", "to_full_median")]
-    (out / "compare.csv").write_text(csv_text(budgets, columns))
+    (out / "compare.csv").write_text(tables.write_csv(budgets, columns, {
+        "budget": ".0f", "cmaes_to_full_median": ".0f", "ppo_to_full_median": ".0f"}))
+    (out / "reductions.csv").write_text(tables.write_csv(reductions, REDUCTION_COLUMNS, {
+        "p_rank": ".4g", "p_holm": ".4g"}))
     md = ["# PPO beside CMA-ES", "",
           "Best fitness so far at the budget both learners reached (PPO's smallest spend over "
-          "its runs): the mean and 95 % t-interval over the runs that have a policy by then "
+          "its runs): the mean and its bootstrap 95 % interval over the runs that have a "
+          "policy by then "
           "(a CMA-ES run has none before its first generation ends; `[k/n]` says how many "
           "have one when not all do). *All five goals*: the runs whose policy reached them "
           "within the budget, and the median, over all of a learner's runs, of what it had "
           "spent when it first did (inf: fewer than half did, within what was run or "
           "counted).", "", _table([_readable(r) for r in budgets], READABLE),
           "## What the reduction does for PPO", "",
-          "Final best fitness so far, PPO with each input minus PPO with the most raw sonars "
-          "(Welch 95 % interval).", "",
-          _table(reductions, ["arena", "method", "minus", "difference", "low", "high"])]
+          "Final best fitness so far, PPO with each input against PPO with the most raw "
+          "sonars: the difference of the means (Welch 95 % interval), P(input's run > raw "
+          "run) with its bootstrap interval, the rank test's p with Holm's adjustment over "
+          "the rows (`reductions.csv`).", "",
+          tables.markdown(["arena", "method", "against", "difference (Welch 95%)",
+                           "P(> against) (95%)", "rank p (Holm)"], [[
+              r["arena"], r["method"], r["minus"],
+              tables.interval(r["gap"], r["welch_low"], r["welch_high"], "+.3f"),
+              tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
+              tables.pvalue(r["p_holm"])] for r in reductions])]
     md += [f"![{a}](compare_{a}.png)\n" for a in arenas]
     (out / "compare.md").write_text("\n".join(md))
     print(_table(budgets, ["arena", "method", "axis", "budget", "cmaes_mean", "ppo_mean",

@@ -1,8 +1,9 @@
 """Learning curves laid out like the paper's Figures 9 to 11: one figure per arena; a panel
 for no reduction on top (and one for evolved sensor directions, ``Alloc.k``, where a sweep
 has them), then one column per reduction (Isomap, Kernel PCA, plugins) and one row per
-dimension; one line per sensor count, the mean over runs with a 95 % band, dashed for an
-embedding refitted online with alignment (``+align``) and dotted without (``+raw``)."""
+dimension; one line per sensor count, the mean over runs with its 95 % percentile bootstrap
+band (runs resampled: ``stats.boot_band``), dashed for an embedding refitted online with
+alignment (``+align``) and dotted without (``+raw``)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from embedrl.report.collect_runs import Job
-from embedrl.report.summary import mean_ci
+from embedrl.report.stats import boot_band
 
 FAMILY_ORDER = {"Isomap": 0, "KernelPCA": 1}
 UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (Alloc)",
@@ -21,13 +22,14 @@ SENSOR_COLORS = {72: "tab:blue", 24: "tab:orange", 12: "tab:green", 6: "tab:red"
 
 
 def curve(job: Job) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """evaluations, mean, low, high of best_so_far over the job's runs (common length)."""
+    """evaluations, mean, low, high of best_so_far over the job's runs (common length):
+    the mean and its percentile bootstrap 95 % band."""
     cols = list(job.metrics.values())
     n = min(len(c["best_so_far"]) for c in cols)
     x = cols[0]["evaluations"][:n]
     ys = np.stack([c["best_so_far"][:n] for c in cols])
-    stats = np.array([mean_ci(ys[:, i]) for i in range(n)])
-    return x, stats[:, 0], stats[:, 1], stats[:, 2]
+    low, high = boot_band(ys)
+    return x, ys.mean(axis=0), low, high
 
 
 def arena_figure(arena: str, jobs: list[Job], max_columns: int | None = None):
@@ -80,6 +82,7 @@ def arena_figure(arena: str, jobs: list[Job], max_columns: int | None = None):
         else:
             ax.text(0.5, 0.5, "no runs", ha="center", va="center", transform=ax.transAxes,
                     color="0.5")
-    fig.suptitle(f"'{arena}': best fitness so far, mean over runs with 95% band", fontsize=11)
+    fig.suptitle(f"'{arena}': best fitness so far, mean over runs with a bootstrap 95% band",
+                 fontsize=11)
     fig.tight_layout()
     return fig

@@ -70,3 +70,31 @@ def render_embedding(cfg, out: Path | None = None) -> Path:
     save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
                           getattr(emb, "loss_curve_", None)), path)
     return path
+
+
+def embedding_pictures(jobs, folder: Path) -> list[Path]:
+    """Figure 7 for each (family, sensors, dim) of ``jobs`` that reduces, refitted from
+    the cache (or fitted anew), into ``folder``; the paths written."""
+    from omegaconf import OmegaConf
+
+    from embedrl.embedding.collect import readings_for
+    from embedrl.embedding.fitted import fit_cached
+    from embedrl.embedding.measures import measures_for
+    from embedrl.embedding.registry import instantiate
+
+    made, seen = [], set()
+    for j in jobs:
+        if j.dim is None or j.family.startswith("PPO.") or (j.family, j.sensors, j.dim) in seen:
+            continue
+        seen.add((j.family, j.sensors, j.dim))
+        cfg = OmegaConf.create(j.config)
+        readings72 = collect_readings(cfg.collect, physics_of(cfg))
+        readings = readings_for(readings72, j.sensors)
+        emb = fit_cached(instantiate(OmegaConf.to_container(cfg.embedding), str(j.path)),
+                         readings)
+        path = folder / f"{j.family}.{j.sensors}.{j.dim}.png"
+        title = f"{j.family}.{j.sensors}.{j.dim}: images of the collected readings"
+        save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
+                              getattr(emb, "loss_curve_", None)), path)
+        made.append(path)
+    return made

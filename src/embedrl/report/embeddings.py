@@ -6,68 +6,61 @@ obstacle arenas, is cut at the same budget (``--evals``, default 250: the genera
 reach it) so that the paper grid's Isomap and Kernel PCA jobs, further on, stand beside
 the experiment's at equal evaluations.  Writes:
 
-- ``curves_<arena>.png``: best so far against evaluations, mean of the runs with 95 % bands;
-- ``summary.csv`` / ``summary.md``: final fitness with its 95 % interval, successes, and
-  the measures of each fit (``embedding/measures.py``: trustworthiness, continuity,
+- ``curves_<arena>.png``: best so far against evaluations, mean of the runs with bootstrap
+  95 % bands;
+- ``summary.csv`` / ``summary.md``: the summary's columns (``report/summary.py``) and the
+  measures of each fit (``embedding/measures.py``: trustworthiness, continuity,
   reconstruction error, fit time, native map against the translation);
-- ``fitness_vs_trustworthiness.png``: a point per condition, both arenas;
+- ``families.csv`` / ``families.md``: each embedding's runs pooled over its conditions (the
+  two arenas, 72 and 24 sonars): the summary's columns, and against Isomap's pooled runs
+  (the paper's) the rank test with Holm's adjustment over the file and the probability of
+  improvement with its interval;
+- ``fitness_vs_trustworthiness.png`` and ``correlation.csv``: a point per condition, both
+  arenas, with Spearman's rank correlation of final fitness and each measure, and its
+  p-value, over every condition and over those of each family left out in turn;
 - ``embeddings/``: each embedding's picture (the paper's Figure 7) with its measures;
 - where a folder holds ``+native`` jobs (the embedding's own out-of-sample map instead of
-  the translation): ``native.csv`` / ``native.md``, each beside its ``line`` job with the
-  gap's Welch interval, and ``native_vs_line.png``.  summary.csv keeps the ``line`` jobs
-  (the comparison's conditions).
+  the translation): ``native.csv`` / ``native.md``, each beside its ``line`` job: the gap
+  with Welch's interval, the rank test (Holm over the file), the probability that a native
+  run ends above a line run with its interval; and ``native_vs_line.png``.  summary.csv
+  keeps the ``line`` jobs (the comparison's conditions).
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from embedrl.cache import csv_text
 from embedrl.config import UserError, run_cli
+from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
+from embedrl.report.select import comparison_args, first_of_each
+from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
+from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 
 ARENAS = ("one_obstacle", "two_obstacles")
 SENSORS = (72, 24)
 MEASURES = ("trustworthiness", "continuity", "reconstruction_mse", "fit_seconds",
             "native_gap_mean", "native_gap_p95")
-COLUMNS = ["arena", "method", "family", "sensors", "projection", "runs", "evaluations",
-           "final_mean", "ci95_low", "ci95_high", "success_rate", "runs_full_success",
-           "evals_to_full_success_median", *MEASURES, "status", "source"]
-
-
-def cut(job: Job, evals: int) -> Job:
-    """``job`` with each run's rows up to the first generation reaching ``evals``."""
-    metrics = {}
-    for run, cols in job.metrics.items():
-        reached = np.flatnonzero(cols["evaluations"] >= evals)
-        end = int(reached[0]) + 1 if reached.size else len(cols["evaluations"])
-        metrics[run] = {k: v[:end] for k, v in cols.items()}
-    short = Job(job.path, job.arena, job.method, job.family, job.sensors, job.dim,
-                min(job.max_evals, evals), job.config, metrics, job.status, job.note, job.label)
-    reached_all = all(c["evaluations"][-1] >= evals for c in metrics.values())
-    short.status = "finished" if reached_all and metrics else "running"
-    return short
+COLUMNS = ["arena", "method", "family", "sensors", "projection",
+           *[c for c in SUMMARY_COLUMNS if c not in ("arena", "method", "status")],
+           *MEASURES, "status", "source"]
+FORMATS = {**SUMMARY_FORMATS, "reconstruction_mse": ".6g"}
 
 
 def chosen(jobs: list[Job], evals: int) -> list[Job]:
     """The jobs of the comparison, cut at ``evals``; where two folders hold one condition,
     the first folder's job is kept."""
-    out, seen = [], set()
-    for j in jobs:
-        if (j.arena not in ARENAS or j.dim != 2 or j.sensors not in SENSORS or not j.metrics
+    def condition(j: Job):
+        if (j.arena not in ARENAS or j.dim != 2 or j.sensors not in SENSORS
                 or j.family.startswith(("PPO", "IBP", "Alloc"))
                 or "+" in j.method.replace("+native", "")):
-            continue
-        if (j.arena, j.method) in seen:
-            continue
-        seen.add((j.arena, j.method))
-        out.append(cut(j, evals))
-    return out
+            return None
+        return j.arena, j.method
+    return first_of_each(jobs, condition, evals)
 
 
 def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
@@ -89,9 +82,10 @@ def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
 
 
 NATIVE_COLUMNS = ["arena", "method", "runs_line", "runs_native", "evaluations",
-                  "line_mean", "line_ci95_low", "line_ci95_high", "native_mean",
-                  "native_ci95_low", "native_ci95_high", "gap", "gap_ci95_low",
-                  "gap_ci95_high", "line_runs_full_success", "native_runs_full_success"]
+                  "line_mean", "line_boot_low", "line_boot_high", "native_mean",
+                  "native_boot_low", "native_boot_high", "gap", "welch_low", "welch_high",
+                  "p_rank", "p_holm", "prob_improvement", "pi_low", "pi_high",
+                  "line_runs_full_success", "native_runs_full_success"]
 
 
 def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
@@ -104,37 +98,102 @@ def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
 
 
 def native_rows(pairs: list[tuple[Job, Job]]) -> list[dict]:
-    """Final fitness of each pair and native minus line, with Welch's 95 % interval."""
-    from embedrl.report.summary import finals_of, gap_ci, row_of
+    """Final fitness of each pair and native against line: the gap with Welch's interval,
+    the rank test (Holm over the pairs), P(native run > line run) with its interval."""
+    from embedrl.report.summary import finals_of, row_of
 
     rows = []
     for line, native in pairs:
-        gap, glo, ghi = gap_ci(finals_of(native), finals_of(line))
-        row = {"arena": line.arena, "method": line.label, "gap": gap, "gap_ci95_low": glo,
-               "gap_ci95_high": ghi}
+        row = {"arena": line.arena, "method": line.label,
+               **stats.two_sets(finals_of(native), finals_of(line))}
         on = {"line": row_of(line), "native": row_of(native)}
         row["evaluations"] = min(r["evaluations"] for r in on.values())
         for side, r in on.items():
             row.update({f"runs_{side}": r["runs"], f"{side}_mean": r["final_mean"],
-                        f"{side}_ci95_low": r["ci95_low"], f"{side}_ci95_high": r["ci95_high"],
+                        f"{side}_boot_low": r["boot_low"], f"{side}_boot_high": r["boot_high"],
                         f"{side}_runs_full_success": r["runs_full_success"]})
         rows.append(row)
+    for row, p in zip(rows, stats.holm([r["p_rank"] for r in rows]), strict=True):
+        row["p_holm"] = p
     return rows
 
 
+FAMILY_COLUMNS = ["family", "conditions", "runs", "final_mean", "boot_low", "boot_high",
+                  "median", "iqm", "success_rate", "success_low", "success_high",
+                  "runs_full_success", "ert", "ert_low", "ert_high", "against", "gap",
+                  "welch_low", "welch_high", "p_rank", "p_holm", "prob_improvement", "pi_low",
+                  "pi_high"]
+REFERENCE = "Isomap"
+
+
+def family_rows(jobs: list[Job]) -> list[dict]:
+    """Each family's runs pooled over its conditions, and against Isomap's pooled runs."""
+    from embedrl.report.summary import describe, finals_of, time_to_full
+
+    pooled = {}
+    for family in sorted({j.family for j in jobs}):
+        mine = [j for j in jobs if j.family == family]
+        times = [time_to_full(j) for j in mine]
+        finals = np.concatenate([finals_of(j) for j in mine])
+        reached = np.concatenate([t[1] for t in times])
+        pooled[family] = (len(mine), finals, np.concatenate([t[0] for t in times]), reached)
+    rows = []
+    for family, (n, finals, spent, reached) in pooled.items():
+        row = {"family": family, "conditions": n, **describe(finals, spent, reached),
+               "runs_full_success": f"{int(reached.sum())}/{reached.size}"}
+        if family != REFERENCE and REFERENCE in pooled:
+            row.update(against=REFERENCE, **stats.two_sets(finals, pooled[REFERENCE][1]))
+        rows.append(row)
+    for row, p in zip(rows, stats.holm([r.get("p_rank") for r in rows]), strict=True):
+        row["p_holm"] = p
+    return rows
+
+
+def family_markdown(rows: list[dict]) -> str:
+    from embedrl.report.summary import ert_text, success_text
+    head = ["family", "conditions", "runs", "final fitness, mean (bootstrap 95%)", "median",
+            "runs at 5/5 (Wilson 95%)", "ERT to 5/5", "P(> Isomap) (95%)", "rank p (Holm)"]
+    return tables.markdown(head, [[
+        r["family"], str(r["conditions"]), str(r["runs"]),
+        tables.interval(r["final_mean"], r["boot_low"], r["boot_high"]),
+        tables.num(r["median"]), success_text(r), ert_text(r),
+        tables.interval(r.get("prob_improvement"), r.get("pi_low"), r.get("pi_high"), ".2f"),
+        tables.pvalue(r.get("p_holm"))] for r in rows])
+
+
+CORRELATION_COLUMNS = ["measure", "left_out", "conditions", "spearman", "p"]
+
+
+def correlation_rows(rows: list[dict]) -> list[dict]:
+    """Spearman's rank correlation of final fitness with each measure: over every condition
+    (``left_out`` empty), then without each family's conditions in turn."""
+    from scipy import stats as scipy_stats
+    out = []
+    for measure in ("trustworthiness", "continuity"):
+        for left_out in [None, *sorted({r["family"] for r in rows})]:
+            mine = [r for r in rows if r["family"] != left_out and r[measure] is not None
+                    and not math.isnan(r[measure])]
+            if len(mine) < 3:
+                continue
+            rho = scipy_stats.spearmanr([r[measure] for r in mine],
+                                        [r["final_mean"] for r in mine])
+            out.append({"measure": measure, "left_out": left_out, "conditions": len(mine),
+                        "spearman": float(rho.statistic), "p": float(rho.pvalue)})
+    return out
+
+
 def native_markdown(rows: list[dict]) -> str:
-    head = ["arena", "method", "evals", "line (95% CI)", "native (95% CI)",
-            "native - line (95% CI, Welch)", "runs with 5/5 (line, native)"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        lines.append("| " + " | ".join([
-            r["arena"], r["method"], str(r["evaluations"]),
-            f"{r['line_mean']:.3f} ({r['line_ci95_low']:.3f} to {r['line_ci95_high']:.3f})",
-            f"{r['native_mean']:.3f} ({r['native_ci95_low']:.3f} to "
-            f"{r['native_ci95_high']:.3f})",
-            f"{r['gap']:+.3f} ({r['gap_ci95_low']:+.3f} to {r['gap_ci95_high']:+.3f})",
-            f"{r['line_runs_full_success']}, {r['native_runs_full_success']}"]) + " |")
-    return "\n".join(lines) + "\n"
+    head = ["arena", "method", "evals", "line (bootstrap 95%)", "native (bootstrap 95%)",
+            "native - line (Welch 95%)", "P(native > line) (95%)", "rank p (Holm)",
+            "runs with 5/5 (line, native)"]
+    return tables.markdown(head, [[
+        r["arena"], r["method"], str(r["evaluations"]),
+        tables.interval(r["line_mean"], r["line_boot_low"], r["line_boot_high"]),
+        tables.interval(r["native_mean"], r["native_boot_low"], r["native_boot_high"]),
+        tables.interval(r["gap"], r["welch_low"], r["welch_high"], "+.3f"),
+        tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
+        tables.pvalue(r["p_holm"]),
+        f"{r['line_runs_full_success']}, {r['native_runs_full_success']}"] for r in rows])
 
 
 def native_figure(pairs: list[tuple[Job, Job]]):
@@ -157,7 +216,7 @@ def native_figure(pairs: list[tuple[Job, Job]]):
         ax.set_xlabel("evaluations")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="lower right")
-    axes[0][0].set_ylabel("best fitness so far, mean of runs (95 % CI)")
+    axes[0][0].set_ylabel("best fitness so far, mean of runs (bootstrap 95 %)")
     fig.suptitle("The encoder itself (native) against the paper's translation (line)",
                  fontsize=10)
     fig.tight_layout()
@@ -165,23 +224,17 @@ def native_figure(pairs: list[tuple[Job, Job]]):
 
 
 def to_markdown(rows: list[dict]) -> str:
-    head = ["arena", "method", "runs", "evals", "final fitness (95% CI)", "success rate",
-            "runs with 5/5", "trustworthiness", "continuity", "reconstruction MSE",
-            "fit (s)", "native vs line (mean)"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-
-    def num(v, fmt):
-        return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
-
-    for r in rows:
-        lines.append("| " + " | ".join([
-            r["arena"], r["method"], str(r["runs"]), str(r["evaluations"]),
-            f"{r['final_mean']:.3f} ({r['ci95_low']:.3f} to {r['ci95_high']:.3f})",
-            f"{r['success_rate']:.2f}", r["runs_full_success"],
-            num(r["trustworthiness"], ".3f"), num(r["continuity"], ".3f"),
-            num(r["reconstruction_mse"], ".2e"), num(r["fit_seconds"], ".1f"),
-            num(r["native_gap_mean"], ".3f")]) + " |")
-    return "\n".join(lines) + "\n"
+    from embedrl.report.summary import ert_text, success_text
+    head = ["arena", "method", "runs", "evals", "final fitness, mean (bootstrap 95%)",
+            "median", "runs at 5/5 (Wilson 95%)", "ERT to 5/5", "trustworthiness",
+            "continuity", "reconstruction MSE", "fit (s)", "native vs line (mean)"]
+    return tables.markdown(head, [[
+        r["arena"], r["method"], str(r["runs"]), str(r["evaluations"]),
+        tables.interval(r["final_mean"], r["boot_low"], r["boot_high"]),
+        tables.num(r["median"]), success_text(r), ert_text(r),
+        tables.num(r["trustworthiness"]), tables.num(r["continuity"]),
+        tables.num(r["reconstruction_mse"], ".2e"), tables.num(r["fit_seconds"], ".1f"),
+        tables.num(r["native_gap_mean"])] for r in rows])
 
 
 def scatter_figure(rows: list[dict]):
@@ -196,15 +249,15 @@ def scatter_figure(rows: list[dict]):
         for r in rows:
             marker = "o" if r["arena"] == "one_obstacle" else "s"
             face = colors[r["family"]] if r["sensors"] == 72 else "white"
-            low, high = r["final_mean"] - r["ci95_low"], r["ci95_high"] - r["final_mean"]
+            low, high = r["final_mean"] - r["boot_low"], r["boot_high"] - r["final_mean"]
             ax.errorbar(r[measure], r["final_mean"], yerr=[[low], [high]],
                         fmt=marker, color=colors[r["family"]], mfc=face, ms=7, capsize=2)
         rho = stats.spearmanr([r[measure] for r in rows], [r["final_mean"] for r in rows])
-        ax.set_title(f"Spearman's rank correlation {rho.statistic:+.2f} over {len(rows)} "
-                     "conditions", fontsize=9)
+        ax.set_title(f"Spearman's rank correlation {rho.statistic:+.2f} (p = "
+                     f"{rho.pvalue:.2g}) over {len(rows)} conditions", fontsize=9)
         ax.set_xlabel(f"{measure} of the fit (k = 10)")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("final best fitness, mean of runs (95 % CI)")
+    axes[0].set_ylabel("final best fitness, mean of runs (bootstrap 95 %)")
     handles = [plt.Line2D([], [], color=colors[f], marker="o", ls="", label=f) for f in families]
     handles += [plt.Line2D([], [], color="gray", marker="o", ls="", label="one_obstacle"),
                 plt.Line2D([], [], color="gray", marker="s", ls="", label="two_obstacles"),
@@ -215,25 +268,6 @@ def scatter_figure(rows: list[dict]):
                  fontsize=10)
     fig.tight_layout()
     return fig
-
-
-def comparison_args(argv: list[str], name: str, doc: str) -> argparse.Namespace:
-    """The command line of a comparison at one budget (``python -m embedrl.report.<name>
-    results/<name> results/paper --out docs/<name> [--evals 250]``), checked."""
-    ap = argparse.ArgumentParser(prog=f"python -m embedrl.report.{name}", description=doc,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("folders", type=Path, nargs="+", metavar="folder",
-                    help=f"multirun folders (results/{name} results/paper)")
-    ap.add_argument("--out", type=Path, default=Path(f"docs/{name}"))
-    ap.add_argument("--evals", type=int, default=250, help="the budget every job is cut at")
-    args = ap.parse_args(argv)
-    for folder in args.folders:
-        if not folder.is_dir():
-            raise UserError(f"{folder} is not a folder: give multirun folders such as "
-                            f"results/{name} results/paper")
-    if args.evals < 1:
-        raise UserError(f"--evals {args.evals}: expected a budget >= 1")
-    return args
 
 
 def main(argv: list[str]) -> None:
@@ -250,21 +284,24 @@ def main(argv: list[str]) -> None:
     pairs = native_pairs(jobs)
     jobs = [j for j in jobs if not j.method.endswith("+native")]
     rows = rows_of(jobs, [f.resolve() for f in args.folders])
-    (out / "summary.csv").write_text(csv_text(
-        [{k: (f"{v:.4f}" if isinstance(v, float) and k != "reconstruction_mse" else v)
-          for k, v in r.items()} for r in rows], COLUMNS))
+    (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
     table = to_markdown(rows)
     (out / "summary.md").write_text(table)
     for arena in sorted({j.arena for j in jobs}):
         save(arena_figure(arena, jobs, max_columns=4), out / f"curves_{arena}.png")
     save(scatter_figure(rows), out / "fitness_vs_trustworthiness.png")
-    from embedrl.report.__main__ import _embedding_pictures
-    _embedding_pictures(jobs, out / "embeddings")
+    families = family_rows(jobs)
+    (out / "families.csv").write_text(tables.write_csv(families, FAMILY_COLUMNS, {
+        **SUMMARY_FORMATS, "p_rank": ".4g", "p_holm": ".4g"}))
+    (out / "families.md").write_text(family_markdown(families))
+    (out / "correlation.csv").write_text(tables.write_csv(
+        correlation_rows(rows), CORRELATION_COLUMNS, {"p": ".4g"}))
+    from embedrl.report.embedding_plot import embedding_pictures
+    embedding_pictures(jobs, out / "embeddings")
     if pairs:
         native = native_rows(pairs)
-        (out / "native.csv").write_text(csv_text(
-            [{k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()}
-             for r in native], NATIVE_COLUMNS))
+        (out / "native.csv").write_text(tables.write_csv(native, NATIVE_COLUMNS, {
+            "p_rank": ".4g", "p_holm": ".4g"}))
         (out / "native.md").write_text(native_markdown(native))
         save(native_figure(pairs), out / "native_vs_line.png")
     print(f"wrote {out}: {len(rows)} conditions"

@@ -1,12 +1,26 @@
-"""The paper's three findings (SPEC) as numbers: each put as contrasts between sets of
-conditions of one arena, the gap in final fitness with Welch's 95 % interval and the runs
-that reached 5 of 5 goals counted, with Fisher's exact test on those counts.
+"""The paper's three findings (SPEC) as contrasts between sets of conditions of one arena,
+each tested for what it says, with a verdict.
 
 ``python -m embedrl.report`` writes them as ``contrasts.csv`` (and a table in ``report.md``)
-for the sets its folder holds; ``docs/paper/findings.md`` quotes them.  A set of several
-conditions pools their runs, each run one sample: its mean is the mean over its runs (20
-a condition in the grid, so every condition weighs the same), and the gap's interval is
-Welch's on the two pools.
+for the sets its folder holds; ``docs/paper/findings.md`` reads its verdicts.  A set of
+several conditions pools their runs, each run one sample (20 a condition in the grid, so
+every condition weighs the same).  Per contrast (``report/stats.py`` has the methods):
+
+- ``gap`` (left mean minus right mean) with Welch's interval (``welch_low``/``welch_high``);
+- ``p_rank``: two-sided Mann-Whitney U on the runs' final fitness;
+- ``prob_improvement`` = P(left run > right run) (ties count half), with its stratified
+  bootstrap interval (``pi_low``/``pi_high``);
+- the runs that reached 5 of 5 (``left_full``, ``right_full``), Fisher's exact test on those
+  counts (``fisher_p``, not adjusted), each side's ERT to the first 5 of 5, and ``p_logrank``:
+  the log-rank test of the evaluations to the first 5 of 5, runs that never got there
+  censored at their budget (a claim of one set learning faster is a claim about this);
+- ``p_holm``, ``p_logrank_holm``: Holm's adjustment of ``p_rank``, and of ``p_logrank``,
+  over every row of the file;
+- ``verdict``, at 0.05 on the adjusted p-values, against the direction the finding states
+  (``expect``: left ``below`` or ``above`` right): ``holds`` (final fitness differs that
+  way), ``holds in speed only`` (final fitness does not differ, the time to 5 of 5 does, that
+  way), ``reversed`` / ``reversed in speed`` (the other way), ``not shown`` (neither
+  differs).  A set alone (``every method learns``): ``holds`` where every run reached 5 of 5.
 """
 
 from __future__ import annotations
@@ -14,9 +28,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import stats as scipy_stats
 
-from embedrl.cache import csv_text
+from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job
 from embedrl.report.names import (
     LABELS,
@@ -25,21 +39,28 @@ from embedrl.report.names import (
     PAPER_SENSORS_REDUCED,
     in_paper_grid,
 )
-from embedrl.report.summary import finals_of, full_successes, gap_ci
+from embedrl.report.summary import finals_of, time_to_full
 
-COLUMNS = ["arena", "finding", "left", "right", "left_runs", "right_runs", "left_mean",
-           "right_mean", "gap", "gap_low", "gap_high", "left_full", "right_full", "fisher_p"]
+COLUMNS = ["arena", "finding", "left", "right", "expect", "left_runs", "right_runs",
+           "left_mean", "right_mean", "gap", "welch_low", "welch_high", "p_rank", "p_holm",
+           "prob_improvement", "pi_low", "pi_high", "left_full", "right_full", "fisher_p",
+           "left_ert", "right_ert", "p_logrank", "p_logrank_holm", "verdict"]
+FORMATS = {k: ".4g" for k in ("p_rank", "p_holm", "fisher_p", "p_logrank", "p_logrank_holm")}
+FORMATS |= {"left_ert": ".1f", "right_ert": ".1f"}
+ALPHA = 0.05
 REDUCTIONS = ("isomap", "kpca")
 
 
 @dataclass(frozen=True)
 class Contrast:
-    """``left`` against ``right`` in ``arena`` (each a label and its conditions); with no
-    ``right``, the set ``left`` alone (its runs and how many reached 5 of 5)."""
+    """``left`` against ``right`` in ``arena`` (each a label and its conditions), the
+    finding stating that left is ``expect`` (below or above) right; with no ``right``, the
+    set ``left`` alone (its runs and how many reached 5 of 5)."""
     arena: str
     finding: str
     left: tuple[str, tuple[str, ...]]
     right: tuple[str, tuple[str, ...]] | None = None
+    expect: str = "below"
 
 
 def _reduced(dim: int) -> tuple[str, ...]:
@@ -63,7 +84,8 @@ def paper_contrasts() -> list[Contrast]:
     high = "Isomap 6.2 and 12.2 stay high"
     for m in ("Isomap.6.2", "Isomap.12.2"):
         others = tuple(c for c in two if c != m)
-        out.append(Contrast("two_obstacles", high, (m, (m,)), ("the other 2-dim", others)))
+        out.append(Contrast("two_obstacles", high, (m, (m,)),
+                            (f"the other 2-dim (not {m})", others), expect="above"))
     worse = "higher reduced dimensions do worse"
     higher = [d for d in PAPER_DIMS if d != 2]
     out += [Contrast("two_obstacles", worse, (f"{d}-dim", _reduced(d)), ("2-dim", two))
@@ -75,65 +97,100 @@ def paper_contrasts() -> list[Contrast]:
     return out
 
 
-def reached_full(job: Job) -> np.ndarray:
-    """[runs] bool: whether the run's generations ever had a policy at 5 of 5 goals."""
-    return np.array([full_successes(c).size > 0 for _, c in sorted(job.metrics.items())])
+@dataclass(frozen=True)
+class Pool:
+    """The runs of a set of conditions: final fitness, evaluations spent to the first 5 of
+    5 (or to the budget) and whether they got there, each [runs]."""
+    label: str
+    finals: np.ndarray
+    spent: np.ndarray
+    reached: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return self.finals.size
+
+
+def pool(jobs: list[Job], arena: str, side: tuple[str, tuple[str, ...]]) -> Pool:
+    """The runs of ``side``'s conditions among ``jobs`` (matched by label)."""
+    by_name = {(j.arena, j.label or j.method): j for j in jobs if j.metrics}
+    chosen = [by_name[(arena, n)] for n in side[1] if (arena, n) in by_name]
+    if not chosen:
+        return Pool(side[0], np.zeros(0), np.zeros(0), np.zeros(0, bool))
+    times = [time_to_full(j) for j in chosen]
+    return Pool(side[0], np.concatenate([finals_of(j) for j in chosen]),
+                np.concatenate([t[0] for t in times]), np.concatenate([t[1] for t in times]))
 
 
 def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None) -> list[dict]:
     """A row for each contrast both of whose sets have runs among ``jobs`` (finished or
-    not: a set pools what is there, and its ``*_runs`` say how much)."""
-    by_name = {(j.arena, j.label or j.method): j for j in jobs if j.metrics}
+    not: a set pools what is there, and its ``*_runs`` say how much), Holm's adjustment
+    over the rows returned, and each row's verdict."""
     rows = []
     for c in paper_contrasts() if contrasts is None else contrasts:
-        sides = [_pool(by_name, c.arena, names) for _, names in filter(None, (c.left, c.right))]
-        if any(finals.size == 0 for finals, _ in sides):
+        left = pool(jobs, c.arena, c.left)
+        right = pool(jobs, c.arena, c.right) if c.right else None
+        if left.size == 0 or (right is not None and right.size == 0):
             continue
-        (lf, lfull), *rest = sides
-        row = {"arena": c.arena, "finding": c.finding, "left": c.left[0],
-               "right": c.right[0] if c.right else "", "left_runs": lf.size,
-               "left_mean": float(lf.mean()), "left_full": int(lfull.sum())}
-        row.update({k: "" for k in COLUMNS if k not in row})
-        if rest:
-            (rf, rfull), = rest
-            gap, low, high = gap_ci(lf, rf)
-            table = [[int(lfull.sum()), int((~lfull).sum())],
-                     [int(rfull.sum()), int((~rfull).sum())]]
-            row.update(right_runs=rf.size, right_mean=float(rf.mean()), gap=gap, gap_low=low,
-                       gap_high=high, right_full=int(rfull.sum()),
-                       fisher_p=float(stats.fisher_exact(table).pvalue))
+        row = dict.fromkeys(COLUMNS)
+        row.update(arena=c.arena, finding=c.finding, left=left.label, left_runs=left.size,
+                   left_mean=float(left.finals.mean()), left_full=int(left.reached.sum()),
+                   left_ert=stats.ert(left.spent, left.reached))
+        if right is not None:
+            row.update(_compare(left, right), expect=c.expect)
         rows.append(row)
+    for key, adjusted in (("p_rank", "p_holm"), ("p_logrank", "p_logrank_holm")):
+        for row, p in zip(rows, stats.holm([r[key] for r in rows]), strict=True):
+            row[adjusted] = p
+    for row in rows:
+        row["verdict"] = verdict(row)
     return rows
 
 
-def _pool(by_name: dict, arena: str, names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    jobs = [by_name[(arena, n)] for n in names if (arena, n) in by_name]
-    if not jobs:
-        return np.zeros(0), np.zeros(0, bool)
-    return (np.concatenate([finals_of(j) for j in jobs]),
-            np.concatenate([reached_full(j) for j in jobs]))
+def _compare(left: Pool, right: Pool) -> dict:
+    table = [[int(left.reached.sum()), int((~left.reached).sum())],
+             [int(right.reached.sum()), int((~right.reached).sum())]]
+    return {"right": right.label, "right_runs": right.size,
+            "right_mean": float(right.finals.mean()),
+            **stats.two_sets(left.finals, right.finals),
+            "right_full": int(right.reached.sum()),
+            "fisher_p": float(scipy_stats.fisher_exact(table).pvalue),
+            "right_ert": stats.ert(right.spent, right.reached),
+            "p_logrank": stats.logrank(left.spent, left.reached, right.spent, right.reached)}
+
+
+def verdict(row: dict) -> str:
+    """What the row's tests carry of its finding (see the module's docstring)."""
+    if row["right"] is None:
+        return "holds" if row["left_full"] == row["left_runs"] else "not shown"
+    want = -1 if row["expect"] == "below" else 1
+    if row["p_holm"] is not None and row["p_holm"] < ALPHA and row["prob_improvement"] != 0.5:
+        return "holds" if np.sign(row["prob_improvement"] - 0.5) == want else "reversed"
+    p = row["p_logrank_holm"]
+    if p is not None and p < ALPHA and row["left_ert"] != row["right_ert"]:
+        faster = 1 if row["left_ert"] < row["right_ert"] else -1    # left learns faster
+        return "holds in speed only" if faster == want else "reversed in speed"
+    return "not shown"
 
 
 def to_csv(rows: list[dict]) -> str:
-    return csv_text([{k: (f"{v:.4g}" if k == "fisher_p" and v != "" else
-                          f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()}
-                     for r in rows], COLUMNS)
+    return tables.write_csv(rows, COLUMNS, FORMATS)
 
 
 def to_markdown(rows: list[dict]) -> str:
     head = ["arena", "finding", "set", "runs", "mean", "at 5/5", "against", "runs", "mean",
-            "at 5/5", "gap (Welch 95% CI)", "Fisher p"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+            "at 5/5", "P(left > right) (95%)", "rank p (Holm)", "ERT left, right",
+            "log-rank p (Holm)", "verdict"]
+    cells = []
     for r in rows:
-        against = [r["right"], str(r["right_runs"]), _num(r["right_mean"]),
-                   str(r["right_full"]),
-                   f"{r['gap']:+.3f} ({r['gap_low']:+.3f} to {r['gap_high']:+.3f})"
-                   if r["right"] else "", f"{r['fisher_p']:.2g}" if r["right"] else ""]
-        lines.append("| " + " | ".join([r["arena"], r["finding"], r["left"],
-                                         str(r["left_runs"]), _num(r["left_mean"]),
-                                         str(r["left_full"]), *against]) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def _num(value) -> str:
-    return f"{value:.3f}" if value != "" else ""
+        against = [tables.MISSING_MD] * 8
+        if r["right"] is not None:
+            against = [r["right"], str(r["right_runs"]), tables.num(r["right_mean"]),
+                       str(r["right_full"]),
+                       tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
+                       tables.pvalue(r["p_holm"]),
+                       f"{tables.num(r['left_ert'], '.0f')}, {tables.num(r['right_ert'], '.0f')}",
+                       tables.pvalue(r["p_logrank_holm"])]
+        cells.append([r["arena"], r["finding"], r["left"], str(r["left_runs"]),
+                      tables.num(r["left_mean"]), str(r["left_full"]), *against, r["verdict"]])
+    return tables.markdown(head, cells)

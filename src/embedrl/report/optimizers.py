@@ -6,12 +6,15 @@ optimizer of the ``es`` group (``es=cma``'s are the paper grid's), each cut at t
 budget (``--evals``, default 250: the generation that reaches it).  Writes:
 
 - ``curves_<arena>.png``: best so far against evaluations, a panel per input, a line per
-  optimizer (mean of the runs, 95 % band);
-- ``summary.csv`` / ``summary.md``: final fitness with its 95 % interval, successes, and
-  ``gap_to_isomap``: the input's final mean minus Isomap.72.2's under the same optimizer,
-  with Welch's 95 % interval of that difference (``gap_ci95_low``, ``gap_ci95_high``);
-- ``gap.png``: final fitness per optimizer, a point per input: does any optimizer bring
-  IBP.72 up to Isomap.72.2?
+  optimizer (mean of the runs, bootstrap 95 % band);
+- ``summary.csv`` / ``summary.md``: the summary's columns (``report/summary.py``), and two
+  comparisons, each with the gap of the means and Welch's interval, the rank test, the
+  probability of improvement with its interval, and Holm's adjustment over the file's rank
+  tests of that comparison: ``*_isomap``, the input against Isomap.72.2 under the same
+  optimizer (``gap_to_isomap``, ...), and ``*_cma``, the input under the optimizer against
+  the same input under ``cma`` (``gap_to_cma``, ...);
+- ``gap.png``: final fitness per optimizer, a point per input (mean, bootstrap 95 %): does
+  any optimizer bring IBP.72 up to Isomap.72.2?
 """
 
 from __future__ import annotations
@@ -19,18 +22,24 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from embedrl.cache import csv_text
 from embedrl.config import UserError, run_cli
 from embedrl.evolution.optimizers import KINDS, es_kind
+from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
-from embedrl.report.embeddings import comparison_args, cut
+from embedrl.report.select import comparison_args, first_of_each
+from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
+from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 
 ARENAS = ("one_obstacle", "two_obstacles")
 INPUTS = ("IBP.72", "IBP.24", "IBP.6", "Isomap.72.2")
 REFERENCE = "Isomap.72.2"
-COLUMNS = ["arena", "input", "es", "method", "runs", "evaluations", "final_mean", "ci95_low",
-           "ci95_high", "gap_to_isomap", "gap_ci95_low", "gap_ci95_high", "success_rate",
-           "runs_full_success", "evals_to_full_success_median", "status", "source"]
+AGAINST = {"isomap": "the input against Isomap.72.2, same optimizer",
+           "cma": "the input under this optimizer against the same input under cma"}
+COMPARED = ("gap_to", "welch_low", "welch_high", "p_rank", "p_holm", "prob_improvement",
+            "pi_low", "pi_high")
+COLUMNS = ["arena", "input", "es", *[c for c in SUMMARY_COLUMNS if c not in ("arena", "status")],
+           *[f"{c}_{a}" for a in AGAINST for c in COMPARED], "status", "source"]
+FORMATS = {**SUMMARY_FORMATS, **{f"p_{k}_{a}": ".4g" for a in AGAINST for k in ("rank", "holm")}}
 INPUT_COLORS = {"IBP.72": "tab:blue", "IBP.24": "tab:orange", "IBP.6": "tab:red",
                 "Isomap.72.2": "tab:green"}
 ES_COLORS = {k: f"C{i}" for i, k in enumerate(KINDS)}
@@ -49,56 +58,54 @@ def input_and_es(job: Job) -> tuple[str, str] | None:
 def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
     """(input, es, job cut at ``evals``) of the comparison; where two folders hold one
     condition, the first folder's job is kept."""
-    out, seen = [], set()
-    for j in jobs:
-        key = input_and_es(j) if j.metrics else None
-        if key is None or (j.arena, *key) in seen:
-            continue
-        seen.add((j.arena, *key))
-        out.append((*key, cut(j, evals)))
-    return out
+    def condition(j: Job):
+        key = input_and_es(j)
+        return None if key is None else (j.arena, *key)
+    return [(*input_and_es(j), j) for j in first_of_each(jobs, condition, evals)]
 
 
 def rows_of(picked, roots: list[Path]) -> list[dict]:
-    from embedrl.report.summary import finals_of, gap_ci, row_of
+    from embedrl.report.summary import finals_of, row_of
     rows, finals = [], {}
     for inp, es, j in picked:
         root = next((r for r in roots if r in j.path.resolve().parents), j.path)
         rows.append({**row_of(j), "input": inp, "es": es, "source": str(root)})
         finals[(j.arena, inp, es)] = finals_of(j)
     for r in rows:
-        ref = finals.get((r["arena"], REFERENCE, r["es"]))
-        if ref is None:
-            gap = ("", "", "")
-        elif r["input"] == REFERENCE:          # itself: no difference, and no interval
-            gap = (0.0, "", "")
-        else:
-            gap = gap_ci(finals[(r["arena"], r["input"], r["es"])], ref)
-        r["gap_to_isomap"], r["gap_ci95_low"], r["gap_ci95_high"] = gap
+        mine = finals[(r["arena"], r["input"], r["es"])]
+        for against, ref_key in (("isomap", (r["arena"], REFERENCE, r["es"])),
+                                 ("cma", (r["arena"], r["input"], "cma"))):
+            ref = finals.get(ref_key)
+            same = ref_key == (r["arena"], r["input"], r["es"])   # itself: nothing to compare
+            result = {} if ref is None or same else stats.two_sets(mine, ref)
+            result["gap_to"] = result.pop("gap", None)
+            for c in COMPARED:
+                r[f"{c}_{against}"] = result.get(c)
+    for against in AGAINST:
+        for r, p in zip(rows, stats.holm([r[f"p_rank_{against}"] for r in rows]), strict=True):
+            r[f"p_holm_{against}"] = p
     order = {k: i for i, k in enumerate(KINDS)}
     return sorted(rows, key=lambda r: (r["arena"], INPUTS.index(r["input"]), order[r["es"]]))
 
 
-def _gap_text(r: dict) -> str:
-    gap, lo, hi = r["gap_to_isomap"], r["gap_ci95_low"], r["gap_ci95_high"]
-    if gap == "":
-        return "-"
-    if r["input"] == REFERENCE:
-        return "(the reference)"
-    return f"{gap:+.3f}" if lo == hi else f"{gap:+.3f} ({lo:+.3f} to {hi:+.3f})"
+def _gap_text(r: dict, against: str) -> str:
+    if r[f"gap_to_{against}"] is None:
+        return "(the reference)" if (r["input"] == REFERENCE if against == "isomap"
+                                     else r["es"] == "cma") else tables.MISSING_MD
+    pi = [r[f"{c}_{against}"] for c in ("prob_improvement", "pi_low", "pi_high")]
+    return f"{tables.interval(*pi, '.2f')}; p {tables.pvalue(r[f'p_holm_{against}'])}"
 
 
 def to_markdown(rows: list[dict]) -> str:
-    head = ["arena", "input", "es", "runs", "evals", "final fitness (95% CI)",
-            "minus Isomap.72.2, same es (95% CI)", "success rate", "runs with 5/5"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        lines.append("| " + " | ".join([
-            r["arena"], r["input"], r["es"], str(r["runs"]), str(r["evaluations"]),
-            f"{r['final_mean']:.3f} ({r['ci95_low']:.3f} to {r['ci95_high']:.3f})",
-            _gap_text(r), f"{r['success_rate']:.2f}",
-            r["runs_full_success"]]) + " |")
-    return "\n".join(lines) + "\n"
+    from embedrl.report.summary import ert_text, success_text
+    head = ["arena", "input", "es", "runs", "evals", "final fitness, mean (bootstrap 95%)",
+            "median", "runs at 5/5 (Wilson 95%)", "ERT to 5/5",
+            "P(> Isomap.72.2, same es); rank p (Holm)", "P(> same input, cma); rank p (Holm)"]
+    return tables.markdown(head, [[
+        r["arena"], r["input"], r["es"], str(r["runs"]), str(r["evaluations"]),
+        tables.interval(r["final_mean"], r["boot_low"], r["boot_high"]),
+        tables.num(r["median"]), success_text(r), ert_text(r), _gap_text(r, "isomap"),
+        _gap_text(r, "cma")] for r in rows])
 
 
 def curves_figure(arena: str, picked):
@@ -121,7 +128,7 @@ def curves_figure(arena: str, picked):
         else:
             ax.text(0.5, 0.5, "no runs yet", ha="center", va="center", transform=ax.transAxes,
                     color="0.5")
-    axes[0].set_ylabel("best fitness so far (mean, 95 % band)", fontsize=8)
+    axes[0].set_ylabel("best fitness so far (mean, bootstrap 95 % band)", fontsize=8)
     fig.suptitle(f"'{arena}': each input under each optimizer", fontsize=10)
     fig.tight_layout()
     return fig
@@ -139,14 +146,14 @@ def gap_figure(rows: list[dict]):
                 continue
             xs = [KINDS.index(r["es"]) + (i - 1.5) * 0.12 for r in mine]
             ys = [r["final_mean"] for r in mine]
-            err = [[r["final_mean"] - r["ci95_low"] for r in mine],
-                   [r["ci95_high"] - r["final_mean"] for r in mine]]
+            err = [[r["final_mean"] - r["boot_low"] for r in mine],
+                   [r["boot_high"] - r["final_mean"] for r in mine]]
             ax.errorbar(xs, ys, yerr=err, fmt="o", color=INPUT_COLORS[inp], capsize=2,
                         ms=5, label=inp)
         ax.set_xticks(range(len(KINDS)), KINDS, fontsize=8)
         ax.set_title(arena, fontsize=9)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("final best fitness, mean of runs (95 % CI)")
+    axes[0][0].set_ylabel("final best fitness, mean of runs (bootstrap 95 %)")
     axes[0][-1].legend(fontsize=8)
     fig.suptitle("Does another optimizer bring the raw sonars (IBP.72) up to Isomap.72.2?",
                  fontsize=10)
@@ -164,9 +171,7 @@ def main(argv: list[str]) -> None:
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     rows = rows_of(picked, [f.resolve() for f in args.folders])
-    (out / "summary.csv").write_text(csv_text(
-        [{k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()} for r in rows],
-        COLUMNS))
+    (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
     (out / "summary.md").write_text(to_markdown(rows))
     for arena in sorted({j.arena for _, _, j in picked}):
         save(curves_figure(arena, picked), out / f"curves_{arena}.png")

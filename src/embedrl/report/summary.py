@@ -1,44 +1,35 @@
-"""The summary table: per arena and method, final fitness with its 95 % interval, the
-success rate of the best policies, and evaluations to the first full success."""
+"""The summary table: per arena and method, the runs' final fitness (mean with a
+bootstrap and a Student-t interval, median, interquartile mean), the runs that reached 5 of
+5 goals (with Wilson's interval), and the time to learn (COCO's expected running time to
+the first 5 of 5, with a bootstrap interval).  The statistics are ``report/stats.py``'s.
+
+Columns of ``summary.csv``:
+
+- ``final_mean``, ``boot_low``/``boot_high``: the mean of the runs' final best-so-far and
+  its percentile bootstrap 95 % interval (inside the runs' range by construction);
+  ``t_low``/``t_high``: Student's t-interval of the same mean, kept for comparison (it
+  assumes a normal mean, and reaches outside the runs where they are bimodal);
+- ``median``, ``iqm``: of the runs' finals;
+- ``success_rate``, ``success_low``/``success_high``: the share of runs that had a policy
+  at 5 of 5 goals in some generation (``runs_full_success`` counts them), Wilson's interval;
+- ``best_goal_share``: the mean over runs of the goals (of 5) their best policy reached, / 5;
+- ``ert``, ``ert_low``/``ert_high``: all evaluations spent by all runs (to the first 5 of
+  5, or to the budget) over the runs that got there; inf where none did;
+- ``evals_to_full_success_median``: the median over the runs that got there.
+"""
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
-from scipy import stats
 
-from embedrl.cache import csv_text
+from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job
 
-COLUMNS = ["arena", "method", "runs", "evaluations", "final_mean", "ci95_low", "ci95_high",
-           "success_rate", "runs_full_success", "evals_to_full_success_median", "status"]
-
-
-def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
-    """Mean and Student-t confidence interval over runs (a single run: the value itself)."""
-    values = np.asarray(values, dtype=float)
-    m = float(values.mean())
-    if len(values) < 2:
-        return m, m, m
-    half = float(stats.t.ppf(0.5 + level / 2, len(values) - 1) * values.std(ddof=1)
-                 / np.sqrt(len(values)))
-    return m, m - half, m + half
-
-
-def gap_ci(finals, reference, level: float = 0.95) -> tuple[float, float, float]:
-    """Mean of ``finals`` minus mean of ``reference`` (the runs' final best-so-far), and
-    Welch's interval of that difference (0 wide where neither set varies)."""
-    a, b = np.asarray(finals, dtype=float), np.asarray(reference, dtype=float)
-    gap = float(a.mean() - b.mean())
-    if len(a) < 2 or len(b) < 2:
-        return gap, gap, gap
-    if a.var() == b.var() == 0:          # scipy's interval would be nan
-        return gap, gap, gap
-    with warnings.catch_warnings():     # a set of equal finals (runs at the ceiling)
-        warnings.simplefilter("ignore", RuntimeWarning)   # is a variance of 0, not a loss
-        ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(level)
-    return gap, float(ci.low), float(ci.high)
+COLUMNS = ["arena", "method", "runs", "evaluations", "final_mean", "boot_low", "boot_high",
+           "t_low", "t_high", "median", "iqm", "success_rate", "success_low", "success_high",
+           "runs_full_success", "best_goal_share", "ert", "ert_low", "ert_high",
+           "evals_to_full_success_median", "status"]
+FORMATS = {"ert": ".1f", "ert_low": ".1f", "ert_high": ".1f"}
 
 
 def best_policy_successes(cols: dict) -> int:
@@ -59,21 +50,43 @@ def finals_of(job: Job) -> np.ndarray:
     return np.array([c["best_so_far"][-1] for _, c in sorted(job.metrics.items())])
 
 
-def row_of(job: Job) -> dict:
-    finals = finals_of(job)
-    m, lo, hi = mean_ci(finals)
-    successes = [best_policy_successes(c) for c in job.metrics.values()]
-    firsts = []
-    for cols in job.metrics.values():
+def time_to_full(job: Job) -> tuple[np.ndarray, np.ndarray]:
+    """[runs] evaluations spent and [runs] bool reached, in run order: a run that reached
+    5 of 5 spent the evaluations to the end of that generation, one that did not its whole
+    budget (censored there)."""
+    spent, reached = [], []
+    for _, cols in sorted(job.metrics.items()):
         full = full_successes(cols)
-        if full.size:
-            firsts.append(int(cols["evaluations"][full[0]]))
+        reached.append(full.size > 0)
+        spent.append(cols["evaluations"][full[0]] if full.size else cols["evaluations"][-1])
+    return np.array(spent, dtype=float), np.array(reached, dtype=bool)
+
+
+def describe(finals, spent, reached) -> dict:
+    """The columns a set of runs has (a condition, or a pool of conditions)."""
+    finals = np.asarray(finals, dtype=float)
+    m, t_low, t_high = stats.mean_ci(finals)
+    boot_low, boot_high = stats.boot_mean_ci(finals)
+    k, n = int(np.sum(reached)), len(finals)
+    s_low, s_high = stats.wilson(k, n)
+    e_low, e_high = stats.ert_ci(spent, reached)
+    return {"runs": n, "final_mean": m, "boot_low": boot_low, "boot_high": boot_high,
+            "t_low": t_low, "t_high": t_high, "median": float(np.median(finals)),
+            "iqm": stats.iqm(finals), "success_rate": k / n, "success_low": s_low,
+            "success_high": s_high, "ert": stats.ert(spent, reached), "ert_low": e_low,
+            "ert_high": e_high}
+
+
+def row_of(job: Job) -> dict:
+    spent, reached = time_to_full(job)
+    firsts = spent[reached]
+    successes = [best_policy_successes(c) for c in job.metrics.values()]
     evals = int(min(c["evaluations"][-1] for c in job.metrics.values()))
-    return {"arena": job.arena, "method": job.label, "runs": len(job.metrics),
-            "evaluations": evals, "final_mean": m, "ci95_low": lo, "ci95_high": hi,
-            "success_rate": float(np.mean(successes)) / 5.0,
-            "runs_full_success": f"{len(firsts)}/{len(job.metrics)}",
-            "evals_to_full_success_median": int(np.median(firsts)) if firsts else "",
+    return {"arena": job.arena, "method": job.label, "evaluations": evals,
+            **describe(finals_of(job), spent, reached),
+            "runs_full_success": f"{int(reached.sum())}/{len(reached)}",
+            "best_goal_share": float(np.mean(successes)) / 5.0,
+            "evals_to_full_success_median": int(np.median(firsts)) if firsts.size else None,
             "status": job.status}
 
 
@@ -87,18 +100,29 @@ def _order(job: Job):
 
 
 def to_csv(rows: list[dict]) -> str:
-    return csv_text([{k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()}
-                     for r in rows], COLUMNS)
+    return tables.write_csv(rows, COLUMNS, FORMATS)
+
+
+MARKDOWN_HEAD = ["arena", "method", "runs", "evals", "final fitness, mean (bootstrap 95%)",
+                 "median", "IQM", "runs at 5/5 (Wilson 95%)", "ERT to 5/5 (bootstrap 95%)",
+                 "status"]
+
+
+def success_text(r: dict) -> str:
+    return (f"{r['runs_full_success']} ({tables.num(r['success_low'], '.2f')} to "
+            f"{tables.num(r['success_high'], '.2f')})")
+
+
+def ert_text(r: dict) -> str:
+    return tables.interval(r["ert"], r["ert_low"], r["ert_high"], ".0f")
+
+
+def markdown_cells(r: dict) -> list[str]:
+    return [r["arena"], r["method"], str(r["runs"]), str(r["evaluations"]),
+            tables.interval(r["final_mean"], r["boot_low"], r["boot_high"]),
+            tables.num(r["median"]), tables.num(r["iqm"]), success_text(r), ert_text(r),
+            r["status"]]
 
 
 def to_markdown(rows: list[dict]) -> str:
-    head = ["arena", "method", "runs", "evals", "final fitness (95% CI)", "success rate",
-            "runs with 5/5", "evals to first 5/5 (median)", "status"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in rows:
-        lines.append("| " + " | ".join([
-            r["arena"], r["method"], str(r["runs"]), str(r["evaluations"]),
-            f"{r['final_mean']:.3f} ({r['ci95_low']:.3f} to {r['ci95_high']:.3f})",
-            f"{r['success_rate']:.2f}", r["runs_full_success"],
-            str(r["evals_to_full_success_median"] or "-"), r["status"]]) + " |")
-    return "\n".join(lines) + "\n"
+    return tables.markdown(MARKDOWN_HEAD, [markdown_cells(r) for r in rows])

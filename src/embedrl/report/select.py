@@ -1,0 +1,65 @@
+"""Which runs a report reads: every job cut at one budget, and one job a condition.
+
+A comparison at one budget (``--evals``) cuts each run at the first generation that reaches
+it, so that jobs continued further (the paper grid's) stand beside the experiment's at equal
+evaluations; where two folders hold one condition, the first folder's job is kept.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Hashable, Iterable
+from pathlib import Path
+
+import numpy as np
+
+from embedrl.config import UserError
+from embedrl.report.collect_runs import Job
+
+
+def cut(job: Job, evals: int) -> Job:
+    """``job`` with each run's rows up to the first generation reaching ``evals``; it is
+    "finished" where every run got there."""
+    metrics = {}
+    for run, cols in job.metrics.items():
+        reached = np.flatnonzero(cols["evaluations"] >= evals)
+        end = int(reached[0]) + 1 if reached.size else len(cols["evaluations"])
+        metrics[run] = {k: v[:end] for k, v in cols.items()}
+    short = Job(job.path, job.arena, job.method, job.family, job.sensors, job.dim,
+                min(job.max_evals, evals), job.config, metrics, job.status, job.note, job.label)
+    reached_all = all(c["evaluations"][-1] >= evals for c in metrics.values())
+    short.status = "finished" if reached_all and metrics else "running"
+    return short
+
+
+def first_of_each(jobs: Iterable[Job], key: Callable[[Job], Hashable | None],
+                  evals: int | None = None) -> list[Job]:
+    """The jobs with metrics whose ``key`` is not None, the first of each key (the first
+    folder's), cut at ``evals`` where given."""
+    out, seen = [], set()
+    for j in jobs:
+        k = key(j) if j.metrics else None
+        if k is None or k in seen:
+            continue
+        seen.add(k)
+        out.append(j if evals is None else cut(j, evals))
+    return out
+
+
+def comparison_args(argv: list[str], name: str, doc: str) -> argparse.Namespace:
+    """The command line of a comparison at one budget (``python -m embedrl.report.<name>
+    results/<name> results/paper --out docs/<name> [--evals 250]``), checked."""
+    ap = argparse.ArgumentParser(prog=f"python -m embedrl.report.{name}", description=doc,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("folders", type=Path, nargs="+", metavar="folder",
+                    help=f"multirun folders (results/{name} results/paper)")
+    ap.add_argument("--out", type=Path, default=Path(f"docs/{name}"))
+    ap.add_argument("--evals", type=int, default=250, help="the budget every job is cut at")
+    args = ap.parse_args(argv)
+    for folder in args.folders:
+        if not folder.is_dir():
+            raise UserError(f"{folder} is not a folder: give multirun folders such as "
+                            f"results/{name} results/paper")
+    if args.evals < 1:
+        raise UserError(f"--evals {args.evals}: expected a budget >= 1")
+    return args

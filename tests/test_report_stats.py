@@ -1,0 +1,198 @@
+"""The reports' statistics (report/stats.py) against hand-worked cases and invariants, the
+verdicts of the findings, and the committed tables of docs/paper recomputed from
+results/paper by independent code (numpy and the definitions, not the report's)."""
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from embedrl.report import stats
+from embedrl.report.findings import verdict
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _bimodal(rng, n):
+    """n finals like the grid's: most at a ceiling near 0.505, a few stuck near 0."""
+    stuck = rng.random(n) < rng.uniform(0, 0.5)
+    return np.where(stuck, rng.uniform(-0.01, 0.1, n), 0.505 + rng.uniform(-1e-3, 1e-3, n))
+
+
+def test_the_bootstrap_interval_stays_inside_the_runs_where_students_does_not():
+    rng = np.random.default_rng(1)
+    outside_t = 0
+    for _ in range(200):
+        finals = _bimodal(rng, int(rng.integers(2, 40)))
+        low, high = stats.boot_mean_ci(finals)
+        assert finals.min() <= low <= finals.mean() <= high <= finals.max()
+        _, t_low, t_high = stats.mean_ci(finals)
+        outside_t += t_high > finals.max() or t_low < finals.min()
+    assert outside_t > 20          # the reason for the bootstrap: Student's leaves the data
+
+
+def test_the_bootstrap_is_seeded_and_its_band_is_per_column():
+    finals = _bimodal(np.random.default_rng(2), 20)
+    assert stats.boot_mean_ci(finals) == stats.boot_mean_ci(finals)
+    ys = np.stack([finals, finals * 0.5, np.full(20, 0.3)], axis=1)
+    low, high = stats.boot_band(ys)
+    assert (low[2], high[2]) == pytest.approx((0.3, 0.3))  # a column that does not vary
+    assert np.all(ys.min(axis=0) <= low) and np.all(high <= ys.max(axis=0))
+    assert low[1] == pytest.approx(low[0] * 0.5, rel=0.05)
+
+
+def test_median_and_iqm_hand_worked():
+    # 8 runs: a quarter (2) cut from each end, the IQM the mean of 2, 3, 4, 5
+    assert stats.iqm(np.arange(8.0)) == pytest.approx(3.5)
+    values = np.array([0.0] * 5 + [0.5] * 15)     # 20 runs: cut 5 each end -> ten at 0.5
+    assert stats.iqm(values) == pytest.approx(0.5)
+
+
+def test_wilson_hand_worked():
+    # 17 of 20: p = 0.85, z = 1.959964; centre (p + z^2 / 2n) / (1 + z^2 / n),
+    # half z sqrt(p (1 - p) / n + z^2 / 4n^2) / (1 + z^2 / n)
+    z, n, p = 1.959963984540054, 20, 0.85
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    assert stats.wilson(17, 20) == pytest.approx((centre - half, centre + half))
+    low, high = stats.wilson(20, 20)
+    assert high == pytest.approx(1.0) and low == pytest.approx(n / (n + z * z))
+
+
+def test_ert_by_coco_definition():
+    # runs reaching 5 of 5 at 100 and 300 evaluations, two more stopped at 1,000 without:
+    # (100 + 300 + 1000 + 1000) / 2 successes
+    spent, ok = np.array([100.0, 300.0, 1000.0, 1000.0]), np.array([True, True, False, False])
+    assert stats.ert(spent, ok) == 1200.0
+    low, high = stats.ert_ci(spent, ok)
+    assert 100 <= low <= 1200 <= high
+    assert high == math.inf        # a resample of the two failures alone has no success
+    assert stats.ert(spent, np.zeros(4, bool)) == math.inf
+    assert stats.ert_ci(spent, np.zeros(4, bool)) == (math.inf, math.inf)
+    every = np.array([10.0, 20.0, 30.0])
+    low, high = stats.ert_ci(every, np.ones(3, bool))
+    assert 10 <= low <= 20 <= high <= 30            # every run succeeds: their mean
+
+
+def test_probability_of_improvement_is_the_share_of_pairs():
+    # a = (0.1, 0.5), b = (0.5, 0.3): pairs 0.1<0.5, 0.1<0.3, 0.5=0.5 (half), 0.5>0.3
+    point, low, high = stats.prob_improvement([0.1, 0.5], [0.5, 0.3])
+    assert point == pytest.approx((0 + 0 + 0.5 + 1) / 4)
+    assert 0 <= low <= point <= high <= 1
+    rng = np.random.default_rng(3)
+    for _ in range(50):            # rliable's point estimate, and the bootstrap's statistic
+        a, b = np.round(_bimodal(rng, 12), 2), np.round(_bimodal(rng, 9), 2)
+        pairs = np.mean([(x > y) + 0.5 * (x == y) for x in a for y in b])
+        assert stats.prob_improvement(a, b)[0] == pytest.approx(pairs)
+        assert stats.pairwise_improvement(a, b) == pytest.approx(pairs)
+
+
+def test_rank_test_hand_worked():
+    # 3 against 3, no ties, every a below every b: U = 0, exact two-sided p = 2 / C(6, 3)
+    assert stats.rank_test([1, 2, 3], [4, 5, 6]) == pytest.approx(2 / 20)
+    assert stats.rank_test([0.5] * 4, [0.5] * 3) == 1.0       # nothing to tell apart
+
+
+def test_logrank_hand_worked():
+    # A's events at 1 and 2, B's at 3 and 4, no censoring. At t=1: 4 at risk, 2 of A,
+    # E_A = 1/2, V = 2*2*1*3 / (4^2 * 3) = 1/4; t=2: 3 at risk, 1 of A, E_A = 1/3,
+    # V = 1*2*1*2 / (3^2 * 2) = 2/9; later A has no one at risk. O_A = 2.
+    chi2 = (2 - 0.5 - 1 / 3) ** 2 / (0.25 + 2 / 9)
+    from scipy.stats import chi2 as chi2_dist
+    p = stats.logrank([1, 2], [True, True], [3, 4], [True, True])
+    assert p == pytest.approx(chi2_dist.sf(chi2, 1))
+    assert stats.logrank([5, 5], [False, False], [5, 5], [False, False]) is None
+
+
+def test_holm_hand_worked_and_missing_values_stay_out():
+    # sorted 0.01, 0.03, 0.04 times 3, 2, 1: 0.03, 0.06, 0.04 -> monotone 0.03, 0.06, 0.06
+    assert stats.holm([0.01, None, 0.04, 0.03]) == pytest.approx([0.03, None, 0.06, 0.06])
+    assert stats.holm([None, None]) == [None, None]
+
+
+def _row(**kw):
+    base = {"right": "b", "expect": "below", "p_holm": 1.0, "prob_improvement": 0.5,
+            "p_logrank_holm": 1.0, "left_ert": 100.0, "right_ert": 100.0}
+    return base | kw
+
+
+@pytest.mark.parametrize("row, expected", [
+    (_row(p_holm=0.01, prob_improvement=0.2), "holds"),
+    (_row(p_holm=0.01, prob_improvement=0.8), "reversed"),
+    (_row(p_logrank_holm=0.001, left_ert=400.0), "holds in speed only"),
+    (_row(p_logrank_holm=0.001, left_ert=40.0), "reversed in speed"),
+    (_row(p_holm=0.2, p_logrank_holm=0.2, left_ert=400.0), "not shown"),
+    (_row(expect="above", p_holm=0.01, prob_improvement=0.8), "holds"),
+    (_row(p_holm=None, p_logrank_holm=None), "not shown"),
+    ({"right": None, "left_full": 20, "left_runs": 20}, "holds"),
+    ({"right": None, "left_full": 19, "left_runs": 20}, "not shown"),
+])
+def test_verdicts(row, expected):
+    assert verdict(row) == expected
+
+
+# --- the committed tables, recomputed from results/paper -------------------------------
+
+def _csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _runs(arena, method):
+    """Per run (final best-so-far, evaluations to the first 5 of 5 or to the end, reached)
+    from the job's metrics.csv, read here with the csv module alone."""
+    rows = _csv(ROOT / "results/paper" / arena / method / "seed0/metrics.csv")
+    by_run = {}
+    for r in rows:
+        by_run.setdefault(int(r["run"]), []).append(r)
+    out = []
+    for _, gens in sorted(by_run.items()):
+        full = [float(g["evaluations"]) for g in gens if float(g["successes"]) >= 5]
+        out.append((float(gens[-1]["best_so_far"]), full[0] if full else
+                    float(gens[-1]["evaluations"]), bool(full)))
+    return out
+
+
+def test_the_paper_summary_recomputed_from_its_runs():
+    table = _csv(ROOT / "docs/paper/summary.csv")
+    assert len(table) == 84
+    for row in table:
+        runs = _runs(row["arena"], row["method"])
+        finals = np.array([f for f, _, _ in runs])
+        lo, hi = float(row["boot_low"]), float(row["boot_high"])
+        assert round(finals.min(), 4) <= lo <= hi <= round(finals.max(), 4), row["method"]
+        assert float(row["median"]) == pytest.approx(np.median(finals), abs=6e-5)
+        middle = np.sort(finals)[5:15]                       # 20 runs: the middle half
+        assert float(row["iqm"]) == pytest.approx(middle.mean(), abs=6e-5)
+        k = sum(ok for _, _, ok in runs)
+        rate = float(row["success_rate"])
+        assert rate == pytest.approx(k / len(runs), abs=1e-4)
+        assert float(row["success_low"]) <= rate <= float(row["success_high"])
+        expected = sum(s for _, s, _ in runs) / k if k else math.inf
+        ert = float(row["ert"])
+        assert ert == pytest.approx(expected, rel=0.02) if k else ert == math.inf
+
+
+def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
+    from scipy.stats import mannwhitneyu
+
+    from embedrl.report.findings import paper_contrasts
+    table = {(r["arena"], r["left"], r["right"]): r
+             for r in _csv(ROOT / "docs/paper/contrasts.csv")}
+    ps = []
+    for c in paper_contrasts():
+        if c.right is None:
+            continue
+        row = table[(c.arena, c.left[0], c.right[0])]
+        a = [f for m in c.left[1] for f, _, _ in _runs(c.arena, m)]
+        b = [f for m in c.right[1] for f, _, _ in _runs(c.arena, m)]
+        p = 1.0 if np.ptp(a + b) == 0 else mannwhitneyu(a, b, alternative="two-sided").pvalue
+        assert float(row["p_rank"]) == pytest.approx(p, rel=2e-3, abs=1e-12), row
+        ps.append((float(row["p_rank"]), float(row["p_holm"])))
+    # Holm by hand over the file's p-values: the i-th smallest times (m - i), kept monotone
+    m, running, order = len(ps), 0.0, sorted(range(len(ps)), key=lambda i: ps[i][0])
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * ps[i][0]))
+        assert ps[i][1] == pytest.approx(running, rel=2e-3, abs=1e-12)
