@@ -137,6 +137,23 @@ def test_report_command(sweep, tmp_path):
     assert not (out / "trajectories" / "mars_IBP.3.png").exists()
 
 
+def test_every_condition_against_a_baseline(sweep, tmp_path):
+    from embedrl.config import UserError
+    out = tmp_path / "against"
+    assert _report(str(sweep), "--no-embeddings", "--out", str(out), "--against", "IBP.72") == 0
+    rows = {r["left"]: r for r in csv.DictReader(open(out / "against.csv"))}
+    iso = rows["Isomap.24.2"]
+    assert iso["right"] == "IBP.72" and iso["expect"] == "above"
+    # Isomap's 2 runs (0.505, 0.506) above each of IBP.72's 3 (0.1, 0.2, 0.3): P = 1, and
+    # the exact two-sided rank p of 2 against 3 with no ties is 2 / C(5, 2) = 0.2
+    assert float(iso["prob_improvement"]) == 1.0
+    assert float(iso["p_rank"]) == pytest.approx(0.2)
+    assert "## Every condition against IBP.72" in (out / "report.md").read_text()
+    from embedrl.report.__main__ import main
+    with pytest.raises(UserError, match="--against 'IBP.99': no such condition"):
+        main([str(sweep), "--no-embeddings", "--out", str(out), "--against", "IBP.99"])
+
+
 def test_two_folders_are_reported_together(sweep, tmp_path):
     from embedrl.report.__main__ import main
     rl = tmp_path / "rl"

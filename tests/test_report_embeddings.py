@@ -78,3 +78,26 @@ def test_a_native_job_stands_beside_its_line_job_with_welchs_interval():
     assert row["p_holm"] == row["p_rank"]                   # the only pair: Holm changes nothing
     assert row["native_mean"] == pytest.approx(0.204) and row["line_mean"] == 0.504
     assert row["line_runs_full_success"] == "2/2" and row["native_runs_full_success"] == "0/2"
+
+
+def test_families_pool_their_conditions_and_face_isomap():
+    from embedrl.report.embeddings import correlation_rows, family_rows
+    jobs = [_finals_job("one_obstacle", "Isomap.72.2", [0.504, 0.504]),
+            _finals_job("two_obstacles", "Isomap.24.2", [0.504, 0.1]),
+            _finals_job("one_obstacle", "lle.72.2", [0.0, 0.1, 0.2])]
+    rows = {r["family"]: r for r in family_rows(jobs)}
+    iso, lle = rows["Isomap"], rows["lle"]
+    assert (iso["conditions"], iso["runs"], iso["runs_full_success"]) == (2, 4, "3/4")
+    assert iso.get("p_rank") is None                     # the reference itself
+    # lle's 3 runs against Isomap's 4 (0.504, 0.504, 0.504, 0.1): of the 12 pairs only 0.2
+    # against 0.1 is above (0.1 against 0.1 a tie, half): (1 + 0.5) / 12
+    assert lle["prob_improvement"] == pytest.approx(1.5 / 12)
+    assert lle["runs"] == 3 and lle["p_holm"] == lle["p_rank"]      # one test in the file
+    table = [{"family": f, "trustworthiness": t, "continuity": c, "final_mean": m}
+             for f, t, c, m in [("a", 0.9, 0.9, 0.5), ("b", 0.8, 0.7, 0.4),
+                                ("c", 0.7, 0.8, 0.1), ("d", 0.6, 0.6, 0.2)]]
+    rho = {(r["measure"], r["left_out"]): r for r in correlation_rows(table)}
+    # ranks of trustworthiness 4 3 2 1 against fitness 4 3 1 2: 1 - 6 (0 + 0 + 1 + 1) / 60
+    assert rho[("trustworthiness", None)]["spearman"] == pytest.approx(0.8)
+    assert rho[("trustworthiness", "c")]["spearman"] == pytest.approx(1.0)
+    assert rho[("trustworthiness", "c")]["conditions"] == 3

@@ -39,6 +39,5 @@ def table(rows: list[dict], columns: list[str]) -> str:
         if isinstance(v, float):
             return f"{v:.3g}" if abs(v) < 1e3 else f"{v:.3e}"
         return str(v)
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    lines += ["| " + " | ".join(fmt(r.get(c, "")) for c in columns) + " |" for r in rows]
-    return "\n".join(lines)
+    from embedrl.report.tables import markdown
+    return markdown(columns, [[fmt(r.get(c, "")) for c in columns] for r in rows]).rstrip("\n")

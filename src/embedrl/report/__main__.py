@@ -45,6 +45,9 @@ def main(argv: list[str]) -> None:
                          "in the folder are kept")
     ap.add_argument("--evals", type=int, metavar="N",
                     help="cut every run at the first generation reaching N evaluations")
+    ap.add_argument("--against", metavar="LABEL",
+                    help="test every other condition of LABEL's arena against it (a method "
+                         "or a label of summary.csv): against.csv, with the contrasts' tests")
     args = ap.parse_args(argv)
     if args.evals is not None and args.evals < 1:
         raise UserError(f"--evals {args.evals}: expected a budget >= 1")
@@ -83,6 +86,17 @@ def main(argv: list[str]) -> None:
         (out / "contrasts.csv").write_text(findings.to_csv(contrasts))
         lines += ["## The paper's findings as contrasts", "", findings.to_markdown(contrasts)]
         lines += _distribution_pictures(done, out)
+
+    (out / "against.csv").unlink(missing_ok=True)
+    if args.against:
+        against = findings.contrast_rows(done, findings.against(done, args.against))
+        if not against:
+            labels = sorted({j.label for j in done})
+            raise UserError(f"--against {args.against!r}: no such condition, or none beside "
+                            f"it in its arena; the conditions are {', '.join(labels)}")
+        (out / "against.csv").write_text(findings.to_csv(against))
+        lines += [f"## Every condition against {args.against}", "",
+                  findings.to_markdown(against)]
 
     problems = [p for f in args.folders
                 for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)])]

@@ -97,6 +97,16 @@ def paper_contrasts() -> list[Contrast]:
     return out
 
 
+def against(jobs: list[Job], label: str) -> list[Contrast]:
+    """Each other condition of ``label``'s arena (or arenas) against it, expected above it
+    (a variant against its baseline: a tuned setting, a new embedding)."""
+    arenas = {j.arena for j in jobs if j.label == label and j.metrics}
+    return [Contrast(j.arena, f"against {label}", (j.label, (j.label,)), (label, (label,)),
+                     expect="above")
+            for j in sorted(jobs, key=lambda j: (j.arena, j.label))
+            if j.arena in arenas and j.label != label and j.metrics]
+
+
 @dataclass(frozen=True)
 class Pool:
     """The runs of a set of conditions: final fitness, evaluations spent to the first 5 of

@@ -59,12 +59,12 @@ def main(argv: list[str]) -> None:
         save(fig, out / f"{stem}.png")
     trials = [t for t in study.trials if t.value is not None]
     params = sorted({p for t in trials for p in t.params})
-    lines = ["| trial | value | " + " | ".join(params) + " |", "|" + "---|" * (len(params) + 2)]
-    for t in sorted(trials, key=lambda t: -t.value):
-        cells = [f"{t.params[p]:.4g}" if isinstance(t.params.get(p), float)
-                 else str(t.params.get(p, "")) for p in params]
-        lines.append(f"| {t.number} | {t.value:.4f} | " + " | ".join(cells) + " |")
-    (out / "trials.md").write_text("\n".join(lines) + "\n")
+    from embedrl.report import tables
+    rows = [[str(t.number), tables.num(t.value, ".4f")] + [
+        tables.num(t.params.get(p), ".4g") if isinstance(t.params.get(p), float)
+        else str(t.params.get(p, tables.MISSING_MD)) for p in params]
+        for t in sorted(trials, key=lambda t: -t.value)]
+    (out / "trials.md").write_text(tables.markdown(["trial", "value", *params], rows))
     print(f"wrote {out}: optimization_history.png, param_importances.png, slice.png, trials.md "
           f"({len(trials)} trials, best {study.best_value:.4f} {study.best_params})")
 
