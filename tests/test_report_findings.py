@@ -62,3 +62,28 @@ def test_the_contrasts_name_the_paper_grid_and_every_method_of_it():
         assert in_paper_grid(embedding[family], sensors, dim or 2), method
     (every,) = [c for c in paper_contrasts() if c.arena == "empty"]
     assert len(set(every.left[1])) == 28 == len(named)
+
+
+def test_against_a_baseline_and_each_variant_against_its_base():
+    from embedrl.report.findings import against
+    jobs = [_job("one_obstacle", m, [0.5, 0.4], {0}) for m in
+            ("Isomap.72.2", "Isomap.72.2+align", "Isomap.24.2", "Isomap.24.2+raw", "IBP.6")]
+    jobs.append(_job("two_obstacles", "Isomap.72.2+align", [0.5], {0}))    # no base there
+    pairs = {(c.arena, c.left[0], c.right[0], c.expect) for c in against(jobs, "base")}
+    assert pairs == {("one_obstacle", "Isomap.72.2+align", "Isomap.72.2", "above"),
+                     ("one_obstacle", "Isomap.24.2+raw", "Isomap.24.2", "above")}
+    lefts = [c.left[0] for c in against(jobs, "IBP.6", "below")]
+    assert sorted(lefts) == sorted(["Isomap.72.2", "Isomap.72.2+align", "Isomap.24.2",
+                                    "Isomap.24.2+raw"])
+    assert {c.expect for c in against(jobs, "IBP.6", "below")} == {"below"}
+
+
+def test_only_keeps_the_listed_methods_and_arenas_and_names_what_is_missing():
+    from embedrl.config import UserError
+    from embedrl.report.select import only
+    jobs = [_job("one_obstacle", "IBP.6", [0.5], set()), _job("empty", "IBP.6", [0.5], set()),
+            _job("one_obstacle", "IBP.72", [0.5], set())]
+    kept = only(jobs, "IBP.6", "one_obstacle")
+    assert [(j.arena, j.method) for j in kept] == [("one_obstacle", "IBP.6")]
+    with pytest.raises(UserError, match="--methods: no job of IBP.9; there are IBP.6, IBP.72"):
+        only(jobs, "IBP.9")

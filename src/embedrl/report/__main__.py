@@ -29,7 +29,7 @@ from embedrl.report.collect_runs import expected_jobs, find_jobs
 from embedrl.report.curves import arena_figure
 from embedrl.report.draw import save
 from embedrl.report.embedding_plot import embedding_pictures
-from embedrl.report.select import cut
+from embedrl.report.select import cut, only
 from embedrl.report.summary import summary_rows, to_csv, to_markdown
 
 
@@ -47,7 +47,15 @@ def main(argv: list[str]) -> None:
                     help="cut every run at the first generation reaching N evaluations")
     ap.add_argument("--against", metavar="LABEL",
                     help="test every other condition of LABEL's arena against it (a method "
-                         "or a label of summary.csv): against.csv, with the contrasts' tests")
+                         "or a label of summary.csv), or with 'base' each variant "
+                         "(Isomap.72.2+align) against its base (Isomap.72.2): against.csv, "
+                         "with the contrasts' tests")
+    ap.add_argument("--expect", choices=("above", "below"), default="above",
+                    help="the direction --against's verdicts test: the others above it "
+                         "(default) or below it")
+    ap.add_argument("--methods", metavar="M1,M2",
+                    help="report only these methods (a comma list: IBP.6,Isomap.72.2+align)")
+    ap.add_argument("--arenas", metavar="A1,A2", help="report only these arenas (a comma list)")
     args = ap.parse_args(argv)
     if args.evals is not None and args.evals < 1:
         raise UserError(f"--evals {args.evals}: expected a budget >= 1")
@@ -57,7 +65,7 @@ def main(argv: list[str]) -> None:
                             "multirun folder (multirun/...)")
     folder = args.folders[0]
     out = args.out or folder / "report"
-    jobs = [j for f in args.folders for j in find_jobs(f) if out not in j.path.parents]
+    jobs = only(find_jobs_of(args.folders, out), args.methods, args.arenas)
     if not jobs:
         raise UserError(f"no experiment found under {' '.join(map(str, args.folders))} "
                         "(looked for config.yaml written by python -m embedrl)")
@@ -89,7 +97,8 @@ def main(argv: list[str]) -> None:
 
     (out / "against.csv").unlink(missing_ok=True)
     if args.against:
-        against = findings.contrast_rows(done, findings.against(done, args.against))
+        against = findings.contrast_rows(done, findings.against(done, args.against,
+                                                                args.expect))
         if not against:
             labels = sorted({j.label for j in done})
             raise UserError(f"--against {args.against!r}: no such condition, or none beside "
@@ -98,8 +107,12 @@ def main(argv: list[str]) -> None:
         lines += [f"## Every condition against {args.against}", "",
                   findings.to_markdown(against)]
 
+    def wanted(arena: str, method: str) -> bool:     # the jobs --methods and --arenas keep
+        return all(given is None or value in given.split(",")
+                   for given, value in ((args.methods, method), (args.arenas, arena)))
     problems = [p for f in args.folders
-                for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)])]
+                for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)],
+                                   wanted)]
     if problems:
         lines += ["## Not finished", ""] + [f"- {p}" for p in problems] + [""]
 
@@ -140,6 +153,11 @@ def _clear_earlier_pictures(out: Path, embeddings: bool) -> None:
         picture.unlink()
 
 
+def find_jobs_of(folders: list[Path], out: Path):
+    """Every job of ``folders`` but those of the report's own folder."""
+    return [j for f in folders for j in find_jobs(f) if out not in j.path.parents]
+
+
 def _distribution_pictures(jobs, out: Path) -> list[str]:
     """Kaplan-Meier curves and performance profiles of each arena's findings' sets."""
     from embedrl.report import distributions
@@ -155,13 +173,14 @@ def _distribution_pictures(jobs, out: Path) -> list[str]:
     return ["## The findings' sets: time to 5 of 5, and final fitness", "", *lines] if lines else []
 
 
-def _problems(folder: Path, jobs) -> list[str]:
+def _problems(folder: Path, jobs, wanted) -> list[str]:
     out = [f"{j.arena} {j.label}: {j.status} ({j.note})" for j in jobs
            if j.status != "finished"]
     expected = expected_jobs(folder)
     if expected:
         found = {(j.arena, j.method) for j in jobs}
-        out += [f"{a} {m}: missing (no folder yet)" for a, m in expected if (a, m) not in found]
+        out += [f"{a} {m}: missing (no folder yet)" for a, m in expected
+                if (a, m) not in found and wanted(a, m)]
     return out
 
 

@@ -97,14 +97,21 @@ def paper_contrasts() -> list[Contrast]:
     return out
 
 
-def against(jobs: list[Job], label: str) -> list[Contrast]:
-    """Each other condition of ``label``'s arena (or arenas) against it, expected above it
-    (a variant against its baseline: a tuned setting, a new embedding)."""
-    arenas = {j.arena for j in jobs if j.label == label and j.metrics}
+def against(jobs: list[Job], label: str, expect: str = "above") -> list[Contrast]:
+    """Each other condition of ``label``'s arena (or arenas) against it, expected ``expect``
+    it (a tuned setting or a new embedding against a baseline); ``label`` ``base``: each
+    variant (``Isomap.72.2+align``) against its base (``Isomap.72.2``) in its arena."""
+    done = sorted((j for j in jobs if j.metrics), key=lambda j: (j.arena, j.label))
+    if label == "base":
+        have = {(j.arena, j.label) for j in done}
+        return [Contrast(j.arena, "against its base", (j.label, (j.label,)),
+                         (base, (base,)), expect=expect)
+                for j in done if "+" in j.label
+                and (j.arena, base := j.label.split("+", 1)[0]) in have]
+    arenas = {j.arena for j in done if j.label == label}
     return [Contrast(j.arena, f"against {label}", (j.label, (j.label,)), (label, (label,)),
-                     expect="above")
-            for j in sorted(jobs, key=lambda j: (j.arena, j.label))
-            if j.arena in arenas and j.label != label and j.metrics]
+                     expect=expect)
+            for j in done if j.arena in arenas and j.label != label]
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,20 @@ def cut(job: Job, evals: int) -> Job:
     return short
 
 
+def only(jobs: list[Job], methods: str | None = None, arenas: str | None = None) -> list[Job]:
+    """The jobs of the listed methods and arenas (comma lists; None: every one); a name that
+    no job has is a UserError naming the ones there are."""
+    for given, attr in ((methods, "method"), (arenas, "arena")):
+        if given is None:
+            continue
+        wanted, have = set(given.split(",")), {getattr(j, attr) for j in jobs}
+        if wanted - have:
+            raise UserError(f"--{attr}s: no job of {', '.join(sorted(wanted - have))}; "
+                            f"there are {', '.join(sorted(have))}")
+        jobs = [j for j in jobs if getattr(j, attr) in wanted]
+    return jobs
+
+
 def first_of_each(jobs: Iterable[Job], key: Callable[[Job], Hashable | None],
                   evals: int | None = None) -> list[Job]:
     """The jobs with metrics whose ``key`` is not None, the first of each key (the first
