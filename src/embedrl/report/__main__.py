@@ -112,7 +112,7 @@ def main(argv: list[str]) -> None:
                    for given, value in ((args.methods, method), (args.arenas, arena)))
     problems = [p for f in args.folders
                 for p in _problems(f, [j for j in jobs if f in (j.path, *j.path.parents)],
-                                   wanted)]
+                                   wanted, {(j.arena, j.method) for j in jobs})]
     if problems:
         lines += ["## Not finished", ""] + [f"- {p}" for p in problems] + [""]
 
@@ -173,12 +173,13 @@ def _distribution_pictures(jobs, out: Path) -> list[str]:
     return ["## The findings' sets: time to 5 of 5, and final fitness", "", *lines] if lines else []
 
 
-def _problems(folder: Path, jobs, wanted) -> list[str]:
+def _problems(folder: Path, jobs, wanted, found: set) -> list[str]:
+    """What is not finished in ``folder`` (its ``jobs``), and what its sweep record asks
+    for that no folder of the report holds (``found``) among the jobs ``wanted``."""
     out = [f"{j.arena} {j.label}: {j.status} ({j.note})" for j in jobs
            if j.status != "finished"]
     expected = expected_jobs(folder)
     if expected:
-        found = {(j.arena, j.method) for j in jobs}
         out += [f"{a} {m}: missing (no folder yet)" for a, m in expected
                 if (a, m) not in found and wanted(a, m)]
     return out
