@@ -64,9 +64,14 @@ def _freeze_hypothesis_constants() -> None:
     worker's draws, and so the counts printed, then depended on the tests it had run
     before.  The constants of the modules imported above are kept for the whole session.
     (A private name of hypothesis: where it is gone, draws are as hypothesis makes them.)"""
+    import warnings
+
+    from hypothesis.errors import HypothesisSideeffectWarning
     from hypothesis.internal.conjecture import providers
     if hasattr(providers, "_get_local_constants"):
-        frozen = providers._get_local_constants()
+        with warnings.catch_warnings():   # reading them here is the point, not a side effect
+            warnings.simplefilter("ignore", HypothesisSideeffectWarning)
+            frozen = providers._get_local_constants()
         providers._get_local_constants = lambda: frozen
 
 

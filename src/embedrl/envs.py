@@ -22,6 +22,13 @@ from embedrl.sim import SonarEnv
 __all__ = ["EmbedReadings", "SonarEnv"]
 
 
+def embedding_is_bounded(embedding: Embedding) -> bool:
+    """Whether the images of new readings stay in [0, 1]: with ``clip_alpha`` the
+    translation cannot leave the training images' box, and identity is the readings."""
+    return bool(getattr(embedding, "clip_alpha", False)) or \
+        type(embedding).__name__ == "Identity"
+
+
 class EmbedReadings(ObservationTransform):
     """Maps the observation ``in_key`` (readings / range, [..., D]) to its image under a
     fitted embedding, written to ``out_key`` ([..., dim]), with the embedding's own
@@ -81,9 +88,8 @@ class EmbedReadings(ObservationTransform):
             raise ValueError(f"EmbedReadings: observation {in_key!r} is {spec.shape[-1]} wide, "
                              f"but the embedding was fitted on {self.width} sensors")
         shape = (*spec.shape[:-1], self.embedding.dim)
-        bounded = bool(getattr(self.embedding, "clip_alpha", False)) or \
-            type(self.embedding).__name__ == "Identity"
         observation_spec[out_key] = (
-            Bounded(0.0, 1.0, shape=shape, dtype=spec.dtype, device=spec.device) if bounded
+            Bounded(0.0, 1.0, shape=shape, dtype=spec.dtype, device=spec.device)
+            if embedding_is_bounded(self.embedding)
             else Unbounded(shape=shape, dtype=spec.dtype, device=spec.device))
         return observation_spec
