@@ -140,7 +140,8 @@ def test_report_command(sweep, tmp_path):
 def test_every_condition_against_a_baseline(sweep, tmp_path):
     from embedrl.config import UserError
     out = tmp_path / "against"
-    assert _report(str(sweep), "--no-embeddings", "--out", str(out), "--against", "IBP.72") == 0
+    # --evals: the tables and curves alone (no best policies to simulate); 8 cuts nothing
+    assert _report(str(sweep), "--evals", "8", "--out", str(out), "--against", "IBP.72") == 0
     rows = {r["left"]: r for r in csv.DictReader(open(out / "against.csv"))}
     iso = rows["Isomap.24.2"]
     assert iso["right"] == "IBP.72" and iso["expect"] == "above"
@@ -151,7 +152,9 @@ def test_every_condition_against_a_baseline(sweep, tmp_path):
     assert "## Every condition against IBP.72" in (out / "report.md").read_text()
     from embedrl.report.__main__ import main
     with pytest.raises(UserError, match="--against 'IBP.99': no such condition"):
-        main([str(sweep), "--no-embeddings", "--out", str(out), "--against", "IBP.99"])
+        main([str(sweep), "--no-embeddings", "--out", str(tmp_path / "none"),
+              "--against", "IBP.99"])
+    assert not (tmp_path / "none").exists()              # refused before anything is written
 
 
 def test_two_folders_are_reported_together(sweep, tmp_path):

@@ -69,12 +69,17 @@ def main(argv: list[str]) -> None:
     if not jobs:
         raise UserError(f"no experiment found under {' '.join(map(str, args.folders))} "
                         "(looked for config.yaml written by python -m embedrl)")
-    out.mkdir(parents=True, exist_ok=True)
     cut_short = args.evals is not None
-    _clear_earlier_pictures(out, embeddings=not (args.no_embeddings or cut_short))
     done = [j for j in jobs if j.metrics]
     if cut_short:
         done = [cut(j, args.evals) for j in done]
+    against = findings.against(done, args.against, args.expect) if args.against else []
+    if args.against and not against:
+        labels = sorted({j.label for j in done})
+        raise UserError(f"--against {args.against!r}: no such condition, or none beside it "
+                        f"in its arena; the conditions are {', '.join(labels)}")
+    out.mkdir(parents=True, exist_ok=True)
+    _clear_earlier_pictures(out, embeddings=not (args.no_embeddings or cut_short))
     rows = summary_rows(done)
     (out / "summary.csv").write_text(to_csv(rows))
     table = to_markdown(rows)
@@ -96,13 +101,8 @@ def main(argv: list[str]) -> None:
         lines += _distribution_pictures(done, out)
 
     (out / "against.csv").unlink(missing_ok=True)
-    if args.against:
-        against = findings.contrast_rows(done, findings.against(done, args.against,
-                                                                args.expect))
-        if not against:
-            labels = sorted({j.label for j in done})
-            raise UserError(f"--against {args.against!r}: no such condition, or none beside "
-                            f"it in its arena; the conditions are {', '.join(labels)}")
+    if against:
+        against = findings.contrast_rows(done, against)
         (out / "against.csv").write_text(findings.to_csv(against))
         lines += [f"## Every condition against {args.against}", "",
                   findings.to_markdown(against)]
