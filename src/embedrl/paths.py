@@ -34,6 +34,18 @@ def cache_dir() -> Path:
     return (root / ".cache") if root else Path.home() / ".cache" / "embedrl"
 
 
+def _register_cache_resolver() -> None:
+    """``${cache_dir:}`` in a config: the cache as an absolute path, resolved where the sweep
+    starts. hydra/launcher=ray hands it to every Ray worker (a worker on another node does not
+    inherit the driver's environment, and would otherwise fill a cache of its own)."""
+    from omegaconf import OmegaConf
+    OmegaConf.register_new_resolver("cache_dir", lambda: str(cache_dir().resolve()),
+                                    replace=True)
+
+
+_register_cache_resolver()
+
+
 def code_version() -> str:
     """The code that is running, for a run folder's ``provenance.csv``: the checkout's commit
     (``+`` where ``src/`` or ``conf/`` has uncommitted changes), or the installed version."""
