@@ -13,7 +13,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt "$(TORCH)"
-	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e ".[dev,bench,ann,gym,umap,optimizers,cluster,tune,loggers]"
+	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e ".[dev,bench,ann,gym,sb3,docs,umap,optimizers,cluster,tune,loggers]"
 	# umap-learn's numba kernels compile once per environment (about 2 min of one core) and
 	# are cached beside it: here, with the install, not in the first run or test that fits UMAP
 	NUMBA_NUM_THREADS=1 $(PY) -c "from embedrl.embedding.umap import warm_up; warm_up()"

@@ -14,7 +14,7 @@ dim: 2
 runs: 3              # independent PPO runs, one after the other (run r: SeedSequence(seed) child r)
 seed: 0
 device: cpu
-method: PPO.${method:${hydra:runtime.choices.embedding},${sensors},${dim}}
+method: ${rl.name}.${method:${hydra:runtime.choices.embedding},${sensors},${dim}}
 sweep_name: rl
 
 hydra:

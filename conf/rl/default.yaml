@@ -1,4 +1,6 @@
 # PPO (python -m embedrl.rl): torchrl's collector, GAE and ClipPPOLoss (rl/ppo.py).
+library: torchrl       # torchrl (rl/ppo.py) | sb3: Stable-Baselines3's PPO (rl=sb3, rl/sb3.py)
+name: PPO              # the methods' prefix: PPO.Isomap.72.2
 updates: 150           # PPO updates (each on one collected batch)
 frames_per_batch: 2048 # robot-steps a batch (envs robots x 2048 / envs steps)
 envs: 32               # robots collecting at once; robot b starts at arena start b % 5

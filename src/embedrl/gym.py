@@ -23,6 +23,8 @@ resets itself on the step after its episode ends (Gymnasium's ``NEXT_STEP`` auto
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium
 import numpy as np
 import torch
@@ -45,12 +47,14 @@ class Robots:
 
     def __init__(self, arena="empty", sensors: int = 72, embedding=None, dim: int = 2,
                  reward: str = "paper", progress: float = 0.1, max_steps: int | None = None,
-                 num_envs: int = 1, device: str = "cpu"):
+                 num_envs: int = 1, device: str = "cpu", physics: Physics | None = None):
         if reward not in REWARDS:
             raise ValueError(f"reward = {reward!r}: expected one of {', '.join(REWARDS)}")
         if not progress >= 0:
             raise ValueError(f"progress = {progress!r}: expected a number >= 0 (reward per metre)")
-        physics = Physics() if max_steps is None else Physics(max_steps=int(max_steps))
+        physics = physics or Physics()       # a run's own (python -m embedrl.rl), or SPEC's
+        if max_steps is not None:
+            physics = dataclasses.replace(physics, max_steps=int(max_steps))
         self.sim = SonarEnv(arena, sensors, batch_size=[num_envs], device=device,
                             physics=physics)
         self.embedding = _embedding(embedding, sensors, dim)

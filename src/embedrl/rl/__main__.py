@@ -31,6 +31,7 @@ from embedrl.paths import conf_dir
 
 log = logging.getLogger("embedrl")
 PPO_COLUMNS = [*COLUMNS, "robot_steps"]
+LIBRARIES = ("torchrl", "sb3")
 
 
 def validate_rl(cfg: DictConfig) -> None:
@@ -52,6 +53,17 @@ def validate_rl(cfg: DictConfig) -> None:
         check(key, lambda v: 0 < v <= 1, "a number in (0, 1]")
     check("entropy", lambda v: v >= 0, "a number >= 0")
     check("progress", lambda v: v >= 0, "a number >= 0 (reward per metre)")
+    if rl.get("library") not in LIBRARIES:
+        raise UserError(f"rl.library = {rl.get('library')!r}: expected one of "
+                        f"{', '.join(LIBRARIES)} (rl=sb3 selects Stable-Baselines3)")
+    if rl.library == "sb3":
+        import importlib.util
+        if importlib.util.find_spec("stable_baselines3") is None:
+            raise UserError("rl=sb3: stable-baselines3 is not installed "
+                            "(pip install -e \".[sb3]\")")
+        if rl.frames_per_batch % rl.envs:
+            raise UserError(f"rl.frames_per_batch = {rl.frames_per_batch}: with rl=sb3 expected "
+                            f"a multiple of rl.envs = {rl.envs} (SB3's rollout is n_steps a robot)")
     if rl.get("reward") not in REWARDS:
         raise UserError(f"rl.reward = {rl.get('reward')!r}: expected one of "
                         f"{', '.join(REWARDS)}")
@@ -62,7 +74,7 @@ def train(cfg: DictConfig, folder: Path) -> float:
     from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
     from embedrl.evolution.loggers import close_logger, make_logger
     from embedrl.evolution.optimizers import run_seed
-    from embedrl.rl.ppo import Trainer, fitness_of, make_agent, make_env
+    from embedrl.rl.ppo import fitness_of
     from embedrl.sim import Arena
 
     name = embedding_name(cfg)
@@ -88,11 +100,7 @@ def train(cfg: DictConfig, folder: Path) -> float:
         # training episodes time out at rl.max_steps; the measurement keeps sim.max_steps
         training = dataclasses.replace(physics, max_steps=min(int(cfg.rl.max_steps),
                                                               physics.max_steps))
-        env, obs_key = make_env(arena, int(cfg.sensors), int(cfg.rl.envs), training, embedding,
-                                str(cfg.rl.reward), float(cfg.rl.progress), device)
-        env.set_seed(int(cfg.seed) * 1000 + run)
-        agent = make_agent(env, obs_key, int(cfg.rl.hidden))
-        trainer = Trainer(env, agent, cfg.rl)
+        trainer = _trainer(cfg, arena, training, embedding, device, run)
         best_so_far = -float("inf")
         if state is not None and state["run"] == run and state["trainer"] is not None:
             trainer.load_state_dict(state["trainer"])
@@ -103,8 +111,8 @@ def train(cfg: DictConfig, folder: Path) -> float:
                 stats = trainer.update(data)
                 if trainer.updates % int(cfg.rl.eval_every) and trainer.updates < cfg.rl.updates:
                     continue
-                fitness, goals, _ = fitness_of(agent, arena, int(cfg.sensors), physics,
-                                               embedding)
+                fitness, goals, _ = fitness_of(trainer.agent, arena, int(cfg.sensors),
+                                               physics, embedding)
                 best_so_far = max(best_so_far, fitness)
                 row = {"run": run, "generation": trainer.updates,
                        "evaluations": fmt(trainer.episodes / 5), "best": fmt(fitness),
@@ -139,6 +147,24 @@ def train(cfg: DictConfig, folder: Path) -> float:
     log.info("%s in %s: mean best fitness %.4f over %d runs; results in %s", cfg.method,
              cfg.arena.name, value, len(best), folder)
     return value
+
+
+def _trainer(cfg: DictConfig, arena, physics, embedding, device, run: int):
+    """rl.library's PPO on ``rl.envs`` robots: torchrl's parts (rl/ppo.py) or SB3's
+    (rl/sb3.py, on embedrl.gym's vector env)."""
+    rl = cfg.rl
+    if rl.library == "sb3":
+        from embedrl.gym import SonarVectorEnv
+        from embedrl.rl.sb3 import SB3Trainer, SB3VecEnv
+        envs = SonarVectorEnv(num_envs=int(rl.envs), arena=arena, sensors=int(cfg.sensors),
+                              embedding=embedding, reward=str(rl.reward),
+                              progress=float(rl.progress), physics=physics, device=str(device))
+        return SB3Trainer(SB3VecEnv(envs), rl, seed=int(cfg.seed) * 1000 + run)
+    from embedrl.rl.ppo import Trainer, make_agent, make_env
+    env, obs_key = make_env(arena, int(cfg.sensors), int(rl.envs), physics, embedding,
+                            str(rl.reward), float(rl.progress), device)
+    env.set_seed(int(cfg.seed) * 1000 + run)
+    return Trainer(env, make_agent(env, obs_key, int(rl.hidden)), rl)
 
 
 def _save(checkpoint: Path, state: dict) -> None:
