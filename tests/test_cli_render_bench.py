@@ -86,3 +86,61 @@ def test_bench_laps_picks_the_generations_after_each_round(tmp_path):
     r = subprocess.run([sys.executable, "-m", "embedrl.bench", "laps", str(tmp_path / "none")],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode != 0 and "no job of the grid" in r.stderr
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    """A small finished run, as python -m embedrl writes it."""
+    from embedrl.app.main import run_experiment
+    from embedrl.config import compose
+    folder = tmp_path_factory.mktemp("render") / "one_obstacle" / "IBP.6" / "seed0"
+    run_experiment(compose(["arena=one_obstacle", "embedding=identity", "sensors=6", "runs=2",
+                            "max_evals=16", "sim.max_steps=300", "collect.pool=3000",
+                            "collect.n_d=300", "es.popsize=8"]), folder)
+    return folder
+
+
+def test_render_animate_writes_the_best_genomes_episodes_frame_by_frame(run_folder, tmp_path):
+    """One frame every `stride` steps of the longest episode and its last, read back by
+    imageio; the episode lengths come from the folder's condition evaluated again, here."""
+    import imageio.v3 as iio
+    import numpy as np
+    import torch
+
+    from embedrl.evolution.rebuild import best_genomes, condition_of
+    out = tmp_path / "a.gif"
+    assert render(str(run_folder), "animate=true", "stride=40", "dpi=30", f"out={out}") == 0
+    fitness, genomes = best_genomes(run_folder)
+    ev = condition_of(run_folder).evaluate(
+        torch.as_tensor(genomes[int(np.argmax(fitness))][None], dtype=torch.float32),
+        engine="reference")
+    longest = int(ev.episodes.steps.max())
+    frames = iio.imread(out, index=None)
+    assert frames.shape[0] == len(set(range(0, longest + 1, 40)) | {longest})
+    assert frames.ndim == 4 and frames.shape[-1] in (3, 4)
+    moved = [not np.array_equal(a, b) for a, b in zip(frames[:-1], frames[1:], strict=True)]
+    assert all(moved)                        # the robots move from frame to frame
+
+
+def test_render_folder_without_animate_draws_the_paths(run_folder, tmp_path):
+    out = tmp_path / "t.png"
+    assert render(str(run_folder), f"out={out}") == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("args, message", [
+    (["animate=maybe"], "animate = 'maybe': expected true or false"),
+    (["animate=true", "fps=0"], "fps = '0': expected an integer >= 1"),
+    (["animate=true", "format=avi"], "format = 'avi': expected gif or mp4"),
+    (["run=9"], "run = 9: expected 0 to 1"),
+    (["speed=2"], "'speed=2': a run folder takes animate="),
+])
+def test_render_folder_bad_options_are_one_line(run_folder, capsys, args, message):
+    assert render(str(run_folder), *args) == 2
+    err = capsys.readouterr().err
+    assert err.strip().count("\n") == 0 and message in err
+
+
+def test_render_not_a_run_folder_is_one_line(tmp_path, capsys):
+    assert render(str(tmp_path), "animate=true") == 2
+    assert "not a run folder" in capsys.readouterr().err

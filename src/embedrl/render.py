@@ -1,10 +1,16 @@
-"""Pictures of the world and of the embeddings.
+"""Pictures of the world, of the embeddings, and of a run's best policy.
 
     python -m embedrl.render arena=collect                  # the arena, robots, sonar rays
     python -m embedrl.render embedding=isomap sensors=72 dim=2   # the fitted embedding
+    python -m embedrl.render FOLDER                         # a run's best policy, its paths
+    python -m embedrl.render FOLDER animate=true            # ... as a GIF of its episodes
 
-Any override of the app's config is accepted; ``out=PATH`` names the PNG
-(default ``outputs/render/<what>.png``).
+Any override of the app's config is accepted; ``out=PATH`` names the file (default
+``outputs/render/<what>.png``; for a run folder ``FOLDER/trajectories.png`` or
+``FOLDER/best_policy.gif``).  A run folder (``outputs/...``, ``results/paper/...``) takes:
+``animate=true``, ``fps=20`` (frames a second), ``stride=N`` (steps a frame; default the
+longest episode in 150 frames), ``format=gif|mp4`` (mp4 needs ffmpeg), ``run=N`` (default
+the run with the best fitness), ``dpi=80``.
 """
 
 from __future__ import annotations
@@ -15,10 +21,17 @@ from pathlib import Path
 from embedrl.config import UserError, compose, run_cli
 from embedrl.evolution.validate import validate
 
+FOLDER_OPTIONS = {"animate": "true or false", "fps": "an integer >= 1",
+                  "stride": "an integer >= 1 (steps a frame)", "format": "gif or mp4",
+                  "run": "a run's number", "dpi": "an integer >= 20", "out": "a file"}
+
 
 def main(argv: list[str]) -> None:
     if any(a in ("-h", "--help") for a in argv):
         print(__doc__)
+        return
+    if argv and "=" not in argv[0]:
+        render_folder(Path(argv[0]), argv[1:])
         return
     out = None
     rest = []
@@ -43,6 +56,72 @@ def main(argv: list[str]) -> None:
         path = out or Path("outputs/render") / f"arena_{arena.name}.png"
         save(arena_figure(arena, sensors=int(cfg.sensors)), path)
     print(f"wrote {path}")
+
+
+def _folder_options(args: list[str]) -> dict[str, str]:
+    options = {}
+    for a in args:
+        key, eq, value = a.partition("=")
+        if not eq or key not in FOLDER_OPTIONS:
+            raise UserError(f"{a!r}: a run folder takes " + ", ".join(
+                f"{k}=<{v}>" for k, v in FOLDER_OPTIONS.items()))
+        options[key] = value
+    return options
+
+
+def _integer(options: dict, key: str, default, low: int):
+    value = options.get(key)
+    if value is None:
+        return default
+    try:
+        number = int(value)
+    except ValueError:
+        number = None
+    if number is None or number < low:
+        raise UserError(f"{key} = {value!r}: expected {FOLDER_OPTIONS[key]}")
+    return number
+
+
+def render_folder(folder: Path, args: list[str]) -> Path:
+    """The best policy of the run folder ``folder``: its paths, or (animate=true) a GIF."""
+    import numpy as np
+    import torch
+
+    from embedrl.evolution.rebuild import best_genomes, condition_of
+    options = _folder_options(args)
+    if not (folder / "config.yaml").is_file() or not (folder / "best_genomes.csv").is_file():
+        raise UserError(f"{folder}: not a run folder (expected its config.yaml and "
+                        "best_genomes.csv, as python -m embedrl writes them)")
+    animate = options.get("animate", "false").lower()
+    if animate not in ("true", "false"):
+        raise UserError(f"animate = {options['animate']!r}: expected true or false")
+    fmt = options.get("format", "gif").lower()
+    if fmt not in ("gif", "mp4"):
+        raise UserError(f"format = {options['format']!r}: expected gif or mp4")
+    fps = _integer(options, "fps", 20, 1)
+    stride = _integer(options, "stride", None, 1)
+    dpi = _integer(options, "dpi", 80, 20)
+    fitness, genomes = best_genomes(folder)
+    run = _integer(options, "run", int(np.argmax(fitness)), 0)
+    if run >= len(fitness):
+        raise UserError(f"run = {run}: expected 0 to {len(fitness) - 1} ({folder} has "
+                        f"{len(fitness)} runs)")
+    condition = condition_of(folder)
+    genome = torch.as_tensor(genomes[run], dtype=torch.float32)
+    method = f"{folder.parent.name} in '{condition.arena.name}', run {run}"
+    if animate == "true":
+        from embedrl.report.animate import write_animation
+        path = Path(options.get("out") or folder / f"best_policy.{fmt}")
+        write_animation(condition, genome, path, method, fps=fps, stride=stride, dpi=dpi)
+    else:
+        from embedrl.report.draw import save
+        from embedrl.report.run_plots import best_policy_figure
+        ev = condition.evaluate(genome[None], record=True)
+        path = Path(options.get("out") or folder / "trajectories.png")
+        save(best_policy_figure(ev, condition.arena, condition.physics, condition.policy,
+                                genome[None], method, run), path)
+    print(f"wrote {path}")
+    return path
 
 
 if __name__ == "__main__":
