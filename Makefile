@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 # torch first and exactly as pinned: an open range would pull a multi-GB CUDA build.
 TORCH  := $(shell grep -E '^torch==' constraints.txt)
 
-.PHONY: run test bench lint setup clean
+.PHONY: run test bench docs lint setup clean
 
 setup: $(STAMP)
 
@@ -32,8 +32,12 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m embedrl.bench sim
 
+# the API reference site into site/ (mkdocs.yml; offline: nothing fetched)
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
+
 lint: $(STAMP)
 	$(PY) -m ruff check src tests plugins
 
 clean:
-	rm -rf $(VENV) .cache outputs multirun
+	rm -rf $(VENV) .cache outputs multirun site

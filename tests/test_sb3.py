@@ -38,6 +38,7 @@ def test_the_vec_env_resets_an_ended_robot_within_its_step():
 
 def test_sb3s_own_env_checker_passes():
     from stable_baselines3.common.env_checker import check_env
+
     from embedrl.gym import SonarGymEnv
     check_env(SonarGymEnv(arena="one_obstacle", sensors=6, max_steps=100), warn=False)
 
@@ -52,7 +53,8 @@ def test_the_quick_deterministic_action_is_predicts():
                          settings, seed=0)
     with torch.no_grad():   # means across [0, 1] and beyond it: the clip is tested too
         trainer.model.policy.action_net.bias.fill_(0.5)
-        trainer.model.policy.action_net.weight.normal_(0.0, 3.0, generator=torch.Generator().manual_seed(0))
+        trainer.model.policy.action_net.weight.normal_(
+            0.0, 3.0, generator=torch.Generator().manual_seed(0))
     obs = torch.rand(200, 6)
     want = trainer.model.predict(obs.numpy(), deterministic=True)[0].reshape(-1)
     got = trainer.agent.act(obs).numpy()

@@ -42,6 +42,8 @@ class EmbedReadings(ObservationTransform):
     in_key, out_key : str
         The raw observation, and where its image goes (the raw one is kept).
 
+    Notes
+    -----
     The new spec is ``dim`` wide: bounded in [0, 1] when the translation cannot leave the
     training images' box (``clip_alpha``, or identity); otherwise unbounded, because the
     paper's rule extrapolates (``alpha`` is at most 1/2 but has no lower bound).  Works on
@@ -82,6 +84,8 @@ class EmbedReadings(ObservationTransform):
         return self._call(tensordict_reset)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        """The env's spec with ``out_key``, ``dim`` wide, beside ``in_key`` (checked to be
+        the fitted readings' width)."""
         in_key, out_key = self.in_keys[0], self.out_keys[0]
         spec = observation_spec[in_key]
         if spec.shape[-1] != self.width:

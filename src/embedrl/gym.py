@@ -128,6 +128,8 @@ class SonarGymEnv(gymnasium.Env):
         self._episode = 0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """The next episode's first observation and ``{"start": i}``: start k % 5 for the
+        k-th episode since ``seed`` (``options={"start": i}`` picks one)."""
         super().reset(seed=seed)
         if seed is not None:
             self._episode = 0
@@ -141,6 +143,8 @@ class SonarGymEnv(gymnasium.Env):
         return self.robots.observe()[0], {"start": int(start)}
 
     def step(self, action):
+        """Gymnasium's five: observation, reward, terminated (goal or bump), truncated
+        (time-out), an empty info."""
         obs, reward, terminated, truncated = self.robots.step(np.asarray(action)[None])
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), {}
 
@@ -165,11 +169,14 @@ class SonarVectorEnv(VectorEnv):
         self._ended = np.zeros(num_envs, bool)
 
     def reset(self, *, seed=None, options=None):
+        """Every robot at its start: observations [num_envs, width], an empty info."""
         super().reset(seed=seed)
         self._ended[:] = False
         return self.robots.reset(), {}
 
     def step(self, actions):
+        """Actions [num_envs, 1]: Gymnasium's five, batched; a robot whose episode ended on
+        the last step is reset in this one (reward 0, neither terminated nor truncated)."""
         ended = self._ended.copy()
         obs, reward, terminated, truncated = self.robots.step(actions)   # the ended are held
         if ended.any():

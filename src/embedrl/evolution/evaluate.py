@@ -56,6 +56,8 @@ def engine_options(engine) -> dict:
 
 @dataclass
 class Evaluation:
+    """One call of ``evaluate``: each genome's fitness, its episodes, and the loop that ran."""
+
     fitness: torch.Tensor     # [G] sum of the five evaluations (float64)
     reached: torch.Tensor     # [G, S] bool
     episodes: Episodes        # per robot, [G * S]

@@ -63,6 +63,9 @@ def first_population(es: DictConfig, n: int, seed: int, runs: int,
 
 @dataclass
 class Result:
+    """What ``evolve`` returns: the run folder, each run's best fitness and genome so far,
+    the counts, and the condition it evolved in (for pictures and further evaluation)."""
+
     folder: RunFolder
     best_so_far: list[float]
     best_genome: list[np.ndarray]
@@ -77,6 +80,27 @@ class Result:
 
 
 def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) -> Result:
+    """Evolve ``cfg.runs`` runs of one condition into the run folder ``out_dir``.
+
+    Collects the readings and fits the embedding (through the cache), then runs the
+    generations from the folder's checkpoint, or from its fitness record, or from the start,
+    until every run has ``cfg.max_evals`` evaluations; a folder that has them returns at once.
+
+    Parameters
+    ----------
+    cfg : DictConfig
+        The app's config (``embedrl.config.compose([...])``, or Hydra's in ``python -m
+        embedrl``); checked first, a ``UserError`` naming a bad value.
+    out_dir : Path
+        The run folder: ``metrics.csv``, ``fitness.npy``, ``best_genomes.csv``, the
+        checkpoint (docs/run_folders.md). Locked while it runs.
+    show_progress : bool, optional
+        A progress bar (default: when stderr is a terminal).
+
+    Returns
+    -------
+    Result
+    """
     validate(cfg, embedding_name(cfg))
     device = torch.device(cfg.device)
     physics = physics_of(cfg)

@@ -34,6 +34,9 @@ from embedrl.report.summary import summary_rows, to_csv, to_markdown
 
 
 def main(argv: list[str]) -> None:
+    """``python -m embedrl.report FOLDER ... [options]`` (``argv`` without the program):
+    reads the run folders under each FOLDER, writes ``report/`` beside the first (or to
+    ``--out``); ``--help`` lists the options. A bad folder or option is a ``UserError``."""
     ap = argparse.ArgumentParser(prog="python -m embedrl.report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("folders", type=Path, nargs="+", metavar="folder",

@@ -37,12 +37,16 @@ class SB3VecEnv(VecEnv):
         self._actions = None
 
     def reset(self) -> np.ndarray:
+        """Every robot at its start: observations [num_envs, width]."""
         return self.robots.reset()
 
     def step_async(self, actions: np.ndarray) -> None:
+        """Keep ``actions`` [num_envs, 1] for ``step_wait`` (the robots step in one batch)."""
         self._actions = actions
 
     def step_wait(self):
+        """SB3's four: observations, rewards, dones and infos; an ended robot is reset at
+        once, its last observation in ``info["terminal_observation"]``."""
         obs, reward, terminated, truncated = self.robots.step(self._actions)
         done = terminated | truncated
         infos = [{} for _ in range(self.num_envs)]
@@ -56,18 +60,23 @@ class SB3VecEnv(VecEnv):
         return obs, reward.astype(np.float32), done, infos
 
     def close(self) -> None:
+        """Nothing to release: the robots are tensors of this process."""
         pass
 
     def get_attr(self, attr_name, indices=None):
+        """The attribute of this vec env, once an index (the robots share it)."""
         return [getattr(self, attr_name)] * len(self._get_indices(indices))
 
     def set_attr(self, attr_name, value, indices=None) -> None:
+        """Set the attribute of this vec env (for every robot)."""
         setattr(self, attr_name, value)
 
     def env_method(self, method_name, *args, indices=None, **kwargs):
+        """Not served: there are no sub-envs to call."""
         raise NotImplementedError("SB3VecEnv: its robots are one simulator, not envs to call")
 
     def env_is_wrapped(self, wrapper_class, indices=None):
+        """False for every index: no Gymnasium wrapper sits between SB3 and the robots."""
         return [False] * len(self._get_indices(indices))
 
 
@@ -115,23 +124,27 @@ class SB3Trainer:
         return self.env.episodes
 
     def collector(self, updates_left: int):
+        """What ``python -m embedrl.rl`` loops over: one item an update left."""
         return range(updates_left)          # SB3 collects inside learn()
 
     def update(self, _batch=None) -> dict:
+        """One rollout of ``rl.frames_per_batch`` robot-steps and SB3's PPO update on it;
+        ``{"scale": the policy's mean standard deviation}``."""
         self.model.learn(total_timesteps=self.rollout * self.env.num_envs,
                          reset_num_timesteps=False, progress_bar=False)
         self.updates += 1
         scale = float(torch.exp(self.model.policy.log_std.detach()).mean())
-        return {"loss": float(self.model.logger.name_to_value.get("train/loss", np.nan)),
-                "scale": scale}
+        return {"scale": scale}
 
     def state_dict(self) -> dict:
+        """The model (SB3's own zip: policy and optimizer), the counters, torch's generator."""
         buf = io.BytesIO()
         self.model.save(buf)
         return {"model": buf.getvalue(), "updates": self.updates, "frames": self.frames,
                 "episodes": self.episodes, "torch_rng": torch.get_rng_state()}
 
     def load_state_dict(self, state: dict) -> None:
+        """Back to ``state_dict()``'s state (the episodes in flight then are not kept)."""
         self.model = PPO.load(io.BytesIO(state["model"]), env=self.env, device="cpu")
         self.agent = SB3Agent(self.model)
         self.updates, self.env.episodes = state["updates"], state["episodes"]

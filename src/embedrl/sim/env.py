@@ -29,6 +29,8 @@ class SonarEnv(EnvBase):
     random_starts : bool
         Start at random free poses (seeded with ``set_seed``) instead of the arena's.
 
+    Notes
+    -----
     Keys: observation ``"sonar"`` [B, N] (readings / range, 1 = nothing seen) and
     ``"pose"`` [B, 3]; ``"action"`` [B, 1] in [0, 1]; ``"reward"`` [B, 1] is the
     episode's evaluation at its last step and 0 before; ``"truncated"`` is the time-out.

@@ -110,6 +110,8 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
                  fault_keys: torch.Tensor | None = None) -> Episodes:
     """Run a batch of episodes to their end.
 
+    Order inside a step (SPEC): read sonars, act, move, then test bump, goal, time-out.
+
     Parameters
     ----------
     arena : Arena
@@ -128,8 +130,6 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
     faults, fault_keys : Faults and Tensor [B] int64, optional
         Sonar faults, drawn from each episode's key (``sim.faults``), applied to the
         readings before the fires test and the policy.
-
-    Order inside a step (SPEC): read sonars, act, move, then test bump, goal, time-out.
     """
     device, dtype = starts.device, starts.dtype
     arena = arena.to(device)

@@ -10,8 +10,8 @@ system every node sees) the folders land where the sweep's report and its resume
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 try:     # the plugin's launcher class only: it imports ray when it launches, not here
     from hydra_plugins.hydra_ray_launcher.ray_launcher import RayLauncher as _HydraRayLauncher

@@ -65,6 +65,8 @@ class Optimizer:
         return pycma_popsize(n) if popsize is None else int(popsize)
 
     def start(self, n: int, seed: int, runs: int):
+        """The state of ``runs`` runs over genomes of ``n`` numbers, run r seeded from
+        ``run_seed(seed, r)``; picklable (a checkpoint holds it)."""
         raise NotImplementedError
 
     def ask(self, state) -> np.ndarray:
