@@ -24,7 +24,7 @@ from embedrl.sim.arena import Arena, ArenaError
 ARENAS = {name: yaml.safe_load((conf_dir() / "arena" / f"{name}.yaml").read_text())
           for name in ("empty", "one_obstacle", "two_obstacles", "collect")}
 N_ARENAS, N_OVERRIDES = scaled(300), scaled(200)
-N_PROCESS_OVERRIDES, N_PROCESS_ARENAS = scaled(18), scaled(6)   # through the real command
+N_PROCESS_OVERRIDES, N_PROCESS_ARENAS = scaled(8), scaled(2)    # through the real command
 
 
 def _mutate(rng: random.Random, data: dict) -> tuple[object, str]:

@@ -140,3 +140,45 @@ def test_the_reduction_difference_by_hand():
     # equal spreads 0.1, n 3 each: Welch's df is 4, half width t(0.975, 4) * sqrt(2 * 0.01 / 3)
     half = 2.7764451051977987 * math.sqrt(2 * 0.01 / 3)
     assert (iso["welch_low"], iso["welch_high"]) == pytest.approx((0.3 - half, 0.3 + half))
+
+
+def test_libraries_on_hand_worked_folders(tmp_path):
+    """SB3's PPO, torchrl's PPO and CMA-ES (report.libraries): at equal frames the two PPOs'
+    rows at SB3's last spend; at equal episodes all three at the fewest any PPO run spent."""
+    from embedrl.report import libraries
+    _job(tmp_path / "es", "one_obstacle", "IBP.6", ES, [
+        (0, 1, 10, 0.1, 0, 0, 0.1, 0.3, 1), (1, 1, 10, 0.2, 0, 0, 0.2, 0.3, 2),
+        (0, 2, 20, 0.5, 0, 0, 0.5, 0.3, 5), (1, 2, 20, 0.3, 0, 0, 0.3, 0.3, 3)])
+    # torchrl's PPO: run 0 at 30 and 80 episodes, run 1 at 40 and 60; 1500 and 3000 frames
+    _job(tmp_path / "rl", "one_obstacle", "PPO.IBP.6", [*ES, "robot_steps"], [
+        (0, 10, 6, 0.4, 0.4, 0.4, 0.4, 1, 5, 1500), (0, 20, 16, 0.1, 0.1, 0.1, 0.4, 1, 1, 3000),
+        (1, 10, 8, 0.0, 0.0, 0.0, 0.0, 1, 0, 1500), (1, 20, 12, 0.2, 0.2, 0.2, 0.2, 1, 2, 3000)])
+    # SB3's: run 0 at 20 and 70 episodes, run 1 at 50 and 90
+    _job(tmp_path / "rl", "one_obstacle", "SB3PPO.IBP.6", [*ES, "robot_steps"], [
+        (0, 10, 4, 0.3, 0.3, 0.3, 0.3, 1, 3, 1500), (0, 20, 14, 0.5, 0.5, 0.5, 0.5, 1, 5, 3000),
+        (1, 10, 10, 0.1, 0.1, 0.1, 0.1, 1, 1, 1500), (1, 20, 18, 0.0, 0.0, 0.0, 0.1, 1, 0, 3000)])
+    libraries.main([str(tmp_path / "rl"), str(tmp_path / "es"), "--out", str(tmp_path / "o")])
+    table = csv.DictReader(open(tmp_path / "o/libraries.csv"))
+    rows = {(r["learner"], r["axis"]): r for r in table}
+    assert set(rows) == {("SB3 PPO", "robot_steps"), ("PPO", "robot_steps"),
+                         ("SB3 PPO", "episodes"), ("PPO", "episodes"), ("CMA-ES", "episodes")}
+    frames = rows[("SB3 PPO", "robot_steps")]
+    assert float(frames["budget"]) == 3000 and float(frames["mean"]) == pytest.approx(0.3)
+    assert frames["full"] == "1/2" and float(rows[("PPO", "robot_steps")]["mean"]) == \
+        pytest.approx(0.3)
+    # episodes: the fewest last spend of any PPO run is torchrl's run 1, 60
+    assert {float(r["budget"]) for (_, axis), r in rows.items() if axis == "episodes"} == {60}
+    assert float(rows[("SB3 PPO", "episodes")]["mean"]) == pytest.approx((0.3 + 0.1) / 2)
+    assert float(rows[("PPO", "episodes")]["mean"]) == pytest.approx((0.4 + 0.2) / 2)
+    assert float(rows[("CMA-ES", "episodes")]["mean"]) == pytest.approx((0.1 + 0.2) / 2)
+    # Wilson's interval of 1 of 2 (z = 1.96): centre 0.5, half width 0.4190...
+    assert float(frames["full_low"]) == pytest.approx(0.0945, abs=1e-4)
+    contrasts = list(csv.DictReader(open(tmp_path / "o/libraries_contrasts.csv")))
+    assert [(c["learner"], c["against"], c["axis"]) for c in contrasts] == [
+        ("SB3 PPO", "PPO", "robot_steps"), ("SB3 PPO", "CMA-ES", "episodes"),
+        ("PPO", "CMA-ES", "episodes")]
+    # P(PPO's run > CMA-ES's) at 60 episodes: 0.4 and 0.2 against 0.1 and 0.2: (1 + 1 + 1
+    # + 0.5) / 4; Holm over three rows never lowers a p-value
+    assert float(contrasts[2]["prob_improvement"]) == pytest.approx(0.875)
+    assert all(float(c["p_holm"]) >= float(c["p_rank"]) for c in contrasts)
+    assert (tmp_path / "o/libraries_one_obstacle.png").stat().st_size > 10_000

@@ -33,13 +33,18 @@ class Job:
         self.label = self.label or self.method
 
 
+LEARNER_PREFIXES = ("PPO.", "SB3PPO.")     # python -m embedrl.rl's methods (rl.name)
+
+
 def parse_method(method: str) -> tuple[str, int, int | None]:
     """``Isomap.24.2`` -> (Isomap, 24, 2); ``IBP.6`` and ``Alloc.4`` -> (family, count,
     None); a variant (``Isomap.72.2+align``, refitted online) parses as its base; a
-    learner's prefix stays in the family (``PPO.IBP.72`` -> (PPO.IBP, 72, None))."""
+    learner's prefix stays in the family (``PPO.IBP.72`` -> (PPO.IBP, 72, None); SB3's PPO:
+    ``SB3PPO.``)."""
     learner = ""
-    if method.startswith("PPO."):
-        learner, method = "PPO.", method[4:]
+    for prefix in LEARNER_PREFIXES:
+        if method.startswith(prefix):
+            learner, method = prefix, method[len(prefix):]
     family, sensors, dim = _parse_base(method)
     return learner + family, sensors, dim
 

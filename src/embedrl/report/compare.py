@@ -43,7 +43,7 @@ class Runs:
     """One learner's runs of one condition: per run, spent (episodes and robot-steps) and
     best fitness so far at each of its rows, and the goals of the row's policy."""
 
-    learner: str                  # CMA-ES | PPO
+    learner: str                  # CMA-ES | PPO | SB3 PPO (report/libraries.py)
     arena: str
     method: str                   # without the learner's prefix: IBP.72, Isomap.72.2
     x: dict[str, list[np.ndarray]]   # axis -> per run
@@ -81,7 +81,7 @@ def load_learner(job, learner: str) -> Runs:
     """``Runs`` of a report Job (PPO: its own robot_steps column; CMA-ES: robot_steps.csv,
     for the runs it counted)."""
     from embedrl.evaluate.steps import read_steps
-    method = job.method.removeprefix("PPO.")
+    method = job.method if learner == "CMA-ES" else job.method.split(".", 1)[1]
     runs = Runs(learner, job.arena, method, {a: [] for a in AXES}, {a: [] for a in AXES},
                 {a: [] for a in AXES})
     counted = {}
@@ -92,7 +92,7 @@ def load_learner(job, learner: str) -> Runs:
         runs.x["episodes"].append(episodes)
         runs.best["episodes"].append(cols["best_so_far"])
         runs.goals["episodes"].append(cols["successes"])
-        if learner == "PPO":
+        if learner != "CMA-ES":           # a PPO learner counts its own frames
             steps = cols["robot_steps"]
         elif r in counted:
             steps = counted[r]["robot_steps"]
