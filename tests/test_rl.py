@@ -73,8 +73,11 @@ def test_same_seed_same_numbers(tmp_path):
     assert (tmp_path / "a/metrics.csv").read_bytes() == (tmp_path / "b/metrics.csv").read_bytes()
 
 
-def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path):
-    args = [*QUICK, "rl.updates=8", f"hydra.run.dir={tmp_path / 'r'}"]
+@pytest.mark.parametrize("library", [[], ["rl=sb3"]], ids=["torchrl", "sb3"])
+def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path, library):
+    if library:
+        pytest.importorskip("stable_baselines3")
+    args = [*QUICK, *library, "rl.updates=8", f"hydra.run.dir={tmp_path / 'r'}"]
     proc = subprocess.Popen([sys.executable, "-m", "embedrl.rl", *args],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             env={**os.environ, "PYTHONUNBUFFERED": "1"})

@@ -82,3 +82,27 @@ def test_rl_sb3_with_a_rollout_that_does_not_divide_is_one_line(tmp_path):
     r = rl(*SB3, "rl.frames_per_batch=250", cwd=tmp_path)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().splitlines()[-1].startswith("error: rl.frames_per_batch = 250")
+
+
+def test_sb3s_ppo_learns_a_few_thousand_steps_on_embedded_inputs():
+    """As a user would: make_vec with a fitted embedding, SB3's PPO for 4,096 steps, then its
+    deterministic policy measured as CMA-ES's fitness is."""
+    import gymnasium
+    from stable_baselines3 import PPO
+
+    from embedrl.envs import EmbedReadings
+    from embedrl.rl.ppo import fitness_of
+    from embedrl.rl.sb3 import SB3Agent
+    from embedrl.sim import Arena, Physics
+    embedding = EmbedReadings.from_cache("isomap", sensors=6, dim=2, overrides=[
+        "collect.pool=3000", "collect.n_d=300"]).embedding
+    envs = gymnasium.make_vec("embedrl/Sonar-v0", num_envs=8, arena="one_obstacle", sensors=6,
+                              embedding=embedding, reward="progress", max_steps=200)
+    assert envs.single_observation_space.shape == (2,)
+    vec = SB3VecEnv(envs.unwrapped)
+    model = PPO("MlpPolicy", vec, n_steps=128, batch_size=256, n_epochs=2, seed=0,
+                device="cpu").learn(4096)
+    assert model.num_timesteps == 4096 and vec.episodes >= 8    # 200-step episodes ended
+    fitness, goals, steps = fitness_of(SB3Agent(model), Arena.load("one_obstacle"), 6,
+                                       Physics(max_steps=200), embedding)
+    assert np.isfinite(fitness) and 0 <= goals <= 5 and 5 <= steps <= 5 * 200
