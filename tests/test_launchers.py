@@ -46,7 +46,7 @@ def test_ray_sweep_on_a_local_instance(tmp_path):
     try:
         r = sweep([*SWEEP, "hydra/launcher=ray", "hydra.launcher.ray.init.address=local",
                    "hydra.launcher.ray.init.object_store_memory=78643200",
-                   "+hydra.launcher.ray.init.num_cpus=2",
+                   "+hydra.launcher.ray.init.num_cpus=1",   # one worker: one torch import
                    "+hydra.launcher.ray.init.include_dashboard=false",
                    f"+hydra.launcher.ray.init._temp_dir={temp}"], tmp_path)
     finally:
@@ -71,7 +71,7 @@ def ray_head():
     log = Path(temp) / "head.log"
     head = subprocess.Popen(
         [str(Path(sys.executable).parent / "ray"), "start", "--head", f"--port={port}",
-         "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats",
+         "--num-cpus=1", "--include-dashboard=false", "--disable-usage-stats",
          f"--temp-dir={temp}", "--block"],
         stdout=log.open("w"), stderr=subprocess.STDOUT, env=env, start_new_session=True)
     try:

@@ -103,6 +103,9 @@ def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path, library):
     ("rl.reward=fun", "rl.reward = 'fun': expected one of paper, progress"),
     ("rl.frames_per_batch=8", "rl.frames_per_batch = 8: expected an integer >= rl.envs = 16"),
     ("sensors=5", "sensors = 5: expected a divisor of 72"),
+    ("rl.library=jax", "rl.library = 'jax': expected one of torchrl, sb3"),
+    ("rl=sb3 rl.frames_per_batch=250", "rl.frames_per_batch = 250: with rl=sb3 expected a "
+                                       "multiple of rl.envs = 16"),
 ])
 def test_bad_rl_values_are_refused(override, message):
     # the checks train() makes before it writes anything, in-process (a process each
@@ -117,7 +120,7 @@ def test_bad_rl_values_are_refused(override, message):
     from embedrl.paths import conf_dir
     from embedrl.rl.__main__ import validate_rl
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-        cfg = compose(config_name="ppo", overrides=[*QUICK, override])
+        cfg = compose(config_name="ppo", overrides=[*QUICK, *override.split()])
     with pytest.raises(UserError, match=re.escape(message)):
         validate(cfg, embedding_name(cfg))
         validate_rl(cfg)

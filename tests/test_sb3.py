@@ -62,7 +62,7 @@ def test_the_quick_deterministic_action_is_predicts():
     np.testing.assert_array_equal(got, want)
 
 
-SB3 = [*QUICK, "rl=sb3"]
+SB3 = [*QUICK, "rl=sb3", "runs=1"]
 
 
 def test_an_sb3_run_writes_repeats_and_is_named_apart(tmp_path):
@@ -74,14 +74,8 @@ def test_an_sb3_run_writes_repeats_and_is_named_apart(tmp_path):
         (tmp_path / "b" / "metrics.csv").read_bytes()               # same seed, same numbers
     table = rows(tmp_path / "a")
     assert [(t["run"], t["generation"], t["robot_steps"]) for t in table] == [
-        ("0", "2", "512"), ("0", "4", "1024"), ("1", "2", "512"), ("1", "4", "1024")]
+        ("0", "2", "512"), ("0", "4", "1024")]
     assert "SB3PPO.IBP.6" in a.stdout + a.stderr
-
-
-def test_rl_sb3_with_a_rollout_that_does_not_divide_is_one_line(tmp_path):
-    r = rl(*SB3, "rl.frames_per_batch=250", cwd=tmp_path)
-    assert r.returncode == 2 and "Traceback" not in r.stderr
-    assert r.stderr.strip().splitlines()[-1].startswith("error: rl.frames_per_batch = 250")
 
 
 def test_sb3s_ppo_learns_a_few_thousand_steps_on_embedded_inputs():

@@ -260,19 +260,28 @@ def _readable(row: dict) -> dict:
             "PPO best so far": best("ppo"), "PPO all five goals": full("ppo")}
 
 
-def main(argv: list[str]) -> None:
-    from embedrl.report.draw import save
-    ap = argparse.ArgumentParser(prog="python -m embedrl.report.compare", description=__doc__,
+def folder_args(prog: str, doc: str, rl_help: str, out_name: str, argv: list[str]):
+    """``RL_FOLDER ES_FOLDER [--out OUT]`` of this command and ``report.libraries``: both
+    folders checked, ``out`` defaulting to ``RL_FOLDER/<out_name>``."""
+    ap = argparse.ArgumentParser(prog=prog, description=doc,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("rl_folder", type=Path, help="PPO runs (python -m embedrl.rl)")
+    ap.add_argument("rl_folder", type=Path, help=rl_help)
     ap.add_argument("es_folder", type=Path, help="evolution runs of the same methods")
-    ap.add_argument("--out", type=Path, help="where to write (default RL_FOLDER/compare)")
+    ap.add_argument("--out", type=Path, help=f"where to write (default RL_FOLDER/{out_name})")
     args = ap.parse_args(argv)
     for folder in (args.rl_folder, args.es_folder):
         if not folder.is_dir():
             raise UserError(f"{folder} is not a folder")
+    args.out = args.out or args.rl_folder / out_name
+    return args
+
+
+def main(argv: list[str]) -> None:
+    from embedrl.report.draw import save
+    args = folder_args("python -m embedrl.report.compare", __doc__,
+                       "PPO runs (python -m embedrl.rl)", "compare", argv)
     pairs = pair_jobs(args.rl_folder, args.es_folder)
-    out = args.out or args.rl_folder / "compare"
+    out = args.out
     out.mkdir(parents=True, exist_ok=True)
     arenas = sorted({es.arena for es, _ in pairs})
     for arena in arenas:

@@ -20,7 +20,6 @@ bootstrap interval, Holm's adjustment over every row of the file), ``libraries.m
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -28,7 +27,15 @@ import numpy as np
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
-from embedrl.report.compare import Runs, common_grid, curve, first_full, load_learner, value_at
+from embedrl.report.compare import (
+    Runs,
+    common_grid,
+    curve,
+    first_full,
+    folder_args,
+    load_learner,
+    value_at,
+)
 
 PREFIXES = {"PPO.": "PPO", "SB3PPO.": "SB3 PPO"}
 COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red", "SB3 PPO": "tab:green"}
@@ -170,18 +177,11 @@ def markdown(rows: list[dict], contrasts: list[dict]) -> str:
 
 def main(argv: list[str]) -> None:
     from embedrl.report.draw import save
-    ap = argparse.ArgumentParser(prog="python -m embedrl.report.libraries",
-                                 description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("rl_folder", type=Path, help="PPO runs of both libraries")
-    ap.add_argument("es_folder", type=Path, help="evolution runs of the same methods")
-    ap.add_argument("--out", type=Path, help="where to write (default RL_FOLDER/libraries)")
-    args = ap.parse_args(argv)
-    for folder in (args.rl_folder, args.es_folder):
-        if not folder.is_dir():
-            raise UserError(f"{folder} is not a folder")
+    args = folder_args("python -m embedrl.report.libraries", __doc__,
+                       "PPO runs of both libraries (python -m embedrl.rl, rl=sb3)", "libraries",
+                       argv)
     found = learners(args.rl_folder, args.es_folder)
-    out = args.out or args.rl_folder / "libraries"
+    out = args.out
     out.mkdir(parents=True, exist_ok=True)
     rows, contrasts = tables_of(found)
     (out / "libraries.csv").write_text(tables.write_csv(rows, ROW_COLUMNS, {"budget": ".0f"}))
