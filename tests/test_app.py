@@ -110,7 +110,7 @@ def test_paper_experiment_composes_the_grid():
     params = cfg.hydra.sweeper.params
     assert params.arena == "empty,one_obstacle,two_obstacles"
     assert cfg.runs == 20 and cfg.paper_grid
-    from embedrl.report.names import in_paper_grid
+    from embedrl.names import in_paper_grid
     jobs = [(e, s, d) for e in ("identity", "isomap", "kpca") for s in (72, 24, 12, 6, 4, 3)
             for d in (10, 5, 2) if in_paper_grid(e, s, d)]
     assert len(jobs) == 6 + 11 + 11

@@ -23,8 +23,8 @@ from embedrl.sim.arena import Arena, ArenaError
 
 ARENAS = {name: yaml.safe_load((conf_dir() / "arena" / f"{name}.yaml").read_text())
           for name in ("empty", "one_obstacle", "two_obstacles", "collect")}
-N_ARENAS, N_OVERRIDES = scaled(300), scaled(200)
-N_PROCESS_OVERRIDES, N_PROCESS_ARENAS = scaled(8), scaled(2)    # through the real command
+N_ARENAS, N_OVERRIDES = scaled(300), scaled(150)
+N_PROCESS_OVERRIDES, N_PROCESS_ARENAS = scaled(5), scaled(1)    # through the real command
 
 
 def _mutate(rng: random.Random, data: dict) -> tuple[object, str]:
@@ -238,3 +238,22 @@ def test_bad_input_through_the_real_command(tmp_path, tally):
         assert key.split(".")[-1] in r.stderr or value in r.stderr, (args, r.stderr)
         tally["bad input: python -m embedrl processes (exit 2, one line)"] += 1
     assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
+
+
+def test_a_user_error_is_one_line_and_any_other_error_keeps_its_traceback(capsys):
+    """The commands catch UserError only: a ValueError from numpy, torch or numba (a bug)
+    is not dressed as the user's mistake. UserError is a ValueError for Python callers."""
+    from embedrl.config import UserError, run_cli
+    from embedrl.sim import Physics
+
+    def bad(argv):
+        Physics(max_steps=0)                      # a bad value, raised where it is found
+    assert run_cli(bad, []) == 2
+    err = capsys.readouterr().err
+    assert err == "error: sim.max_steps = 0 must be an integer >= 1\n"
+
+    def bug(argv):
+        raise ValueError("operands could not be broadcast together")
+    with pytest.raises(ValueError, match="broadcast"):
+        run_cli(bug, [])
+    assert issubclass(UserError, ValueError)

@@ -1,14 +1,15 @@
 """The folders are layers: a module imports (at the top or inside a function) only from its
 own layer or those below it.  ``config`` and ``paths`` are the bottom (the user's errors,
-one-value checks, composing); then sim; embedding and policy; evolution; evaluate, envs, rl,
-bench, render and report (the drawings, and the paper's names of conditions); app (the
-Hydra app) and the package's ``__init__`` on top."""
+one-value checks, composing); then sim and names (the names of conditions, a run folder's
+name, and the paper's grid: a fault's legend is the simulator's); embedding and policy;
+evolution; evaluate, envs, rl, bench, render and report (the drawings); app (the Hydra app)
+and the package's ``__init__`` on top."""
 
 import ast
 from pathlib import Path
 
 SRC = Path(__file__).parents[1] / "src" / "embedrl"
-LAYERS = {"paths": 0, "config": 0, "cache": 0, "sim": 1, "embedding": 2, "policy": 2,
+LAYERS = {"paths": 0, "config": 0, "cache": 0, "sim": 1, "names": 1, "embedding": 2, "policy": 2,
           "evolution": 3, "evaluate": 4, "envs": 4, "gym": 4, "rl": 4, "bench": 4, "render": 4,
           "report": 4, "app": 5, "__init__": 6, "__main__": 6}
 

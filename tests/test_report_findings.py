@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from embedrl.names import in_paper_grid
 from embedrl.report.collect_runs import Job, parse_method
 from embedrl.report.findings import Contrast, contrast_rows, paper_contrasts
-from embedrl.report.names import in_paper_grid
 
 
 def _job(arena, method, finals, full):

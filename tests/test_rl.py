@@ -66,11 +66,31 @@ def test_the_quick_deterministic_action_is_the_actors_own():
         assert torch.equal(got, want) and 0 <= float(got.min()) <= float(got.max()) <= 1
 
 
-def test_same_seed_same_numbers(tmp_path):
-    a = rl(*QUICK, "runs=1", f"hydra.run.dir={tmp_path / 'a'}")
-    b = rl(*QUICK, "runs=1", f"hydra.run.dir={tmp_path / 'b'}")
-    assert a.returncode == b.returncode == 0
+def train_here(overrides, folder):
+    """``python -m embedrl.rl OVERRIDES`` into ``folder``, in this process: what the app's
+    task function runs (a process spends most of its time importing torchrl, and SB3)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.hydra_config import HydraConfig
+    from omegaconf import open_dict
+
+    from embedrl.paths import conf_dir
+    from embedrl.rl.__main__ import train
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        cfg = compose(config_name="ppo", overrides=list(overrides), return_hydra_config=True)
+    HydraConfig.instance().set_config(cfg)
+    with open_dict(cfg):
+        del cfg["hydra"]                 # as the task function gets it
+    return train(cfg, folder)
+
+
+@pytest.mark.parametrize("library", [[], ["rl=sb3"]], ids=["torchrl", "sb3"])
+def test_same_seed_same_numbers(tmp_path, library):
+    if library:
+        pytest.importorskip("stable_baselines3")
+    train_here([*QUICK, *library, "runs=1"], tmp_path / "a")
+    train_here([*QUICK, *library, "runs=1"], tmp_path / "b")
     assert (tmp_path / "a/metrics.csv").read_bytes() == (tmp_path / "b/metrics.csv").read_bytes()
+    assert len(rows(tmp_path / "a")) == 2                  # measured at updates 2 and 4
 
 
 @pytest.mark.parametrize("library", [[], ["rl=sb3"]], ids=["torchrl", "sb3"])

@@ -62,20 +62,14 @@ def test_the_quick_deterministic_action_is_predicts():
     np.testing.assert_array_equal(got, want)
 
 
-SB3 = [*QUICK, "rl=sb3", "runs=1"]
-
-
-def test_an_sb3_run_writes_repeats_and_is_named_apart(tmp_path):
-    a = rl(*SB3, f"hydra.run.dir={tmp_path / 'a'}")
-    b = rl(*SB3, f"hydra.run.dir={tmp_path / 'b'}")
-    assert a.returncode == 0, a.stderr[-2000:]
-    assert b.returncode == 0, b.stderr[-2000:]
-    assert (tmp_path / "a" / "metrics.csv").read_bytes() == \
-        (tmp_path / "b" / "metrics.csv").read_bytes()               # same seed, same numbers
+def test_an_sb3_run_writes_evolution_style_rows_and_is_named_apart(tmp_path):
+    """Through the command, as a user runs it (its same-seed bytes: tests/test_rl.py)."""
+    r = rl(*QUICK, "rl=sb3", "runs=1", f"hydra.run.dir={tmp_path / 'a'}")
+    assert r.returncode == 0, r.stderr[-2000:]
     table = rows(tmp_path / "a")
     assert [(t["run"], t["generation"], t["robot_steps"]) for t in table] == [
         ("0", "2", "512"), ("0", "4", "1024")]
-    assert "SB3PPO.IBP.6" in a.stdout + a.stderr
+    assert "SB3PPO.IBP.6" in r.stdout + r.stderr
 
 
 def test_sb3s_ppo_learns_a_few_thousand_steps_on_embedded_inputs():

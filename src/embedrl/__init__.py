@@ -6,8 +6,8 @@ The folders follow the pipeline of the paper:
 ``app`` (the Hydra entry point) and ``report`` (figures and tables).
 """
 
-# the resolvers the configs name (${method:...}: the report's legends), wherever a config is
+# the resolvers the configs name (${method:...}: a run folder's name), wherever a config is
 # composed or loaded
-import embedrl.report.names  # noqa: E402, F401
+import embedrl.names  # noqa: E402, F401
 
 __version__ = "0.1.0"

@@ -15,8 +15,13 @@ from omegaconf import DictConfig
 from embedrl.paths import conf_dir
 
 
-class UserError(Exception):
-    """A mistake in what the user asked for: printed as one line, exit status 2, no traceback."""
+class UserError(ValueError):
+    """A mistake in what the user asked for: printed as one line, exit status 2, no traceback.
+
+    Raised where the bad value is found (a config key, a parameter, an arena file), naming
+    it and what would be accepted. A ValueError, so that code calling embedrl from Python
+    catches it as before; the commands catch only this class, so that any other exception (a
+    bug here, in numpy, torch or numba) keeps its traceback."""
 
 
 def check_integer(key: str, value, low: int = 1, high: int | None = None, what: str = "") -> int:
@@ -90,13 +95,12 @@ def _first_line(exc: BaseException) -> str:
 
 
 def run_cli(main, argv: Sequence[str] | None = None) -> int:
-    """Run ``main(argv)`` turning a ``UserError`` or ``ValueError`` into one line on stderr."""
+    """Run ``main(argv)`` turning a ``UserError`` into one line on stderr (exit status 2);
+    any other exception keeps its traceback."""
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         main(argv)
-    except (UserError, ValueError) as exc:
-        # ValueError: our own checks (Physics, Embedding params, plugins, ArenaError) name
-        # the bad value
+    except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -16,6 +16,7 @@ import torch
 from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs.transforms import ObservationTransform
 
+from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.sim import SonarEnv
 
@@ -52,7 +53,7 @@ class EmbedReadings(ObservationTransform):
 
     def __init__(self, embedding: Embedding, in_key: str = "sonar", out_key: str = "embedded"):
         if not isinstance(embedding, Embedding) or getattr(embedding, "Y_", None) is None:
-            raise ValueError("EmbedReadings needs a fitted embedding: "
+            raise UserError("EmbedReadings needs a fitted embedding: "
                              "make_embedding(name, dim=...).fit(readings), or "
                              "EmbedReadings.from_cache(name, sensors=..., dim=...)")
         super().__init__(in_keys=[in_key], out_keys=[out_key])
@@ -89,7 +90,7 @@ class EmbedReadings(ObservationTransform):
         in_key, out_key = self.in_keys[0], self.out_keys[0]
         spec = observation_spec[in_key]
         if spec.shape[-1] != self.width:
-            raise ValueError(f"EmbedReadings: observation {in_key!r} is {spec.shape[-1]} wide, "
+            raise UserError(f"EmbedReadings: observation {in_key!r} is {spec.shape[-1]} wide, "
                              f"but the embedding was fitted on {self.width} sensors")
         shape = (*spec.shape[:-1], self.embedding.dim)
         observation_spec[out_key] = (

@@ -32,6 +32,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from tensordict import TensorDict
 
+from embedrl.config import UserError
 from embedrl.embedding.base import Embedding
 from embedrl.envs import embedding_is_bounded
 from embedrl.sim.env import SonarEnv
@@ -49,9 +50,9 @@ class Robots:
                  reward: str = "paper", progress: float = 0.1, max_steps: int | None = None,
                  num_envs: int = 1, device: str = "cpu", physics: Physics | None = None):
         if reward not in REWARDS:
-            raise ValueError(f"reward = {reward!r}: expected one of {', '.join(REWARDS)}")
+            raise UserError(f"reward = {reward!r}: expected one of {', '.join(REWARDS)}")
         if not progress >= 0:
-            raise ValueError(f"progress = {progress!r}: expected a number >= 0 (reward per metre)")
+            raise UserError(f"progress = {progress!r}: expected a number >= 0 (reward per metre)")
         physics = physics or Physics()       # a run's own (python -m embedrl.rl), or SPEC's
         if max_steps is not None:
             physics = dataclasses.replace(physics, max_steps=int(max_steps))
@@ -109,7 +110,7 @@ class Robots:
 def _embedding(embedding, sensors: int, dim: int) -> Embedding | None:
     if embedding is None or isinstance(embedding, Embedding):
         if isinstance(embedding, Embedding) and getattr(embedding, "Y_", None) is None:
-            raise ValueError("embedding: a fitted Embedding is needed "
+            raise UserError("embedding: a fitted Embedding is needed "
                              "(make_embedding(name, dim=...).fit(readings)), or its name")
         return embedding
     from embedrl.envs import EmbedReadings
@@ -136,7 +137,7 @@ class SonarGymEnv(gymnasium.Env):
         starts = self.robots.sim.arena.starts
         start = (options or {}).get("start", self._episode % starts.shape[0])
         if not 0 <= int(start) < starts.shape[0]:
-            raise ValueError(f"start = {start!r}: expected 0 to {starts.shape[0] - 1}")
+            raise UserError(f"start = {start!r}: expected 0 to {starts.shape[0] - 1}")
         self._episode += 1
         self.robots.reset()
         self.robots.place(0, starts[int(start)].cpu())
@@ -157,7 +158,7 @@ class SonarVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, **kwargs):
         if not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"num_envs = {num_envs!r}: expected an integer >= 1")
+            raise UserError(f"num_envs = {num_envs!r}: expected an integer >= 1")
         self.robots = Robots(num_envs=num_envs, **kwargs)
         self.num_envs = num_envs
         self.single_observation_space = self.robots.observation_space

@@ -20,8 +20,8 @@ from embedrl.app.objective import check_objective, objective
 from embedrl.config import UserError, compose, run_cli
 from embedrl.embedding.stage import embedding_name
 from embedrl.evolution.validate import validate
+from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
-from embedrl.report.names import in_paper_grid, is_condition
 
 log = logging.getLogger("embedrl")
 
@@ -100,7 +100,7 @@ def app(cfg: DictConfig):
         result = run_experiment(cfg)
         failed.unlink(missing_ok=True)  # an earlier attempt's marker: this one got through
         return result
-    except (UserError, ValueError) as exc:
+    except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         if multirun:  # the sweep goes on; the job is marked so reports can say what failed
             failed.parent.mkdir(parents=True, exist_ok=True)

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from embedrl.config import UserError
+
 OBJECTIVES = ("mean_best", "median_best", "mean_last_best")
 
 
@@ -31,7 +33,7 @@ def check_objective(cfg) -> None:
 def objective(name: str, metrics: Path) -> float:
     """The objective ``name`` of a finished run folder's metrics.csv."""
     if name not in OBJECTIVES:
-        raise ValueError(f"objective = {name!r}: expected one of {', '.join(OBJECTIVES)}")
+        raise UserError(f"objective = {name!r}: expected one of {', '.join(OBJECTIVES)}")
     with open(metrics, newline="") as f:
         rows = list(csv.DictReader(f))
     last = max(int(r["generation"]) for r in rows)

@@ -27,6 +27,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from embedrl.config import UserError
 from embedrl.embedding.base import Embedding, _as_numpy, is_integer
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
@@ -85,26 +86,26 @@ class Autoencoder(Embedding):
         super()._check_params(n_features)
         hidden = self.hidden
         if isinstance(hidden, int | str) or not all(is_integer(w) and w >= 1 for w in hidden):
-            raise ValueError(f"hidden = {hidden!r}: expected a list of widths >= 1, "
+            raise UserError(f"hidden = {hidden!r}: expected a list of widths >= 1, "
                              "e.g. [64, 32]")
         if self.activation not in ACTIVATIONS:
-            raise ValueError(f"activation = {self.activation!r}: expected one of "
+            raise UserError(f"activation = {self.activation!r}: expected one of "
                              f"{tuple(ACTIVATIONS)}")
         for name in ("epochs", "batch_size"):
             value = getattr(self, name)
             if not is_integer(value) or value < 1:
-                raise ValueError(f"{name} = {value!r}: expected an integer >= 1")
+                raise UserError(f"{name} = {value!r}: expected an integer >= 1")
         if not _is_real(self.lr) or not self.lr > 0:
-            raise ValueError(f"lr = {self.lr!r}: expected a finite number > 0")
+            raise UserError(f"lr = {self.lr!r}: expected a finite number > 0")
         if not _is_real(self.weight_decay) or self.weight_decay < 0:
-            raise ValueError(f"weight_decay = {self.weight_decay!r}: expected a finite "
+            raise UserError(f"weight_decay = {self.weight_decay!r}: expected a finite "
                              "number >= 0")
         if not is_integer(self.seed):
-            raise ValueError(f"seed = {self.seed!r}: expected an integer")
+            raise UserError(f"seed = {self.seed!r}: expected an integer")
         if str(self.device).split(":")[0] not in ("cpu", "cuda"):
-            raise ValueError(f"device = {self.device!r}: expected cpu or cuda")
+            raise UserError(f"device = {self.device!r}: expected cpu or cuda")
         if str(self.device).startswith("cuda") and not torch.cuda.is_available():
-            raise ValueError(f"device = {self.device!r}, but torch sees no CUDA device")
+            raise UserError(f"device = {self.device!r}, but torch sees no CUDA device")
 
     # -- fitting --------------------------------------------------------------------------
     def _networks(self, n_features: int) -> tuple[nn.Sequential, nn.Sequential]:

@@ -17,6 +17,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 import torch
 
+from embedrl.config import UserError
 from embedrl.embedding.projection import ExactSearch, line_projection
 
 PROJECTIONS = ("line", "native")
@@ -88,20 +89,20 @@ class Embedding(ABC):
 
     def _check_params(self, n_features: int) -> None:
         if not isinstance(self.dim, int | np.integer) or not 1 <= self.dim <= n_features:
-            raise ValueError(f"dim = {self.dim} must be an int from 1 to the number of "
+            raise UserError(f"dim = {self.dim} must be an int from 1 to the number of "
                              f"sensors ({n_features})")
         if self.projection not in PROJECTIONS:
-            raise ValueError(f"projection = {self.projection!r}: expected one of {PROJECTIONS}")
+            raise UserError(f"projection = {self.projection!r}: expected one of {PROJECTIONS}")
         if self.neighbors not in NEIGHBORS:
-            raise ValueError(f"neighbors = {self.neighbors!r}: expected one of {NEIGHBORS}")
+            raise UserError(f"neighbors = {self.neighbors!r}: expected one of {NEIGHBORS}")
         if not isinstance(self.clip_alpha, bool | np.bool_):
-            raise ValueError(f"clip_alpha = {self.clip_alpha!r}: expected true or false")
+            raise UserError(f"clip_alpha = {self.clip_alpha!r}: expected true or false")
         estimator = self._estimator()
         if estimator is not None and hasattr(estimator, "_validate_params"):
             try:                            # scikit-learn's own constraints, one line each
                 estimator._validate_params()
             except ValueError as exc:
-                raise ValueError(str(exc).strip().splitlines()[0]) from None
+                raise UserError(str(exc).strip().splitlines()[0]) from None
 
     def fit(self, readings) -> Embedding:
         """Fit on training readings [n, D] scaled to [0, 1]; returns ``self``."""

@@ -26,12 +26,6 @@ class EmbeddingCheckError(AssertionError):
     """A check that an embedding failed; the message starts with the check's name."""
 
 
-CHECKS = ("no_work_in_init", "params_round_trip", "fit_returns_self", "fitted_attributes",
-          "deterministic", "transform_shapes", "training_readings_translate",
-          "transform_reads_its_input", "wrong_feature_count", "non_finite_readings",
-          "cache_key_stable", "pickles", "moves_to_cuda")
-
-
 def check_embedding(embedding: type[Embedding] | Embedding, readings: torch.Tensor | None = None,
                     across_processes: bool = False) -> dict[str, str]:
     """Run every check on ``embedding`` (a class, built with ``dim=2``, or an instance,
@@ -45,9 +39,9 @@ def check_embedding(embedding: type[Embedding] | Embedding, readings: torch.Tens
     X = _default_readings() if readings is None else torch.as_tensor(readings).float()
     state = {"X": X, "proto": proto, "across": across_processes}
     results = {}
-    for name in CHECKS:
+    for name, check in CHECKS.items():
         try:
-            outcome = globals()[f"_{name}"](state)
+            outcome = check(state)
         except EmbeddingCheckError:
             raise
         except Exception as exc:        # the check itself could not run: the class failed it
@@ -252,6 +246,17 @@ def _moves_to_cuda(state):
 
 
 # -- helpers --------------------------------------------------------------------------------
+# every check, in the order they run: a name (the failure's first word) and its function
+CHECKS = {"no_work_in_init": _no_work_in_init, "params_round_trip": _params_round_trip,
+          "fit_returns_self": _fit_returns_self, "fitted_attributes": _fitted_attributes,
+          "deterministic": _deterministic, "transform_shapes": _transform_shapes,
+          "training_readings_translate": _training_readings_translate,
+          "transform_reads_its_input": _transform_reads_its_input,
+          "wrong_feature_count": _wrong_feature_count,
+          "non_finite_readings": _non_finite_readings, "cache_key_stable": _cache_key_stable,
+          "pickles": _pickles, "moves_to_cuda": _moves_to_cuda}
+
+
 def _key_parts(emb: Embedding, X: torch.Tensor) -> dict:
     from embedrl.embedding.fitted import key_parts, readings_digest
     return key_parts(emb, readings_digest(X), list(X.shape))

@@ -14,6 +14,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from embedrl.cache import cached
+from embedrl.config import UserError
 from embedrl.sim import Arena, Physics, bumped, cast_sonar, move, random_free_poses
 from embedrl.sim.sonar import N_SENSORS_FULL, sensor_subset
 
@@ -24,7 +25,7 @@ def wander(arena: Arena, physics: Physics, robots: int = 64, pool: int = 30_000,
            hold_min: float = 0.5, hold_max: float = 2.0, seed: int = 0) -> torch.Tensor:
     """Firing 72-sensor readings [>= pool, 72] in metres, in the order they were seen."""
     if robots < 1 or pool < 1 or not 0 < hold_min <= hold_max:
-        raise ValueError(f"collect: robots = {robots}, pool = {pool} must be >= 1 and "
+        raise UserError(f"collect: robots = {robots}, pool = {pool} must be >= 1 and "
                          f"0 < hold_min = {hold_min} <= hold_max = {hold_max}")
     gen = torch.Generator().manual_seed(seed)
     arena = arena.to("cpu")
@@ -65,7 +66,7 @@ def collect_readings(cfg: DictConfig | dict, physics: Physics) -> torch.Tensor:
         seen = wander(arena, physics, cfg["robots"], cfg["pool"], cfg["hold_min"],
                       cfg["hold_max"], cfg["seed"])
         if seen.shape[0] < cfg["n_d"]:
-            raise ValueError(f"collect: n_d = {cfg['n_d']} is more than the {seen.shape[0]} "
+            raise UserError(f"collect: n_d = {cfg['n_d']} is more than the {seen.shape[0]} "
                              "readings gathered; raise collect.pool")
         gen = torch.Generator().manual_seed(cfg["seed"] + 1)
         chosen = torch.randperm(seen.shape[0], generator=gen)[: cfg["n_d"]]

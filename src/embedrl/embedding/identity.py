@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from embedrl.config import UserError
 from embedrl.embedding.base import Embedding
 
 
@@ -21,7 +22,7 @@ class Identity(Embedding):
         if self.dim is None:
             self.dim = n_features
         if self.dim != n_features:
-            raise ValueError(f"identity keeps every sensor: dim = {self.dim} must equal "
+            raise UserError(f"identity keeps every sensor: dim = {self.dim} must equal "
                              f"sensors = {n_features}")
         super()._check_params(n_features)
 

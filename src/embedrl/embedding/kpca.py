@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from sklearn.decomposition import KernelPCA as SkKernelPCA
 
+from embedrl.config import UserError
 from embedrl.embedding.base import Embedding
 
 
@@ -43,7 +44,7 @@ class KernelPCA(Embedding):
         g = self.gamma           # scikit-learn allows 0: a constant kernel, no embedding
         if g is not None and not (isinstance(g, int | float) and not isinstance(g, bool)
                                   and 0 < g < np.inf):
-            raise ValueError(f"gamma = {g!r}: expected null (1 / sensors) or a finite number "
+            raise UserError(f"gamma = {g!r}: expected null (1 / sensors) or a finite number "
                              "> 0")
 
     def _embed(self, X: np.ndarray) -> np.ndarray:

@@ -20,13 +20,14 @@ import sys
 from importlib.metadata import entry_points
 from pathlib import Path
 
+from embedrl.config import UserError
 from embedrl.paths import conf_dir, repo_root
 
 ENV_VAR = "EMBEDRL_PLUGIN_PATH"
 ENTRY_POINT_GROUP = "embedrl.plugins"
 
 
-class PluginError(ValueError):
+class PluginError(UserError):
     """A plugin that cannot be used; the message names its file."""
 
 

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from embedrl.config import UserError
 from embedrl.embedding.base import Embedding, is_integer
 
 
@@ -40,18 +41,18 @@ class UMAP(Embedding):
         super()._check_params(n_features)
         # umap-learn declares no scikit-learn constraints; the ones it checks late, here
         if not is_integer(self.n_neighbors) or self.n_neighbors < 2:
-            raise ValueError(f"n_neighbors = {self.n_neighbors!r}: expected an integer >= 2")
+            raise UserError(f"n_neighbors = {self.n_neighbors!r}: expected an integer >= 2")
         if not (isinstance(self.min_dist, int | float) and not isinstance(self.min_dist, bool)
                 and math.isfinite(self.min_dist) and self.min_dist >= 0):
-            raise ValueError(f"min_dist = {self.min_dist!r}: expected a finite number >= 0")
+            raise UserError(f"min_dist = {self.min_dist!r}: expected a finite number >= 0")
         if self.n_epochs is not None and (not is_integer(self.n_epochs) or self.n_epochs < 1):
-            raise ValueError(f"n_epochs = {self.n_epochs!r}: expected null or an integer >= 1")
+            raise UserError(f"n_epochs = {self.n_epochs!r}: expected null or an integer >= 1")
         if not is_integer(self.random_state):
-            raise ValueError(f"random_state = {self.random_state!r}: expected an integer "
+            raise UserError(f"random_state = {self.random_state!r}: expected an integer "
                              "(a fit without a seed would not repeat)")
         names = sorted(_umap().distances.named_distances)
         if self.metric not in names:
-            raise ValueError(f"metric = {self.metric!r}: expected one of umap-learn's "
+            raise UserError(f"metric = {self.metric!r}: expected one of umap-learn's "
                              f"{', '.join(names[:8])}, ...")
 
     def _estimator(self):
@@ -78,7 +79,7 @@ def _umap():
         import umap
         import umap.distances
     except ImportError:
-        raise ValueError('embedding=umap needs umap-learn: pip install "embedrl[umap]"') \
+        raise UserError('embedding=umap needs umap-learn: pip install "embedrl[umap]"') \
             from None
     return umap
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import torch
 
+from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
@@ -70,13 +71,13 @@ def resolve_engine(engine: str, embedding: Embedding | None, device) -> str:
     readings, as an ``Allocation`` policy takes them) and device."""
     from embedrl.evolution.fast import supports
     if engine not in ENGINES:
-        raise ValueError(f"engine.kind = {engine!r}: expected one of {', '.join(ENGINES)}")
+        raise UserError(f"engine.kind = {engine!r}: expected one of {', '.join(ENGINES)}")
     ok = supports(embedding, torch.device(device))
     if engine == "fast" and not ok and embedding is None:
-        raise ValueError(f"engine.kind = fast does not run on {device}; use engine.kind=auto "
+        raise UserError(f"engine.kind = fast does not run on {device}; use engine.kind=auto "
                          "or reference")
     if engine == "fast" and not ok:
-        raise ValueError(f"engine.kind = fast does not serve {type(embedding).__name__} "
+        raise UserError(f"engine.kind = fast does not serve {type(embedding).__name__} "
                          f"(projection={embedding.projection}, neighbors={embedding.neighbors})"
                          f" on {device}; use engine.kind=auto or reference")
     return "fast" if engine == "fast" or (engine == "auto" and ok) else "reference"

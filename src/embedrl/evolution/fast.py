@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.embedding.identity import Identity
 from embedrl.embedding.incremental import AnchorSets, CentredScores, DistinctReadings
@@ -192,14 +193,14 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     """
     physics = physics or Physics()
     if not supports(embedding, starts.device):
-        raise ValueError(f"the fast loop does not serve {type(embedding).__name__} on "
+        raise UserError(f"the fast loop does not serve {type(embedding).__name__} on "
                          f"{starts.device}; use the reference loop")
     if not isinstance(cached, int) or isinstance(cached, bool) or cached < 2:
-        raise ValueError(f"cached = {cached!r}: expected an integer >= 2")
+        raise UserError(f"cached = {cached!r}: expected an integer >= 2")
     if laps not in MODES:
-        raise ValueError(f"engine.laps = {laps!r}: expected one of {', '.join(MODES)}")
+        raise UserError(f"engine.laps = {laps!r}: expected one of {', '.join(MODES)}")
     if not 0 <= lap_fire_margin < physics.max_range:
-        raise ValueError(f"engine.lap_fire_margin = {lap_fire_margin!r}: expected metres in "
+        raise UserError(f"engine.lap_fire_margin = {lap_fire_margin!r}: expected metres in "
                          f"[0, {physics.max_range})")
     B = starts.shape[0]
     rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=F32)

@@ -17,6 +17,7 @@ import math
 
 import torch
 
+from embedrl.config import UserError
 from embedrl.policy.ibp import IBP
 
 MAX_SENSORS = 72
@@ -36,7 +37,7 @@ class Allocation(torch.nn.Module):
     def __init__(self, k: int = 4, n_instances: int = 5):
         super().__init__()
         if isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= MAX_SENSORS:
-            raise ValueError(f"policy.k = {k!r}: expected an integer from 1 to {MAX_SENSORS} "
+            raise UserError(f"policy.k = {k!r}: expected an integer from 1 to {MAX_SENSORS} "
                              "(the sensors whose directions evolve)")
         self.k = k
         self.ibp = IBP(n_instances, state_dim=k)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import torch
 
+from embedrl.config import UserError
+
 
 class IBP(torch.nn.Module):
     """Instance-Based Policy over flat genomes, batched over individuals and inputs.
@@ -29,7 +31,7 @@ class IBP(torch.nn.Module):
         for name, v in (("n_instances", n_instances), ("state_dim", state_dim),
                         ("action_dim", action_dim)):
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"policy.{name} = {v!r}: expected an integer >= 1")
+                raise UserError(f"policy.{name} = {v!r}: expected an integer >= 1")
         self.n_instances = n_instances
         self.state_dim = state_dim
         self.action_dim = action_dim

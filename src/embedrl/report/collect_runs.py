@@ -122,7 +122,7 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
     record = Path(folder) / "multirun.yaml"
     if not record.is_file():
         return None
-    from embedrl.report.names import in_paper_grid, is_condition, method_name
+    from embedrl.names import in_paper_grid, is_condition, method_name
     cfg = yaml.safe_load(record.read_text())
     params = dict((cfg.get("hydra", {}).get("sweeper", {}) or {}).get("params") or {})
     for override in cfg.get("hydra", {}).get("overrides", {}).get("task", []) or []:

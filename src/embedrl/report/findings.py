@@ -30,15 +30,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats as scipy_stats
 
-from embedrl.report import stats, tables
-from embedrl.report.collect_runs import Job
-from embedrl.report.names import (
+from embedrl.names import (
     LABELS,
     PAPER_DIMS,
     PAPER_SENSORS_IBP,
     PAPER_SENSORS_REDUCED,
     in_paper_grid,
 )
+from embedrl.report import stats, tables
+from embedrl.report.collect_runs import Job
 from embedrl.report.summary import finals_of, time_to_full
 
 COLUMNS = ["arena", "finding", "left", "right", "expect", "left_runs", "right_runs",

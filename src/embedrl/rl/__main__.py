@@ -205,7 +205,7 @@ def app(cfg: DictConfig):
     try:
         torch.set_num_threads(torch.get_num_threads())
         return train(cfg, Path(HydraConfig.get().runtime.output_dir))
-    except (UserError, ValueError) as exc:
+    except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt:

@@ -9,12 +9,13 @@ from pathlib import Path
 import torch
 import yaml
 
+from embedrl.config import UserError
 from embedrl.paths import conf_dir
 
 ROBOT_RADIUS = 0.3
 
 
-class ArenaError(ValueError):
+class ArenaError(UserError):
     """An arena file that cannot be used; the message names the file and the problem."""
 
 

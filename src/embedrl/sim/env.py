@@ -8,6 +8,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from embedrl.config import UserError
 from embedrl.sim.arena import Arena
 from embedrl.sim.sonar import cast_sonar, sensor_subset
 from embedrl.sim.world import Physics, bumped, evaluation, move, random_free_poses
@@ -43,7 +44,7 @@ class SonarEnv(EnvBase):
                  physics: Physics | None = None, random_starts: bool = False):
         batch_size = torch.Size(batch_size)
         if len(batch_size) != 1 or batch_size[0] < 1:
-            raise ValueError(f"batch_size = {list(batch_size)}: expected one positive int, [B]")
+            raise UserError(f"batch_size = {list(batch_size)}: expected one positive int, [B]")
         sensor_subset(sensors)  # validates
         super().__init__(device=device, batch_size=batch_size)
         self.arena = (arena if isinstance(arena, Arena) else Arena.load(arena)).to(self.device)

@@ -29,6 +29,8 @@ import numpy as np
 import torch
 from numba.extending import register_jitable
 
+from embedrl.config import UserError
+
 KINDS = ("none", "dead", "stuck", "noise", "dropout")
 _M = 0xFFFFFFFF
 # what a uniform number is drawn for (the hash's salt)
@@ -82,22 +84,22 @@ class Faults:
 
     def __post_init__(self):
         if self.kind not in KINDS:
-            raise ValueError(f"faults.kind = {self.kind!r}: expected one of {', '.join(KINDS)}")
+            raise UserError(f"faults.kind = {self.kind!r}: expected one of {', '.join(KINDS)}")
         if isinstance(self.p, bool) or not isinstance(self.p, int | float) \
                 or not 0 <= self.p <= 1:
-            raise ValueError(f"faults.p = {self.p!r}: expected a probability in [0, 1]")
+            raise UserError(f"faults.p = {self.p!r}: expected a probability in [0, 1]")
         if self.k is not None and (isinstance(self.k, bool) or not isinstance(self.k, int)
                                    or self.k < 0):
-            raise ValueError(f"faults.k = {self.k!r}: expected null (use faults.p) or an "
+            raise UserError(f"faults.k = {self.k!r}: expected null (use faults.p) or an "
                              "integer >= 0 (sonars chosen at random)")
         if isinstance(self.sigma, bool) or not isinstance(self.sigma, int | float) \
                 or not 0 <= self.sigma < float("inf"):
-            raise ValueError(f"faults.sigma = {self.sigma!r}: expected a finite number >= 0 "
+            raise UserError(f"faults.sigma = {self.sigma!r}: expected a finite number >= 0 "
                              "(metres)")
 
     def check_sensors(self, n_sensors: int) -> None:
         if self.k is not None and self.kind in ("dead", "stuck") and self.k > n_sensors:
-            raise ValueError(f"faults.k = {self.k}: more than the {n_sensors} sonars")
+            raise UserError(f"faults.k = {self.k}: more than the {n_sensors} sonars")
 
     @property
     def active(self) -> bool:

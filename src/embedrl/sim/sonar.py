@@ -15,6 +15,7 @@ import math
 
 import torch
 
+from embedrl.config import UserError
 from embedrl.sim.arena import ROBOT_RADIUS, Arena
 
 MAX_RANGE = 1.5
@@ -33,7 +34,7 @@ def sensor_offsets(n_sensors: int, device=None, dtype=torch.float32) -> torch.Te
 def sensor_subset(n_sensors: int, full: int = N_SENSORS_FULL) -> torch.Tensor:
     """Indices of the ``n_sensors`` kept out of ``full`` (every ``full/n``-th, front kept)."""
     if n_sensors < 1 or full % n_sensors:
-        raise ValueError(f"sensors = {n_sensors} must divide {full} "
+        raise UserError(f"sensors = {n_sensors} must divide {full} "
                          f"(accepted: {', '.join(str(d) for d in divisors(full))})")
     return torch.arange(0, full, full // n_sensors)
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import torch
 
+from embedrl.config import UserError
 from embedrl.sim.arena import ROBOT_RADIUS, Arena
 from embedrl.sim.faults import Faults
 from embedrl.sim.sonar import MAX_RANGE, rect_distance, sonar_from_distances
@@ -33,10 +34,10 @@ class Physics:
         for name in ("radius", "max_range", "dt", "speed_free", "speed_sensing"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
-                raise ValueError(f"sim.{name} = {v!r} must be a finite number > 0")
+                raise UserError(f"sim.{name} = {v!r} must be a finite number > 0")
         v = self.max_steps
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise ValueError(f"sim.max_steps = {v!r} must be an integer >= 1")
+            raise UserError(f"sim.max_steps = {v!r} must be an integer >= 1")
 
 
 def move(pose: torch.Tensor, action: torch.Tensor, fires: torch.Tensor,

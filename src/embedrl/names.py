@@ -1,7 +1,9 @@
-"""Names of conditions as the paper's legends write them, and the paper's grid (Table I).
+"""Names of conditions (a run folder's name, the paper's legends) and the paper's grid
+(Table I): what the configs' folder names are made of, beside ``config.py``.
 
 Importing it registers the configs' resolvers: ``${method:...}`` (a run folder's name) and
-``${digest:...}``; ``embedrl/__init__.py`` imports it, so any use of the package has them."""
+``${digest:...}``; ``embedrl/__init__.py`` imports it, so any use of the package has them,
+and the app, the reports and the rebuild of a folder all read names from here."""
 
 from __future__ import annotations
 
