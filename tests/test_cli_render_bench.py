@@ -144,3 +144,16 @@ def test_render_folder_bad_options_are_one_line(run_folder, capsys, args, messag
 def test_render_not_a_run_folder_is_one_line(tmp_path, capsys):
     assert render(str(tmp_path), "animate=true") == 2
     assert "not a run folder" in capsys.readouterr().err
+
+
+def test_render_animate_mp4_is_written_or_names_ffmpeg(run_folder, tmp_path, capsys):
+    from matplotlib import animation
+    out = tmp_path / "a.mp4"
+    status = render(str(run_folder), "animate=true", "format=mp4", "stride=100", "dpi=30",
+                    f"out={out}")
+    if animation.writers.is_available("ffmpeg"):
+        assert status == 0 and out.stat().st_size > 0
+    else:                                     # this machine: no ffmpeg
+        err = capsys.readouterr().err
+        assert status == 2 and err.strip().count("\n") == 0 and "needs ffmpeg" in err
+        assert not out.exists()

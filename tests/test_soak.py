@@ -1,4 +1,4 @@
-"""A kill soak: a small multirun (4 jobs, joblib, 2 workers) killed with SIGKILL at 20
+"""A kill soak: a small multirun (4 jobs, joblib, 2 workers) killed with SIGKILL at 12
 random moments and started again each time ends with every job's metrics.csv,
 best_genomes.csv and fitness.npy byte for byte those of the same sweep never killed.
 
@@ -26,7 +26,9 @@ SWEEP = ["-m", "arena=one_obstacle", "embedding=identity", "sensors=3,6", "seed=
          "es.popsize=6", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]
 JOBS = [f"one_obstacle/IBP.{s}/seed{seed}" for s in (3, 6) for seed in (0, 1)]
 FILES = ("metrics.csv", "best_genomes.csv", "fitness.npy")
-KILLS = scaled(20)       # EMBEDRL_EXAMPLES scales it with the other generated counts
+KILLS = scaled(12)       # EMBEDRL_EXAMPLES scales it with the other generated counts
+# (12 at the default budget: 20 took 290 to 465 s of a suite that must stay under ten minutes;
+# EMBEDRL_EXAMPLES=40 gives 24)
 
 
 def _start(folder, cwd):
@@ -45,7 +47,7 @@ def _finish(folder, cwd):
 
 
 @pytest.mark.slow
-def test_a_sweep_killed_twenty_times_ends_byte_for_byte_as_one_never_killed(tmp_path, tally):
+def test_a_sweep_killed_again_and_again_ends_byte_for_byte_as_one_never_killed(tmp_path, tally):
     t0 = time.time()
     _finish(tmp_path / "whole", tmp_path)
     # each kill lands at a random fraction of a launch's lifetime, at first that of the
