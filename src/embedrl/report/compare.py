@@ -183,9 +183,23 @@ REDUCTION_COLUMNS = ["arena", "method", "minus", "gap", "welch_low", "welch_high
                      "p_holm", "prob_improvement", "pi_low", "pi_high"]
 
 
+def fitness_axis(ax, title: str, xlabel: str) -> None:
+    """A best-so-far panel of this figure and report.libraries': spend on a log scale,
+    fitness from -0.1 to 0.55 with a line at each goal's 0.1."""
+    from matplotlib.ticker import NullFormatter
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.set_ylim(-0.1, 0.55)
+    for k in range(1, 6):
+        ax.axhline(0.1 * k, color="0.9", linewidth=0.5, zorder=0)
+    ax.legend(fontsize=7, loc="lower right")
+
+
 def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import NullFormatter
 
     from embedrl.report.collect_runs import parse_method
     # raw sonars first, most to fewest, then the reductions
@@ -211,17 +225,10 @@ def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
                 ax.plot(grid, stats_[:, 0], color=color, linewidth=1.6, label=label)
                 ax.fill_between(grid, stats_[:, 1], stats_[:, 2], color=color, alpha=0.15,
                                 linewidth=0)
-            ax.set_xscale("log")
-            ax.xaxis.set_minor_formatter(NullFormatter())
-            ax.set_title(es.method if r == 0 else "", fontsize=9)
-            ax.set_xlabel("episodes" if axis == "episodes" else "robot-steps", fontsize=8)
+            fitness_axis(ax, es.method if r == 0 else "",
+                         "episodes" if axis == "episodes" else "robot-steps")
             if c == 0:
                 ax.set_ylabel("best fitness so far", fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.set_ylim(-0.1, 0.55)
-            for k in range(1, 6):
-                ax.axhline(0.1 * k, color="0.9", linewidth=0.5, zorder=0)
-            ax.legend(fontsize=7, loc="lower right")
     fig.suptitle(f"'{arena}': PPO and CMA-ES on the same inputs, mean over runs with a "
                  "bootstrap 95% band", fontsize=10)
     fig.tight_layout()

@@ -32,6 +32,7 @@ from embedrl.report.compare import (
     common_grid,
     curve,
     first_full,
+    fitness_axis,
     folder_args,
     load_learner,
     value_at,
@@ -121,7 +122,6 @@ def tables_of(found) -> tuple[list[dict], list[dict]]:
 
 def figure(arena: str, found):
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import NullFormatter
     inputs = sorted(m for a, m in found if a == arena)
     fig, axes = plt.subplots(1, len(inputs), figsize=(3.6 * len(inputs), 3.4), squeeze=False,
                              sharey=True)
@@ -137,13 +137,7 @@ def figure(arena: str, found):
                     label=f"{learner} ({runs.n('episodes')} runs)")
             ax.fill_between(grid, band[:, 1], band[:, 2], color=COLORS[learner], alpha=0.15,
                             linewidth=0)
-        ax.set_xscale("log")
-        ax.xaxis.set_minor_formatter(NullFormatter())
-        ax.set_title(method, fontsize=9)
-        ax.set_xlabel("episodes", fontsize=8)
-        ax.set_ylim(-0.1, 0.55)
-        ax.tick_params(labelsize=7)
-        ax.legend(fontsize=7, loc="lower right")
+        fitness_axis(ax, method, "episodes")
     axes[0, 0].set_ylabel("best fitness so far", fontsize=8)
     fig.suptitle(f"'{arena}': SB3's PPO, torchrl's PPO and CMA-ES on the same inputs (mean, "
                  "bootstrap 95% band)", fontsize=9)
