@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
@@ -38,8 +39,10 @@ def test_equiangular_genes_give_the_episodes_of_ibp_k(engine):
     from embedrl.embedding.identity import Identity
     identity = Identity().fit(torch.rand(10, k))
     physics = Physics(max_steps=2_000)   # most random genomes circle: 2,000 steps tell
-    a = evaluate(genomes, arena, k, None, alloc, physics, engine=engine).episodes
-    b = evaluate(ibp_part, arena, k, identity, IBP(5, k), physics, engine=engine).episodes
+    a = evaluate(genomes, arena=arena, sensors=k, embedding=None, policy=alloc, physics=physics,
+                 engine=Engine(kind=engine)).episodes
+    b = evaluate(ibp_part, arena=arena, sensors=k, embedding=identity, policy=IBP(5, k),
+                 physics=physics, engine=Engine(kind=engine)).episodes
     assert torch.equal(a.steps, b.steps) and torch.equal(a.reached, b.reached)
     assert torch.equal(a.reward, b.reward)
 
@@ -49,8 +52,10 @@ def test_fast_loop_gives_the_reference_episodes_with_evolved_directions(arena):
     alloc = Allocation(3, 5)
     gen = torch.Generator().manual_seed(len(arena))
     genomes = (0.5 + 0.3 * torch.randn(24, alloc.n_params, generator=gen)).float()
-    ref = evaluate(genomes, Arena.load(arena), 3, None, alloc, Physics(), engine="reference")
-    fast = evaluate(genomes, Arena.load(arena), 3, None, alloc, Physics(), engine="fast")
+    ref = evaluate(genomes, arena=Arena.load(arena), sensors=3, embedding=None, policy=alloc,
+                   physics=Physics(), engine=Engine(kind="reference"))
+    fast = evaluate(genomes, arena=Arena.load(arena), sensors=3, embedding=None, policy=alloc,
+                    physics=Physics(), engine=Engine(kind="fast"))
     differ = (ref.episodes.steps != fast.episodes.steps) | \
         (ref.episodes.reached != fast.episodes.reached)
     assert int(differ.sum()) <= 2, int(differ.sum())        # float32 decision edges only

@@ -107,13 +107,14 @@ def test_render_animate_writes_the_best_genomes_episodes_frame_by_frame(run_fold
     import numpy as np
     import torch
 
+    from embedrl.evolution.engine import Engine
     from embedrl.evolution.rebuild import best_genomes, condition_of
     out = tmp_path / "a.gif"
     assert render(str(run_folder), "animate=true", "stride=40", "dpi=30", f"out={out}") == 0
     fitness, genomes = best_genomes(run_folder)
     ev = condition_of(run_folder).evaluate(
         torch.as_tensor(genomes[int(np.argmax(fitness))][None], dtype=torch.float32),
-        engine="reference")
+        engine=Engine(kind="reference"))
     longest = int(ev.episodes.steps.max())
     frames = iio.imread(out, index=None)
     assert frames.shape[0] == len(set(range(0, longest + 1, 40)) | {longest})

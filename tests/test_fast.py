@@ -23,6 +23,7 @@ import torch
 from embedrl.config import compose
 from embedrl.embedding.incremental import IncrementalNearestTwo, brute_nearest_two
 from embedrl.embedding.stage import fitted_embedding
+from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate
 from embedrl.evolution.fast import run_episodes_fast, supports
 from embedrl.evolution.loop import first_population
@@ -104,8 +105,10 @@ def _setup(arena, embedding, sensors, dim=2, runs=6):
 def test_fast_loop_gives_the_reference_episodes(arena, embedding, sensors):
     arena_, emb, policy, genomes, _ = _setup(arena, embedding, sensors, runs=4)
     physics = Physics(max_steps=1000)
-    ref = evaluate(genomes, arena_, sensors, emb, policy, physics, engine="reference")
-    fast = evaluate(genomes, arena_, sensors, emb, policy, physics, engine="fast")
+    ref = evaluate(genomes, arena=arena_, sensors=sensors, embedding=emb, policy=policy,
+                   physics=physics, engine=Engine(kind="reference"))
+    fast = evaluate(genomes, arena=arena_, sensors=sensors, embedding=emb, policy=policy,
+                    physics=physics, engine=Engine(kind="fast"))
     assert ref.engine == "reference" and fast.engine == "fast"
     r, f = ref.episodes, fast.episodes
     differ = (r.steps != f.steps) | (r.reached != f.reached) | (r.bumped != f.bumped)
@@ -124,10 +127,10 @@ def test_fast_loop_gives_the_reference_episodes(arena, embedding, sensors):
 def test_recorded_paths_follow_the_reference():
     arena_, emb, policy, genomes, _ = _setup("two_obstacles", "isomap", 24, runs=1)
     physics = Physics(max_steps=700)
-    ref = evaluate(genomes[:3], arena_, 24, emb, policy, physics, record=True,
-                   engine="reference").episodes
-    fast = evaluate(genomes[:3], arena_, 24, emb, policy, physics, record=True,
-                    engine="fast").episodes
+    ref = evaluate(genomes[:3], arena=arena_, sensors=24, embedding=emb, policy=policy,
+                   physics=physics, record=True, engine=Engine(kind="reference")).episodes
+    fast = evaluate(genomes[:3], arena=arena_, sensors=24, embedding=emb, policy=policy,
+                    physics=physics, record=True, engine=Engine(kind="fast")).episodes
     assert fast.trajectory.shape == ref.trajectory.shape == (int(ref.steps.max()) + 1, 15, 3)
     assert torch.allclose(fast.trajectory, ref.trajectory, atol=2e-3)
     assert torch.equal(fast.trajectory[-1], fast.final_pose)
@@ -145,8 +148,8 @@ def test_constant_action_matches_the_float64_reference(arena, action):
     starts = arena_.starts
     # (0.35 was left out: one of its episodes bumps at step 310 in float32, 309 in float64,
     # in the reference loop too: a decision edge, not a difference of the loops)
-    ep, _ = run_episodes_fast(arena_, 6, starts, genome, torch.zeros(5, dtype=torch.long),
-                              policy, emb, physics)
+    ep, _ = run_episodes_fast(starts, genome, torch.zeros(5, dtype=torch.long), arena=arena_,
+                              n_sensors=6, policy=policy, embedding=emb, physics=physics)
     rects = arena_.rects.double().numpy().tolist()
     for b in range(5):
         steps, reward, reached, bump = reference.episode(rects, arena_.goal_x,
@@ -182,8 +185,8 @@ def _same_episodes_on_one_and_all_threads() -> str:
         outs = []
         for threads in (1, numba.config.NUMBA_NUM_THREADS, 1):    # one, all there are, one
             numba.set_num_threads(threads)
-            outs.append(run_episodes_fast(arena_, 12, starts, genomes, owner, policy, emb,
-                                          physics))
+            outs.append(run_episodes_fast(starts, genomes, owner, arena=arena_, n_sensors=12,
+                                          policy=policy, embedding=emb, physics=physics))
     finally:
         numba.set_num_threads(before)
     for ep, stats in outs[1:]:

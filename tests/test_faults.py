@@ -11,6 +11,7 @@ import torch
 
 from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding
+from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate, fault_keys
 from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
@@ -136,14 +137,17 @@ def test_both_loops_give_the_same_episodes_under_faults(faults, embedding, senso
     arena, emb, policy, genomes, popsize = _setup("two_obstacles", embedding, sensors, runs=1)
     physics = Physics(max_steps=500)
     keys = fault_keys(0, 1, 3, popsize, 5)
-    ref = evaluate(genomes, arena, sensors, emb, policy, physics, engine="reference",
-                   faults=faults, fault_keys=keys).episodes
-    fast = evaluate(genomes, arena, sensors, emb, policy, physics, engine="fast",
-                    faults=faults, fault_keys=keys).episodes
+    ref = evaluate(genomes, arena=arena, sensors=sensors, embedding=emb, policy=policy,
+                   physics=physics, faults=faults, fault_keys=keys,
+                   engine=Engine(kind="reference")).episodes
+    fast = evaluate(genomes, arena=arena, sensors=sensors, embedding=emb, policy=policy,
+                    physics=physics, faults=faults, fault_keys=keys,
+                    engine=Engine(kind="fast")).episodes
     differ = (ref.steps != fast.steps) | (ref.reached != fast.reached) | \
         (ref.bumped != fast.bumped)
     assert int(differ.sum()) <= 2, int(differ.sum())
-    clean = evaluate(genomes, arena, sensors, emb, policy, physics, engine="fast").episodes
+    clean = evaluate(genomes, arena=arena, sensors=sensors, embedding=emb, policy=policy,
+                     physics=physics, engine=Engine(kind="fast")).episodes
     assert not torch.equal(clean.steps, fast.steps)      # the faults changed something
 
 
@@ -151,11 +155,13 @@ def test_faults_depend_on_the_episode_not_on_the_batch():
     arena, emb, policy, genomes, popsize = _setup("one_obstacle", "isomap", 24, runs=2)
     physics, faults = Physics(max_steps=400), Faults("dropout", p=0.2)
     keys = fault_keys(0, 4, 3, popsize, 5)
-    whole = evaluate(genomes, arena, 24, emb, policy, physics, faults=faults, fault_keys=keys)
+    whole = evaluate(genomes, arena=arena, sensors=24, embedding=emb, policy=policy,
+                     physics=physics, faults=faults, fault_keys=keys)
     order = torch.randperm(genomes.shape[0], generator=torch.Generator().manual_seed(0))
     robots = (order[:, None] * 5 + torch.arange(5)).reshape(-1)
-    part = evaluate(genomes[order], arena, 24, emb, policy, physics, faults=faults,
-                    fault_keys=keys[robots], engine="reference")
+    part = evaluate(genomes[order], arena=arena, sensors=24, embedding=emb, policy=policy,
+                    physics=physics, faults=faults, fault_keys=keys[robots],
+                    engine=Engine(kind="reference"))
     assert torch.equal(part.episodes.steps, whole.episodes.steps[robots]) or \
         int((part.episodes.steps != whole.episodes.steps[robots]).sum()) <= 2
 

@@ -64,8 +64,8 @@ def _genomes(seed: int, n_sensors: int, count: int) -> torch.Tensor:
 
 def _both_loops(arena, n, starts, genomes, owner, physics, record=False):
     policy = IBP(5, n)
-    fast, _ = run_episodes_fast(arena, n, starts, genomes, owner, policy, None, physics,
-                                record=record)
+    fast, _ = run_episodes_fast(starts, genomes, owner, arena=arena, n_sensors=n, policy=policy,
+                                embedding=None, physics=physics, record=record)
 
     def act(robots, sonar):
         return policy.act_per_robot(genomes, owner[robots], sonar)

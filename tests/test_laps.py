@@ -18,8 +18,10 @@ import reference
 import torch
 
 from embedrl.evolution import laps
+from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate
 from embedrl.evolution.fast import run_episodes_fast
+from embedrl.evolution.robot import make_robots
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 from embedrl.sim.faults import Faults
@@ -36,10 +38,10 @@ def constant(action: float) -> torch.Tensor:
 
 def both(arena, starts, genomes, owner, physics=None, **kw):
     physics = physics or Physics()
-    off = run_episodes_fast(arena, N, starts, genomes, owner, POLICY, None, physics,
-                            laps="off", **kw)
-    skip = run_episodes_fast(arena, N, starts, genomes, owner, POLICY, None, physics,
-                             laps="skip", **kw)
+    off = run_episodes_fast(starts, genomes, owner, arena=arena, n_sensors=N, policy=POLICY,
+                            embedding=None, physics=physics, **kw, engine=Engine(laps="off"))
+    skip = run_episodes_fast(starts, genomes, owner, arena=arena, n_sensors=N, policy=POLICY,
+                             embedding=None, physics=physics, **kw, engine=Engine(laps="skip"))
     return off, skip
 
 
@@ -84,8 +86,9 @@ def test_a_slow_spiral_into_a_wall_is_not_skipped():
     genome[:2] = torch.tensor(SPIRAL)
     genome = genome.reshape(1, -1)
     start = torch.tensor([SPIRAL_START])
-    off_rec, _ = run_episodes_fast(arena, N, start, genome, ONE, POLICY, None, Physics(),
-                                   laps="off", record=True)
+    off_rec, _ = run_episodes_fast(start, genome, ONE, arena=arena, n_sensors=N, policy=POLICY,
+                                   embedding=None, physics=Physics(), record=True,
+                                   engine=Engine(laps="off"))
     path = off_rec.trajectory[:, 0].double()
     n = int(off_rec.steps[0])
     assert n == 8640 and bool(off_rec.bumped[0])
@@ -99,17 +102,15 @@ def test_a_slow_spiral_into_a_wall_is_not_skipped():
 
 def _closed(poses, actions, fires=True, nearest=0.5, fire_margin=0.0):
     """Feed one robot's sensing steps to ``laps.closed``; the steps at which it closes."""
-    lap = laps.make_laps(True, fire_margin, 1)
-    pose = np.zeros((1, 3), np.float32)
-    readings = np.full(N, 1.0, np.float32)
-    readings[0] = nearest
-    action = np.zeros(1, np.float32)
-    fired = np.array([fires])
+    lap = laps.make_laps(on=True, fire_margin=fire_margin, robots=1)
+    robots = make_robots(pose=np.zeros((1, 3), np.float32), n_rects=1, n_sensors=N, dim=1)
+    robots.readings[0] = 1.0
+    robots.readings[0, 0] = nearest
+    robots.fires[0] = fires
     out = []
     for k, (p, a) in enumerate(zip(poses, actions, strict=True)):
-        pose[0], action[0] = p, a
-        if laps.closed(0, pose, fired, readings, action, lap.run_n, lap.run_action,
-                       lap.run_start, lap):
+        robots.pose[0], robots.action[0] = p, a
+        if laps.closed(0, robots, lap):
             out.append(k)
     return out
 
@@ -144,22 +145,24 @@ def test_nothing_is_skipped_under_faults_or_while_recording(kind, extra):
     arena = Arena.load("empty")
     faults = Faults(kind, **extra)
     keys = torch.arange(5, dtype=torch.long)
-    _, stats = run_episodes_fast(arena, N, arena.starts, constant(1.0), ONE.repeat(5), POLICY,
-                                 None, Physics(), laps="skip", faults=faults, fault_keys=keys)
+    _, stats = run_episodes_fast(arena.starts, constant(1.0), ONE.repeat(5), arena=arena,
+                                 n_sensors=N, policy=POLICY, embedding=None, physics=Physics(),
+                                 faults=faults, fault_keys=keys, engine=Engine(laps="skip"))
     assert stats.skipped == 0
-    ep, stats = run_episodes_fast(arena, N, arena.starts, constant(1.0), ONE.repeat(5), POLICY,
-                                  None, Physics(), laps="skip", record=True)
+    ep, stats = run_episodes_fast(arena.starts, constant(1.0), ONE.repeat(5), arena=arena,
+                                  n_sensors=N, policy=POLICY, embedding=None, physics=Physics(),
+                                  record=True, engine=Engine(laps="skip"))
     assert stats.skipped == 0 and ep.trajectory.shape[0] == 10_001
 
 
 def test_a_bad_laps_value_is_refused():
     arena = Arena.load("empty")
     with pytest.raises(ValueError, match="engine.laps = 'sometimes': expected one of skip, off"):
-        run_episodes_fast(arena, N, arena.starts, constant(1.0), ONE.repeat(5), POLICY, None,
-                          laps="sometimes")
+        run_episodes_fast(arena.starts, constant(1.0), ONE.repeat(5), arena=arena, n_sensors=N,
+                          policy=POLICY, embedding=None, engine=Engine(laps="sometimes"))
     with pytest.raises(ValueError, match=r"lap_fire_margin = -1.*\[0, 1.5\)"):
-        run_episodes_fast(arena, N, arena.starts, constant(1.0), ONE.repeat(5), POLICY, None,
-                          lap_fire_margin=-1)
+        run_episodes_fast(arena.starts, constant(1.0), ONE.repeat(5), arena=arena, n_sensors=N,
+                          policy=POLICY, embedding=None, engine=Engine(lap_fire_margin=-1))
 
 
 # committed jobs of the grid and the generation to evaluate again (fitness.npy records it)
@@ -195,8 +198,8 @@ def test_the_committed_records_bit_for_bit_with_laps_off_and_skipping_keeps_them
     late generation of them bit for bit; ``skip`` gives every outcome of that generation
     and its fitness (within 1e-6: the contract; in fact equal), skipping some of it."""
     condition, flat, record = late_generation(arena, method, generation)
-    off = condition.evaluate(flat, laps="off")
-    skip = condition.evaluate(flat, laps="skip")
+    off = condition.evaluate(flat, engine=condition.engine.replace(laps="off"))
+    skip = condition.evaluate(flat, engine=condition.engine.replace(laps="skip"))
     assert np.array_equal(off.fitness.numpy().reshape(record.shape[1:]), record[generation - 1])
     for name in ("steps", "reached", "bumped"):
         assert torch.equal(getattr(skip.episodes, name), getattr(off.episodes, name)), name
@@ -204,17 +207,19 @@ def test_the_committed_records_bit_for_bit_with_laps_off_and_skipping_keeps_them
     assert skip.search.skipped > 0.2 * off.episodes.robot_steps
 
 
-def test_evaluate_takes_the_engine_options_of_a_config():
+def test_evaluate_takes_the_engine_of_a_config():
     """A folder written before ``engine.laps`` existed skips (the default) and one that says
-    ``off`` does not; both evaluate through ``engine_options``."""
-    from embedrl.evolution.evaluate import engine_options
-    assert engine_options({"kind": "auto", "cached": 64})["laps"] == "skip"
-    opts = engine_options({"kind": "fast", "cached": 32, "laps": "off", "lap_fire_margin": 0.2})
-    assert opts == {"engine": "fast", "cached": 32, "laps": "off", "lap_fire_margin": 0.2}
+    ``off`` does not; both evaluate through ``Engine.from_config``."""
+    assert Engine.from_config({"kind": "auto", "cached": 64}).laps == "skip"
+    opts = Engine.from_config({"kind": "fast", "cached": 32, "laps": "off",
+                               "lap_fire_margin": 0.2})
+    assert opts == Engine(kind="fast", cached=32, laps="off", lap_fire_margin=0.2)
     arena = Arena.load("empty")
     genome = constant(1.0)
-    on = evaluate(genome, arena, N, None, POLICY, Physics(), **engine_options({}))
-    off = evaluate(genome, arena, N, None, POLICY, Physics(), **opts)
+    on = evaluate(genome, arena=arena, sensors=N, embedding=None, policy=POLICY,
+                  physics=Physics(), engine=Engine.from_config({}))
+    off = evaluate(genome, arena=arena, sensors=N, embedding=None, policy=POLICY,
+                   physics=Physics(), engine=opts)
     assert on.search.skipped > 0 and off.search.skipped == 0
     assert torch.equal(on.fitness, off.fitness)
 
@@ -226,8 +231,8 @@ def test_skipped_late_episodes_end_as_the_float64_reference_says():
     arena = condition.arena
     starts = arena.starts.repeat(flat.shape[0], 1)
     owner = torch.arange(starts.shape[0]) // 5
-    ep, stats = run_episodes_fast(arena, N, starts, flat, owner, POLICY, None, Physics(),
-                                  laps="skip")
+    ep, stats = run_episodes_fast(starts, flat, owner, arena=arena, n_sensors=N, policy=POLICY,
+                                  embedding=None, physics=Physics(), engine=Engine(laps="skip"))
     assert len(stats.touched) >= 3
     rects = arena.rects.double().numpy().tolist()
     for b in stats.touched[:3]:

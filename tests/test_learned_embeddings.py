@@ -98,6 +98,7 @@ class _EncoderByHand(Embedding):
 
 def test_native_runs_on_the_reference_loop_and_gives_the_encoders_fitness():
     from embedrl.embedding.stage import fitted_embedding
+    from embedrl.evolution.engine import Engine
     from embedrl.evolution.evaluate import evaluate
     from embedrl.evolution.loop import first_population
     from embedrl.policy import IBP
@@ -113,8 +114,10 @@ def test_native_runs_on_the_reference_loop_and_gives_the_encoders_fitness():
     _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, 1)
     hand = _EncoderByHand(emb, dim=2)
     hand.n_features_in_ = 12
-    a = evaluate(genomes, arena, 12, emb, policy, physics, engine="auto")
-    b = evaluate(genomes, arena, 12, hand, policy, physics, engine="reference")
+    a = evaluate(genomes, arena=arena, sensors=12, embedding=emb, policy=policy, physics=physics,
+                 engine=Engine(kind="auto"))
+    b = evaluate(genomes, arena=arena, sensors=12, embedding=hand, policy=policy, physics=physics,
+                 engine=Engine(kind="reference"))
     assert a.engine == "reference"
     assert torch.equal(a.fitness, b.fitness)
 

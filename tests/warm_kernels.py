@@ -7,6 +7,7 @@ projection, faults, recorded paths, lap skipping on and off, an evolved allocati
 
 from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding
+from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate, fault_keys
 from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
@@ -23,9 +24,11 @@ for name, sensors in (("identity", 6), ("isomap", 6)):
     policy = IBP(5, emb.dim)
     _, genomes = first_population(cfg.es, policy.n_params, 0, 1)
     keys = fault_keys(0, 1, 1, genomes.shape[0], arena.starts.shape[0])
-    for kw in ({}, {"record": True}, {"laps": "off"},
+    for kw in ({}, {"record": True}, {"engine": Engine(kind="fast", laps="off")},
                {"faults": Faults("dead", p=0.1), "fault_keys": keys}):
-        evaluate(genomes, arena, sensors, emb, policy, physics, engine="fast", **kw)
+        evaluate(genomes, arena=arena, sensors=sensors, embedding=emb, policy=policy,
+                 physics=physics, **{"engine": Engine(kind="fast"), **kw})
 policy = Allocation(3, 2)
 _, genomes = first_population(cfg.es, policy.n_params, 0, 1)
-evaluate(genomes, arena, 3, None, policy, physics, engine="fast")
+evaluate(genomes, arena=arena, sensors=3, embedding=None, policy=policy, physics=physics,
+         engine=Engine(kind="fast"))

@@ -67,14 +67,15 @@ def dumps(obj: Any) -> bytes:
     return _MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
 
 
-def loads(data: bytes) -> Any:
-    """Inverse of ``dumps``; ValueError when the bytes are damaged."""
+def loads(data: bytes, unpickler: type[pickle.Unpickler] = pickle.Unpickler) -> Any:
+    """Inverse of ``dumps``; ValueError when the bytes are damaged.  ``unpickler`` finds
+    the classes (``evolution.legacy.CheckpointUnpickler``: those that moved)."""
     if not data.startswith(_MAGIC):
         raise ValueError("not an embedrl cache file")
     digest, _, payload = data[len(_MAGIC):].partition(b"\n")
     if hashlib.sha256(payload).hexdigest().encode() != digest:
         raise ValueError("checksum mismatch")
-    return pickle.loads(payload)
+    return unpickler(io.BytesIO(payload)).load()
 
 
 @contextlib.contextmanager

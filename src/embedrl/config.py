@@ -53,6 +53,12 @@ def check_number(key: str, value, low: float | None = None, open_low: bool = Tru
     return float(value)
 
 
+def off_as_string(value):
+    """A mode's value with YAML 1.1's reading of a bare ``off`` (False, as PyYAML and
+    hand-written configs give it; "False" once interpolated) taken back to ``"off"``."""
+    return "off" if value is False or value == "False" else value
+
+
 def compose(overrides: Sequence[str] = (), keep_hydra: bool = False) -> DictConfig:
     """The app's config with ``overrides`` (``["arena=empty", "sensors=24"]``) applied.
 

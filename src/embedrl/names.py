@@ -11,6 +11,8 @@ import hashlib
 
 from omegaconf import OmegaConf
 
+from embedrl.config import off_as_string
+
 LABELS = {"identity": "IBP", "isomap": "Isomap", "kpca": "KernelPCA", "umap": "UMAP",
           "autoencoder": "Autoencoder"}
 
@@ -37,7 +39,7 @@ def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0
         name = f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
     if projection == "native" and policy != "allocation" and embedding != "identity":
         name = f"{name}+native"
-    if online not in ("off", "False"):
+    if off_as_string(online) != "off":
         name = f"{name}+{online}"
     if optimizer != "cma":
         name = f"{name}+{optimizer}"

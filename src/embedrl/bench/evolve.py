@@ -27,12 +27,10 @@ import torch
 
 from embedrl.bench.timing import table
 from embedrl.config import compose
-from embedrl.embedding.stage import fitted_embedding, physics_of
-from embedrl.evolution.evaluate import evaluate
+from embedrl.evolution.condition import Condition
+from embedrl.evolution.engine import Engine
 from embedrl.evolution.loop import ask_genomes
 from embedrl.evolution.optimizers import make_optimizer
-from embedrl.policy import IBP
-from embedrl.sim import Arena
 
 # a late generation's two conditions (the grid's slowest kinds of tail)
 LATE = [
@@ -49,15 +47,13 @@ CONDITIONS = [
 def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]:
     cfg = compose(overrides)
     device = torch.device(cfg.device)
-    embedding, _ = fitted_embedding(cfg)
-    policy = IBP(int(cfg.policy.n_instances), embedding.dim)
-    arena = Arena.from_config(cfg.arena, device)
-    physics = physics_of(cfg)
+    condition = Condition.from_config(cfg)
+    policy = condition.policy
     optimizer = make_optimizer(cfg.es)
     strategies = optimizer.start(policy.n_params, cfg.seed, cfg.runs)
     # compile (or load the compiled kernels) before timing, on a genome CMA-ES did not ask
     warm = torch.full((1, policy.n_params), float(cfg.es.x0), device=device)
-    evaluate(warm, arena, int(cfg.sensors), embedding, policy, physics, engine="fast")
+    condition.evaluate(warm, engine=Engine(kind="fast"))
     t = {"reference": 0.0, "fast": 0.0}
     steps, differ, episodes, hits, queries, first = 0, 0, 0, 0, 0, None
     for _ in range(generations):
@@ -66,8 +62,7 @@ def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]
         results = {}
         for engine in ("reference", "fast"):
             t0 = time.perf_counter()
-            results[engine] = evaluate(flat, arena, int(cfg.sensors), embedding, policy,
-                                       physics, engine=engine)
+            results[engine] = condition.evaluate(flat, engine=Engine(kind=engine))
             t[engine] += time.perf_counter() - t0
         ref, fast = results["reference"].episodes, results["fast"].episodes
         steps += ref.robot_steps
@@ -87,20 +82,18 @@ def bench_condition(overrides: list[str], generations: int) -> tuple[dict, dict]
            "fast / reference": t["reference"] / t["fast"],
            "neighbour hit rate": f"{hits / queries:.3f}" if queries else "-",
            "episodes differing": f"{differ} of {episodes}"}
-    return row, per_step_cost(cfg.method, first, arena, int(cfg.sensors), embedding, policy,
-                              physics)
+    return row, per_step_cost(cfg.method, first, condition)
 
 
-def per_step_cost(method, genomes, arena, sensors, embedding, policy, physics) -> dict:
+def per_step_cost(method, genomes, condition) -> dict:
     """Seconds per step with 5 robots: the first genome whose episodes run longest."""
     longest = max(range(min(12, genomes.shape[0])), key=lambda g: int(
-        evaluate(genomes[g:g + 1], arena, sensors, embedding, policy, physics,
-                 engine="fast").episodes.steps.max()))
+        condition.evaluate(genomes[g:g + 1], engine=Engine(kind="fast")).episodes.steps.max()))
     one = genomes[longest:longest + 1]
     out = {"condition": method}
     for engine in ("reference", "fast"):
         t0 = time.perf_counter()
-        ev = evaluate(one, arena, sensors, embedding, policy, physics, engine=engine)
+        ev = condition.evaluate(one, engine=Engine(kind=engine))
         dt = time.perf_counter() - t0
         out[f"{engine} us / step"] = 1e6 * dt / int(ev.episodes.steps.max())
     out["steps"] = int(ev.episodes.steps.max())
@@ -117,24 +110,24 @@ def late_generation(overrides: list[str], after: int) -> dict:
     folder = cache_dir() / "bench" / f"{cfg.arena.name}_{cfg.method}_runs{cfg.runs}_{after}"
     result = evolve(cfg, folder, show_progress=False)      # resumes: cheap the second time
     state = RunFolder(folder).load()
-    genomes, flat = ask_genomes(make_optimizer(cfg.es), state["strategies"],
+    genomes, flat = ask_genomes(make_optimizer(cfg.es), state.strategies,
                                 torch.device(cfg.device))
-    args = (flat, result.arena, int(cfg.sensors), result.embedding, result.policy,
-            result.physics)
+    condition = result.condition
+    fast = condition.engine.replace(kind="fast")
     timing: dict = {}
     t0 = time.perf_counter()
-    off = evaluate(*args, engine="fast", record=True, timing=timing, laps="off")
+    off = condition.evaluate(flat, engine=fast.replace(laps="off"), record=True, timing=timing)
     t_off = time.perf_counter() - t0
     t0 = time.perf_counter()
-    skip = evaluate(*args, engine="fast", laps="skip")
+    skip = condition.evaluate(flat, engine=fast.replace(laps="skip"))
     t_skip = time.perf_counter() - t0
     t0 = time.perf_counter()
-    ref = evaluate(*args, engine="reference")
+    ref = condition.evaluate(flat, engine=fast.replace(kind="reference"))
     t_ref = time.perf_counter() - t0
     e = off.episodes
     steps = int(e.robot_steps)
-    timeout = (e.steps == result.physics.max_steps) & ~e.reached & ~e.bumped
-    sonar = sonar_alone(e, result.arena, int(cfg.sensors), result.physics)
+    timeout = (e.steps == condition.physics.max_steps) & ~e.reached & ~e.bumped
+    sonar = sonar_alone(e, condition.arena, int(cfg.sensors), condition.physics)
     per = 1e6 / steps
     differ = int(((ref.episodes.steps != e.steps) | (ref.episodes.reached != e.reached)).sum())
     skipped = skip.search.skipped
@@ -165,11 +158,11 @@ def sonar_alone(episodes, arena, n_sensors, physics) -> float:
     import numba
 
     from embedrl.evolution import kernels
-    from embedrl.evolution.fast import make_world, no_faults
+    from embedrl.evolution.fast import no_faults, world_of
     from embedrl.sim.sonar import sensor_offsets
     traj = np.ascontiguousarray(episodes.trajectory.numpy())
     offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()[None, :]
-    world = make_world(arena, physics, offsets)
+    world = world_of(arena, physics, offsets)
     B = traj.shape[1]
     buffers = (np.empty((B, world.rects.shape[0]), np.float32),
                np.empty((B, 3, n_sensors), np.float32), np.empty((B, n_sensors), np.float32))

@@ -51,10 +51,10 @@ def next_generation(folder: Path, generations: int):
 def measure(folder: Path, generations: int) -> dict:
     condition, flat = next_generation(folder, generations)
     t0 = time.perf_counter()
-    off = condition.evaluate(flat, laps="off")
+    off = condition.evaluate(flat, engine=condition.engine.replace(laps="off"))
     t_off = time.perf_counter() - t0
     t0 = time.perf_counter()
-    skip = condition.evaluate(flat, laps="skip")
+    skip = condition.evaluate(flat, engine=condition.engine.replace(laps="skip"))
     t_skip = time.perf_counter() - t0
     a, b = off.episodes, skip.episodes
     same = (a.steps == b.steps) & (a.reached == b.reached) & (a.bumped == b.bumped)

@@ -23,13 +23,14 @@ def embedding_name(cfg: DictConfig) -> str:
     return str(cfg.get("embedding_name", "embedding"))
 
 
-def build_embedding(cfg: DictConfig) -> Embedding:
-    """The ``embedding`` group instantiated (its YAML's ``dim: ${dim}`` resolved)."""
+def build_embedding(cfg: DictConfig, source: str | None = None) -> Embedding:
+    """The ``embedding`` group instantiated (its YAML's ``dim: ${dim}`` resolved);
+    ``source`` names it in error messages (default: ``embedding=<option>``)."""
     node = OmegaConf.to_container(cfg.embedding, resolve=True)
-    return instantiate(node, f"embedding={embedding_name(cfg)}")
+    return instantiate(node, source or f"embedding={embedding_name(cfg)}")
 
 
-def fitted_embedding(cfg: DictConfig):
+def fitted_embedding(cfg: DictConfig, source: str | None = None):
     """(embedding fitted on the chosen readings of ``cfg.sensors`` sonars, those readings)."""
     readings = readings_for(collect_readings(cfg.collect, physics_of(cfg)), int(cfg.sensors))
-    return fit_cached(build_embedding(cfg), readings), readings
+    return fit_cached(build_embedding(cfg, source), readings), readings

@@ -30,6 +30,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads
 from embedrl.config import UserError
+from embedrl.evolution.legacy import CheckpointUnpickler, upgrade_config, upgrade_state
+from embedrl.evolution.state import RunState
 
 COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so_far", "sigma",
            "successes"]
@@ -48,7 +50,7 @@ def config_difference(old: dict, new: dict) -> list[str]:
     """Top-level keys in which two resolved configs differ as runs: those that make one
     folder's run another's (``max_evals`` only extends a run)."""
     ignored = set(RESUMABLE_CHANGES)
-    old, new = _with_defaults(old), _with_defaults(new)
+    old, new = upgrade_config(old), upgrade_config(new)
     old, new = _without_engine_speed(old), _without_engine_speed(new)
     if old.get("embedding") == new.get("embedding"):
         ignored.add("dim")  # only the embedding uses dim (identity ignores it)
@@ -61,29 +63,6 @@ def _without_engine_speed(config: dict) -> dict:
         return config
     return {**config, "engine": {k: v for k, v in engine.items()
                                  if k not in RESUMABLE_ENGINE_KEYS}}
-
-
-# ``conf/online/off.yaml`` and ``conf/faults/none.yaml``: what every run did before the
-# online and faults groups existed
-_ONLINE_BEFORE = {"mode": "off", "every": 5, "fresh": 300}
-_FAULTS_BEFORE = {"kind": "none", "p": 0.0, "k": None, "sigma": 0.0}
-
-
-def _with_defaults(config: dict) -> dict:
-    """Keys added since a folder's run was written, at the value that run had: folders
-    written before ``policy.kind`` existed ran the IBP, before ``online`` existed they
-    fitted the embedding once, and before ``faults`` their sonars never failed."""
-    policy = config.get("policy")
-    if isinstance(policy, dict) and "kind" not in policy:
-        config = {**config, "policy": {**policy, "kind": "ibp"}}
-    if "policy" in config and "online" not in config:
-        config = {**config, "online": dict(_ONLINE_BEFORE)}
-    if "policy" in config and "faults" not in config:
-        config = {**config, "faults": dict(_FAULTS_BEFORE)}
-    es = config.get("es")
-    if isinstance(es, dict) and "kind" not in es:   # before the optimizer was a group: pycma
-        config = {**config, "es": {"kind": "cma", **es}}
-    return config
 
 
 class RunFolder:
@@ -135,31 +114,31 @@ class RunFolder:
             finally:
                 fcntl.flock(handle, fcntl.LOCK_UN)
 
-    def load(self) -> dict | None:
-        """The last checkpoint, with metrics.csv cut back to match it; ``{"replay":
-        fitness}`` where only the fitness record is left (a committed round); None to
-        start fresh."""
+    def load(self) -> RunState | None:
+        """The last checkpoint, with metrics.csv cut back to match it; None where there is
+        none (the loop then replays ``fitness_record``, or starts afresh)."""
         if not self.checkpoint.is_file():
-            record = self.fitness_record()
-            if record is not None:
-                return {"replay": record}
-            if self.metrics.exists():
-                self.metrics.unlink()  # rows without a checkpoint: the first generation reruns
             return None
         try:
-            state = loads(self.checkpoint.read_bytes())
-            if state.get("version") != CHECKPOINT_VERSION:
-                raise ValueError(f"version {state.get('version')}")
+            saved = loads(self.checkpoint.read_bytes(), CheckpointUnpickler)
+            if saved.get("version") != CHECKPOINT_VERSION:
+                raise ValueError(f"version {saved.get('version')}")
         except Exception as exc:
             raise UserError(f"checkpoint {self.checkpoint} is damaged ({exc}); delete it to "
                             "start this run again (metrics.csv is kept)") from None
-        size = state["csv_bytes"]
+        size = saved["csv_bytes"]
         if not self.metrics.is_file() or self.metrics.stat().st_size < size:
             raise UserError(f"{self.metrics} is shorter than its checkpoint records; delete "
                             f"{self.checkpoint} to start this run again")
         with open(self.metrics, "r+b") as f:
             f.truncate(size)
-        return state
+        return upgrade_state(saved, self.read_provenance)
+
+    def forget_metrics(self) -> None:
+        """metrics.csv rows without a checkpoint or a fitness record: the first generation
+        runs again."""
+        if self.metrics.exists():
+            self.metrics.unlink()
 
     def fitness_record(self) -> np.ndarray | None:
         """fitness.npy [generations, runs, popsize], if the folder has one."""
@@ -216,25 +195,28 @@ class RunFolder:
             os.fsync(f.fileno())
         return self.metrics.stat().st_size
 
-    def save(self, state: dict) -> None:
-        if state.get("fitness") is not None:        # None: resumed from a folder without it
+    def save(self, state: RunState) -> None:
+        """Write ``state``: fitness.npy, then the checkpoint, best_genomes.csv, provenance.csv
+        (and online.csv after refits)."""
+        if state.fitness is not None:        # None: resumed from a folder without it
             buf = io.BytesIO()
-            np.save(buf, np.stack(state["fitness"]), allow_pickle=False)
+            np.save(buf, np.stack(state.fitness), allow_pickle=False)
             atomic_write_bytes(self.fitness, buf.getvalue())
-        atomic_write_bytes(self.checkpoint, dumps({**state, "version": CHECKPOINT_VERSION}))
-        lines = ["run,fitness," + ",".join(f"g{i}" for i in range(len(state["best_genome"][0])))]
-        for r, (fit, genome) in enumerate(zip(state["best_so_far"], state["best_genome"],
+        atomic_write_bytes(self.checkpoint,
+                           dumps({**state.as_dict(), "version": CHECKPOINT_VERSION}))
+        lines = ["run,fitness," + ",".join(f"g{i}" for i in range(len(state.best_genome[0])))]
+        for r, (fit, genome) in enumerate(zip(state.best_so_far, state.best_genome,
                                               strict=True)):
             lines.append(f"{r},{fit!r}," + ",".join(repr(float(g)) for g in genome))
         atomic_write_bytes(self.genomes, ("\n".join(lines) + "\n").encode())
-        if state.get("provenance"):
+        if state.provenance:
             atomic_write_bytes(self.provenance,
-                               csv_text(state["provenance"], PROVENANCE_COLUMNS).encode())
-        if state.get("online_rows"):       # online refits: how far the images moved
+                               csv_text(state.provenance, PROVENANCE_COLUMNS).encode())
+        if state.online_rows:       # online refits: how far the images moved
             from embedrl.evolution.online import ONLINE_COLUMNS
             rows = [",".join(ONLINE_COLUMNS)] + [
                 ",".join(fmt(row[c]) if isinstance(row[c], float) else str(row[c])
-                         for c in ONLINE_COLUMNS) for row in state["online_rows"]]
+                         for c in ONLINE_COLUMNS) for row in state.online_rows]
             atomic_write_bytes(self.path / "online.csv", ("\n".join(rows) + "\n").encode())
 
 

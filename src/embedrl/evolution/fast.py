@@ -19,10 +19,13 @@ and the translation's nearest pair and ``alpha`` are exact in float64
 (``embedding/incremental.py``); the reference ranks by a float32 GEMM.  So an episode
 whose reading sits on a decision edge can end a few steps apart; tests count how often.
 
-The kernels live in ``kernels.py`` (they take their state in named bundles: ``World``,
-``Robots``, ``Policy``, ``Search``, ``FaultDraws``, ``laps.Laps``); lap skipping
+The kernels live in ``kernels.py`` (a step reads move, sense, act; the state travels in
+named bundles, ``robot.World``, ``robot.Robots``, ``kernels.Policy``,
+``incremental.Search``, ``kernels.FaultDraws``, ``laps.Laps``); lap skipping
 (``engine.laps``, ``laps.py``) moves a robot that is back where it was a whole lap ago, at
-one action all the way, through the rest of its episode without sensing.
+one action all the way, through the rest of its episode without sensing.  Here:
+``run_episodes_fast`` checks its input, ``_bundles`` builds the state, ``_run`` steps it to
+the end, ``_outcome`` reads the episodes and the search's statistics off it.
 
 Which embeddings it serves: identity, and any embedding whose ``transform`` is the base
 class's line projection with exact neighbours (Isomap, Kernel PCA, the plugins that write
@@ -44,14 +47,33 @@ import torch
 from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.embedding.identity import Identity
-from embedrl.embedding.incremental import AnchorSets, CentredScores, DistinctReadings
+from embedrl.embedding.incremental import (
+    AnchorSets,
+    CentredScores,
+    DistinctReadings,
+    Search,
+    make_search,
+)
 from embedrl.evolution import kernels
-from embedrl.evolution.kernels import SKIPPED, FaultDraws, Policy, Robots, Search, World
-from embedrl.evolution.laps import MODES, make_laps
+from embedrl.evolution.engine import Engine
+from embedrl.evolution.kernels import FaultDraws, Policy, make_fault_draws, make_policy
+from embedrl.evolution.laps import Laps, make_laps
+from embedrl.evolution.robot import (
+    ADOPTED,
+    ANSWERED,
+    BRUTE,
+    REWOUND,
+    SENSING,
+    SKIPPED,
+    Robots,
+    World,
+    make_robots,
+    make_world,
+)
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics
-from embedrl.sim.faults import Faults, chosen_nb
+from embedrl.sim.faults import Faults
 from embedrl.sim.sonar import rect_distance, sensor_offsets
 from embedrl.sim.world import evaluation
 
@@ -78,7 +100,7 @@ class SearchStats:
     hits: int = 0
     brute: int = 0      # scans whose certificate failed too: answered by brute force
     adopted: int = 0    # hits answered by the kept set of the nearest training reading
-    skipped: int = 0    # robot-steps moved by ``kernels.fast_forward`` (laps.py)
+    skipped: int = 0    # robot-steps moved without sensing (laps.py)
     skipped_episodes: int = 0
     rewound: int = 0    # skips undone: the episode's last lap disagreed (laps.py)
     touched: tuple = ()  # the robots whose episode a skip moved or a rewind undid
@@ -88,21 +110,16 @@ class SearchStats:
         return self.hits / self.queries if self.queries else math.nan
 
 
-# -- the loop --------------------------------------------------------------------------------
-def _no_clock() -> float:
-    return 0.0
-
-
 _SEARCHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _search_of(embedding: Embedding, n_sensors: int, cached: int):
+def _operands(embedding: Embedding | None, n_sensors: int, cached: int):
     """(X, Y, distinct readings, their scan's operands, their anchor sets) of an embedding,
-    built once per fitted embedding and K (the anchor sets are a scan per training reading)."""
+    built once per fitted embedding and K (the anchor sets are a scan per training reading);
+    identity: a one-row placeholder and no scan (None, None)."""
     if embedding is None or isinstance(embedding, Identity):
         X = np.zeros((1, n_sensors), F32)
-        distinct = DistinctReadings(X)
-        return X, X, distinct, None, _NoAnchors()
+        return X, X, DistinctReadings(X), None, None
     key = (embedding.X_, embedding.Y_, cached)    # a refit replaces X_ and Y_
     built = _SEARCHES.get(embedding)
     if built is None or built[0][0] is not key[0] or built[0][1] is not key[1] \
@@ -110,54 +127,42 @@ def _search_of(embedding: Embedding, n_sensors: int, cached: int):
         X = np.ascontiguousarray(embedding.X_.numpy(), dtype=F32)
         Y = np.ascontiguousarray(embedding.Y_.numpy(), dtype=F32)
         distinct = DistinctReadings(X)        # the search runs over the distinct readings
-        search = CentredScores(torch.from_numpy(distinct.X))
-        anchors = AnchorSets(distinct.X, search, min(cached, distinct.X.shape[0]))
-        built = (key, (X, Y, distinct, search, anchors))
+        scores = CentredScores(torch.from_numpy(distinct.X))
+        anchors = AnchorSets(distinct.X, scores, min(cached, distinct.X.shape[0]))
+        built = (key, (X, Y, distinct, scores, anchors))
         _SEARCHES[embedding] = built
     return built[1]
 
 
-def _fault_draws(faults: Faults | None, keys: torch.Tensor | None, B: int, n_sensors: int
-                 ) -> FaultDraws:
-    """The kernels' fault bundle (code 0: no faults)."""
-    if faults is None or not faults.active:
-        return FaultDraws(0, 0.0, 0.0, np.zeros(B, np.int64), np.zeros((B, n_sensors), np.bool_))
-    keys = np.ascontiguousarray(keys.cpu().numpy(), dtype=np.int64)
-    chosen = np.zeros((B, n_sensors), np.bool_)
-    k = -1 if faults.k is None else int(faults.k)
-    for b in range(B):
-        chosen_nb(faults.code, float(faults.p), k, keys[b], n_sensors, chosen[b])
-    return FaultDraws(faults.code, float(faults.p), float(faults.sigma), keys, chosen)
-
-
-class _NoAnchors:
-    """Identity needs no search: one-row placeholders for the kernels' arguments."""
-    idx = np.zeros((1, 1), np.int64)
-    r, n = np.zeros(1), np.zeros(1, np.int64)
-
-
-def make_world(arena: Arena, physics: Physics, offsets: np.ndarray) -> World:
+def world_of(arena: Arena, physics: Physics, offsets: np.ndarray) -> World:
     """The kernels' ``World``: ``arena`` and ``physics`` with the sensors at ``offsets``
     [1 or B, N] (radians from the heading, float64)."""
-    rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=F32)
-    return World(rects, F32(arena.goal_x), F32(physics.dt), F32(physics.speed_free),
-                 F32(physics.speed_sensing), np.cos(offsets), np.sin(offsets),
-                 F32(physics.radius), F32(physics.max_range),
-                 F32(torch.finfo(torch.float32).tiny ** 0.25),
-                 F32(physics.radius + physics.max_range + 1e-3),  # culling only: any margin
-                 int(physics.max_steps))
+    return make_world(rects=arena.rects.cpu().numpy(), goal_x=arena.goal_x, physics=physics,
+                      offsets=offsets)
 
 
-def no_faults(B: int, n_sensors: int) -> FaultDraws:
-    return _fault_draws(None, None, B, n_sensors)
+@dataclass
+class _Bundles:
+    """One batch's state: the kernels' bundles and the scan's GEMM operands (aug_t views
+    search.aug; scores_t is written by the GEMM and read by ``scan_and_act``)."""
+
+    world: World
+    robots: Robots
+    policy: Policy
+    search: Search
+    faults: FaultDraws
+    laps: Laps
+    aug_t: torch.Tensor
+    scan_t: torch.Tensor | None
+    scores_t: torch.Tensor
 
 
-def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genomes: torch.Tensor,
-                      owner: torch.Tensor, policy: IBP | Allocation, embedding: Embedding | None,
-                      physics: Physics | None = None, cached: int = 64, record: bool = False,
-                      directions: torch.Tensor | None = None, timing: dict | None = None,
-                      faults: Faults | None = None, fault_keys: torch.Tensor | None = None,
-                      laps: str = "skip", lap_fire_margin: float = 0.01
+def run_episodes_fast(starts: torch.Tensor, genomes: torch.Tensor, owner: torch.Tensor, *,
+                      arena: Arena, n_sensors: int, policy: IBP | Allocation,
+                      embedding: Embedding | None, physics: Physics | None = None,
+                      engine: Engine | None = None, record: bool = False,
+                      directions: torch.Tensor | None = None, faults: Faults | None = None,
+                      fault_keys: torch.Tensor | None = None, timing: dict | None = None
                       ) -> tuple[Episodes, SearchStats]:
     """``run_episodes`` for robots driven by IBP genomes through ``embedding``.
 
@@ -167,8 +172,10 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     genomes : Tensor [G, n_params]
     owner : Tensor [B] int64
         Robot b acts with genome ``owner[b]``.
-    cached : int
-        Neighbours kept per robot by the incremental search (``K``).
+    engine : Engine, optional
+        Its ``cached`` is the incremental search's K (neighbours kept per robot), its
+        ``laps`` and ``lap_fire_margin`` the lap skipping (``laps.py``; never under faults
+        or with ``record``).  Default: ``Engine()``.
     record : bool
         Keep every pose, [T+1, B, 3] with ended robots held (for pictures of a few robots).
     directions : Tensor [B, n_sensors], optional
@@ -177,12 +184,6 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     faults, fault_keys : Faults and Tensor [B] int64, optional
         Sonar faults drawn from each episode's key (``sim.faults``; the same draws as
         ``run_episodes``).
-    laps : ``"skip"`` or ``"off"``
-        Move a robot that is back where it was a whole lap ago, at one action all the way,
-        to its episode's end without sensing (``laps.py``).  Never under faults or with
-        ``record``.
-    lap_fire_margin : float
-        Metres inside the sonar range that every step of such a lap must see.
     timing : dict, optional
         Adds the seconds spent in the step kernel, the scans' GEMM and the scan kernel
         (keys ``step``, ``gemm``, ``scan``; the rest of the loop is Python), and the scans'
@@ -192,18 +193,12 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     and the neighbour search's statistics.
     """
     physics = physics or Physics()
+    engine = engine or Engine()
     if not supports(embedding, starts.device):
         raise UserError(f"the fast loop does not serve {type(embedding).__name__} on "
                          f"{starts.device}; use the reference loop")
-    if not isinstance(cached, int) or isinstance(cached, bool) or cached < 2:
-        raise UserError(f"cached = {cached!r}: expected an integer >= 2")
-    if laps not in MODES:
-        raise UserError(f"engine.laps = {laps!r}: expected one of {', '.join(MODES)}")
-    if not 0 <= lap_fire_margin < physics.max_range:
-        raise UserError(f"engine.lap_fire_margin = {lap_fire_margin!r}: expected metres in "
-                         f"[0, {physics.max_range})")
+    fire_margin = engine.fire_margin(physics.max_range)
     B = starts.shape[0]
-    rects = np.ascontiguousarray(arena.rects.cpu().numpy(), dtype=F32)
     if directions is None:
         offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()[None, :]
     else:
@@ -211,43 +206,61 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
         if offsets.shape != (B, n_sensors):
             raise ValueError(f"directions of shape {list(offsets.shape)}: expected "
                              f"[{B}, {n_sensors}]")
+    if isinstance(policy, Allocation):        # the kernels see the IBP part of each genome
+        genomes = policy.ibp_genomes(genomes)
+    state = _bundles(arena=arena, physics=physics, offsets=offsets, starts=starts,
+                     genomes=genomes, owner=owner, policy=policy, embedding=embedding,
+                     cached=engine.cached, faults=faults, fault_keys=fault_keys,
+                     laps=engine.laps == "skip" and not record, fire_margin=fire_margin)
+    trajectory = _run(state, physics.max_steps, record, timing)
+    return _outcome(state, arena, trajectory, identity=state.policy.identity)
+
+
+def _bundles(*, arena, physics, offsets, starts, genomes, owner, policy, embedding, cached,
+             faults, fault_keys, laps, fire_margin) -> _Bundles:
+    """The kernels' state for the batch (``laps``: skipping asked for; never under faults)."""
+    B, n_sensors = starts.shape[0], offsets.shape[1]
     identity = embedding is None or isinstance(embedding, Identity)
-    X, Y, distinct, scores_of, anchors = _search_of(embedding, n_sensors, cached)
-    K = anchors.idx.shape[1]
+    X, Y, distinct, scores, anchors = _operands(embedding, n_sensors, cached)
     if policy.state_dim != Y.shape[1]:
         raise ValueError(f"policy.state_dim = {policy.state_dim} but the embedding gives "
                          f"{Y.shape[1]} dims")
-    world = make_world(arena, physics, offsets)
+    world = world_of(arena, physics, offsets)
     pose = np.ascontiguousarray(starts.cpu().numpy(), dtype=F32).copy()
-    robots = Robots(pose, np.empty((B, rects.shape[0]), F32), np.zeros(B, F32),
-                    np.zeros(B, np.bool_), np.zeros(B, np.int64), np.zeros(B, np.bool_),
-                    np.zeros(B, np.bool_), np.empty((B, n_sensors), F32),
-                    np.empty((B, 3, n_sensors), F32), np.empty((B, Y.shape[1]), F32),
-                    np.zeros((B, 8), np.int64), np.empty(B, np.int64), np.zeros(B, np.int64))
-    if isinstance(policy, Allocation):        # the kernels see the IBP part of each genome
-        genomes = policy.ibp_genomes(genomes)
-    drive = Policy(np.ascontiguousarray(genomes.detach().cpu().numpy(), dtype=F32),
-                   np.ascontiguousarray(owner.cpu().numpy(), dtype=np.int64),
-                   policy.n_instances, identity)
-    rows = 1 if identity else B               # identity needs no per-robot search state
-    aug = np.zeros((rows, n_sensors + 1), F32)   # the scan's GEMM rows [q - mean, 1]
-    search = Search(X, Y, distinct.X, distinct.first, distinct.second,
-                    bool(getattr(embedding, "clip_alpha", False)), anchors.idx, anchors.r,
-                    anchors.n, np.zeros(n_sensors, F32) if identity else scores_of.mean,
-                    0.0 if identity else scores_of.x_norm_max, np.zeros((rows, K), np.int64),
-                    np.zeros((rows, n_sensors), F32), np.zeros(rows), np.zeros(rows, np.int64),
-                    np.zeros((rows, K), F32), aug, np.zeros(rows))
-    draws = _fault_draws(faults, fault_keys, B, n_sensors)
-    lap = make_laps(laps == "skip" and draws.code == 0 and not record,
-                    lap_fire_margin / physics.max_range, B)
-    aug_t = torch.from_numpy(aug)
-    scores_t = torch.empty(rows, 1 if identity else distinct.X.shape[0])
-    scores = scores_t.numpy()
+    robots = make_robots(pose=pose, n_rects=world.rects.shape[0], n_sensors=n_sensors,
+                         dim=Y.shape[1])
     # the first distances, for the first step's culling (later steps keep the bump test's)
-    robots.rect_dist[:] = rect_distance(torch.from_numpy(rects),
+    robots.rect_dist[:] = rect_distance(torch.from_numpy(world.rects),
                                         torch.from_numpy(pose[:, :2])).numpy()
-    running = np.arange(B, dtype=np.int64)
+    search = make_search(X=X, Y=Y, distinct=distinct, scores=scores, anchors=anchors,
+                         kept=1 if identity else anchors.idx.shape[1],
+                         robots=1 if identity else B,     # identity: no per-robot search
+                         clip=bool(getattr(embedding, "clip_alpha", False)))
+    draws = make_fault_draws(faults=faults, keys=None if fault_keys is None
+                             else fault_keys.cpu().numpy(), robots=B, n_sensors=n_sensors)
+    rows = search.aug.shape[0]
+    scores_t = torch.empty(rows, 1 if identity else distinct.X.shape[0])
+    return _Bundles(
+        world=world, robots=robots,
+        policy=make_policy(genomes=genomes.detach().cpu().numpy(), owner=owner.cpu().numpy(),
+                           n_instances=policy.n_instances, identity=identity),
+        search=search, faults=draws,
+        laps=make_laps(on=laps and draws.code == 0, fire_margin=fire_margin, robots=B),
+        aug_t=torch.from_numpy(search.aug), scan_t=None if scores is None else scores.aug_t,
+        scores_t=scores_t)
+
+
+def _no_clock() -> float:
+    return 0.0
+
+
+def _run(state: _Bundles, max_steps: int, record: bool, timing: dict | None):
+    """Step every robot to its episode's end; returns the recorded poses (or None)."""
+    s = state
+    pose = s.robots.pose
+    running = np.arange(pose.shape[0], dtype=np.int64)
     trajectory = [pose.copy()] if record else None
+    scores = s.scores_t.numpy()
     # the scans' GEMM on one torch thread: numba's workers spin on the other cores after each
     # kernel, and a second torch (OpenMP) pool fighting them for the cores made a generation
     # ~20 % slower (Isomap.72.2, 2 cores: 6.9 s against 5.6 s)
@@ -262,21 +275,22 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
             # (a robot's own step is t plus its offset: lap skipping moves it ahead, and back
             # at most once, so no robot needs more than 2 max_steps + 1 of these)
             t0 = clock()
-            running, n_pending = kernels.step(running, t, world, robots, drive, search, draws,
-                                              lap)
+            running, n_pending = kernels.step(running, t, s.world, s.robots, s.policy,
+                                              s.search, s.faults, s.laps)
             t1 = clock()
             spent[0] += t1 - t0
             if n_pending:
-                torch.mm(aug_t[:n_pending], scores_of.aug_t, out=scores_t[:n_pending])
+                torch.mm(s.aug_t[:n_pending], s.scan_t, out=s.scores_t[:n_pending])
                 t2 = clock()
-                kernels.scan_and_act(robots.pending[:n_pending], scores, robots, drive, search)
+                kernels.scan_and_act(s.robots.pending[:n_pending], scores, s.robots,
+                                     s.policy, s.search)
                 spent += (0.0, t2 - t1, clock() - t2, n_pending)
             if record and t >= 1:
                 trajectory.append(pose.copy())
             if running.shape[0] == 0:
                 break
             t += 1
-            if t > 2 * physics.max_steps + 1:
+            if t > 2 * max_steps + 1:
                 raise RuntimeError("fast loop: an episode outlived its step count")
     except SystemError as exc:
         # a Ctrl-C that lands while a kernel returns surfaces as numba's SystemError; the
@@ -289,17 +303,30 @@ def run_episodes_fast(arena: Arena, n_sensors: int, starts: torch.Tensor, genome
     if timing is not None:
         for key, value in zip(("step", "gemm", "scan", "scans"), spent, strict=True):
             timing[key] = timing.get(key, 0) + value
-    final_t, steps_t = torch.from_numpy(pose), torch.from_numpy(robots.steps)
+    return trajectory
+
+
+def _outcome(state: _Bundles, arena: Arena, trajectory, identity: bool
+             ) -> tuple[Episodes, SearchStats]:
+    """The batch's ``Episodes`` and ``SearchStats``, read off its state at the end."""
+    robots = state.robots
+    final_t, steps_t = torch.from_numpy(robots.pose), torch.from_numpy(robots.steps)
     reached_t = torch.from_numpy(robots.reached)
     reward = evaluation(reached_t, steps_t, final_t[:, 0], arena.goal_x)
-    total = robots.counts.sum(axis=0)
-    stats = SearchStats(0 if identity else int(total[kernels.SENSING]),
-                        0 if identity else int(total[kernels.ANSWERED]),
-                        int(total[kernels.BRUTE]), int(total[kernels.ADOPTED]),
-                        int(total[SKIPPED]), int((robots.counts[:, SKIPPED] > 0).sum()),
-                        int(total[kernels.REWOUND]),
-                        tuple(np.flatnonzero((robots.counts[:, SKIPPED] > 0)
-                                             | (robots.counts[:, kernels.REWOUND] > 0)).tolist()))
-    traj = torch.from_numpy(np.stack(trajectory)) if record else None
+    counts = robots.counts
+    total = counts.sum(axis=0)
+    skipped, rewound = counts[:, SKIPPED] > 0, counts[:, REWOUND] > 0
+    stats = SearchStats(queries=0 if identity else int(total[SENSING]),
+                        hits=0 if identity else int(total[ANSWERED]),
+                        brute=int(total[BRUTE]), adopted=int(total[ADOPTED]),
+                        skipped=int(total[SKIPPED]), skipped_episodes=int(skipped.sum()),
+                        rewound=int(total[REWOUND]),
+                        touched=tuple(np.flatnonzero(skipped | rewound).tolist()))
+    traj = torch.from_numpy(np.stack(trajectory)) if trajectory is not None else None
     return Episodes(reward, steps_t, reached_t, torch.from_numpy(robots.bumped), final_t, traj,
                     int(robots.steps.sum())), stats
+
+
+def no_faults(B: int, n_sensors: int) -> FaultDraws:
+    """The kernels' fault bundle of no faults (``bench evolve``'s sonar pass)."""
+    return make_fault_draws(robots=B, n_sensors=n_sensors)

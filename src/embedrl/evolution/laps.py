@@ -7,7 +7,7 @@ generation's robot-steps), and two in five of those circle at one constant actio
 lap is a whole number of steps: an active instance whose action is clipped to 0 or 1 turns
 pi/80 a step, so the robot is back after exactly 160 steps (up to float32 rounding).  With
 the action fixed the motion needs no sonar, no translation and no policy:
-``kernels.fast_forward`` runs the moves, and every step's bump and goal tests, in the same
+``fast_forward`` runs the moves, and every step's bump and goal tests, in the same
 float32 operations as a normal step (tens of ns a step instead of a few us).  So wherever
 the action would indeed have held, the episode is the unskipped one **bit for bit**: its
 final pose is computed, not predicted from the lap.
@@ -48,6 +48,8 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from embedrl.evolution.robot import REWOUND, SKIPPED, move_and_test
+
 MODES = ("skip", "off")
 TOLERANCE = 1e-5          # m and rad: a pose "back" after a lap
 NORMAL, VERIFYING, DONE = 0, 1, 2     # a robot's phase (DONE: rewound, never skips again)
@@ -61,21 +63,23 @@ lap after a skip, DONE), and the step and pose it skipped from (saved_step [B], 
 [B, 3]), to go back to if the last lap disagrees."""
 
 
-def make_laps(on: bool, fire_margin: float, B: int, tol: float = TOLERANCE) -> Laps:
-    """The bundle for B robots (``fire_margin`` in metres over the range, as the readings
-    are scaled)."""
-    return Laps(bool(on), np.float32(fire_margin), float(tol), np.zeros(B, np.int64),
-                np.zeros(B, np.float32), np.zeros((B, 3), np.float32), np.zeros(B, np.int8),
-                np.zeros(B, np.int64), np.zeros((B, 3), np.float32))
+def make_laps(*, on: bool, fire_margin: float, robots: int, tol: float = TOLERANCE) -> Laps:
+    """The bundle for ``robots`` robots (``fire_margin`` in metres over the range, as the
+    readings are scaled; ``on`` False: nothing is skipped)."""
+    B = robots
+    return Laps(on=bool(on), fire_margin=np.float32(fire_margin), tol=float(tol),
+                run_n=np.zeros(B, np.int64), run_action=np.zeros(B, np.float32),
+                run_start=np.zeros((B, 3), np.float32), phase=np.zeros(B, np.int8),
+                saved_step=np.zeros(B, np.int64), saved_pose=np.zeros((B, 3), np.float32))
 
 
 @numba.njit(cache=True, inline="always")
-def closed(b, pose, fires, readings, action, run_n, run_action, run_start, lap):
-    """Add robot b's last sensing step (at pose[b], with fires[b], readings [N] / range and
-    action[b]) to its run (run_n, run_action, run_start).  Returns the lap's length P in
-    steps when the run has closed a lap under conditions 1-2 above (the action for the
-    coming step is the run's), else 0."""
-    if not fires[b]:
+def closed(b, robots, lap):
+    """Add robot b's last sensing step (its pose, fires, readings / range and action in
+    ``robots``) to its run.  Returns the lap's length P in steps when the run has closed a
+    lap under conditions 1-2 above (the action for the coming step is the run's), else 0."""
+    pose, readings, run_n, run_start = robots.pose, robots.readings[b], lap.run_n, lap.run_start
+    if not robots.fires[b]:
         run_n[b] = 0
         return 0
     nearest = np.float32(1.0)
@@ -84,10 +88,10 @@ def closed(b, pose, fires, readings, action, run_n, run_action, run_start, lap):
     if nearest > np.float32(1.0) - lap.fire_margin:
         run_n[b] = 0
         return 0
-    a = action[b]
-    if run_n[b] == 0 or a != run_action[b]:
+    a = robots.action[b]
+    if run_n[b] == 0 or a != lap.run_action[b]:
         run_n[b] = 1
-        run_action[b] = a
+        lap.run_action[b] = a
         run_start[b, 0], run_start[b, 1], run_start[b, 2] = pose[b, 0], pose[b, 1], pose[b, 2]
         return 0
     run_n[b] += 1
@@ -96,3 +100,53 @@ def closed(b, pose, fires, readings, action, run_n, run_action, run_start, lap):
     back = (dh < lap.tol and abs(np.float64(pose[b, 0]) - np.float64(run_start[b, 0])) < lap.tol
             and abs(np.float64(pose[b, 1]) - np.float64(run_start[b, 1])) < lap.tol)
     return run_n[b] - 1 if back and a != np.float32(0.5) else 0
+
+
+@numba.njit(cache=True, inline="always")
+def fast_forward(world, pose, rect_dist, b, first, last, action):
+    """Robot b's moves of steps first to last at ``action``, with no sensing; False if one
+    of them bumps or reaches the goal (the caller then steps it as usual)."""
+    for _ in range(first, last + 1):
+        hit, goal = move_and_test(world, pose, b, action, True, rect_dist[b])
+        if hit or goal:
+            return False
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def skip_or_rewind(b, t, ts, world, robots, lap):
+    """The rule above for robot b before its move of step ts (the loop's step t plus its
+    offset).  In its last lap after a skip, a step that does not fire at the run's action
+    sends it back to the step and pose it skipped from (rewound: sensed every step from
+    there).  Otherwise, where ``closed`` finds a lap and two are left, it is moved to P
+    steps before its time-out (or, should a move on the way bump or reach the goal, put
+    back and never skipped again).  Returns (its step now, whether it was moved)."""
+    if not lap.on:
+        return ts, False
+    pose, action, fires, offset, counts = robots.pose, robots.action, robots.fires, \
+        robots.offset, robots.counts
+    saved_pose, last_step = lap.saved_pose, world.max_steps
+    if lap.phase[b] == VERIFYING and not (fires[b] and action[b] == lap.run_action[b]):
+        pose[b, 0], pose[b, 1], pose[b, 2] = saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2]
+        action[b], fires[b] = lap.run_action[b], True
+        ts = lap.saved_step[b]
+        offset[b] = ts - t
+        counts[b, SKIPPED] = 0
+        counts[b, REWOUND] += 1
+        lap.phase[b] = DONE
+        return ts, False
+    if lap.phase[b] != NORMAL:
+        return ts, False
+    P = closed(b, robots, lap)
+    if not (P > 0 and last_step - ts >= 2 * P):
+        return ts, False
+    lap.saved_step[b] = ts
+    saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2] = pose[b, 0], pose[b, 1], pose[b, 2]
+    if fast_forward(world, pose, robots.rect_dist, b, ts, last_step - P, action[b]):
+        counts[b, SKIPPED] += last_step - P - ts + 1
+        offset[b] = last_step - P - t
+        lap.phase[b] = VERIFYING
+        return last_step - P, True            # its step now: it senses for the next
+    pose[b, 0], pose[b, 1], pose[b, 2] = saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2]
+    lap.phase[b] = DONE
+    return ts, False

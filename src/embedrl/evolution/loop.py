@@ -23,22 +23,16 @@ import torch
 from omegaconf import DictConfig
 
 from embedrl.config import UserError
-from embedrl.embedding import Embedding
-from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
+from embedrl.embedding.stage import embedding_name
 from embedrl.evolution.checkpoint import RunFolder, fmt
-from embedrl.evolution.evaluate import engine_options, evaluate, fault_keys
+from embedrl.evolution.condition import Condition
+from embedrl.evolution.evaluate import fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
 from embedrl.evolution.online import online_mode
 from embedrl.evolution.optimizers import Optimizer, make_optimizer
-
-# checkpoints written before optimizers were a group pickled pycma's generator as
-# embedrl.evolution.loop.SeededNormal: the name stays here so that they load
-from embedrl.evolution.optimizers.pycma_es import SeededNormal  # noqa: F401
+from embedrl.evolution.state import RunState
 from embedrl.evolution.validate import validate
 from embedrl.paths import code_version
-from embedrl.policy import IBP
-from embedrl.policy.allocation import Allocation
-from embedrl.sim import Arena, Physics
 from embedrl.sim.faults import faults_of
 
 log = logging.getLogger("embedrl")
@@ -71,10 +65,7 @@ class Result:
     best_genome: list[np.ndarray]
     generations: int
     evaluations: int
-    embedding: Embedding | None   # what the runs were evaluated with (None: raw readings)
-    policy: IBP | Allocation
-    arena: Arena
-    physics: Physics
+    condition: Condition                 # what the runs were evaluated in
     run_embeddings: list | None = None   # each run's last embedding, after online refits
     generations_run: int = 0             # of them, evaluated by this call (0: it was done)
 
@@ -102,55 +93,42 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
     Result
     """
     validate(cfg, embedding_name(cfg))
-    device = torch.device(cfg.device)
-    physics = physics_of(cfg)
-    arena = Arena.from_config(cfg.arena, device)
-    if cfg.policy.get("kind", "ibp") == "allocation":
-        # evolved sensor directions over raw readings: no collection, no embedding
-        embedding, policy = None, Allocation(int(cfg.policy.k), int(cfg.policy.n_instances))
-    else:
-        embedding, _ = fitted_embedding(cfg)      # stage 1 and 2, shared through the cache
-        policy = IBP(int(cfg.policy.n_instances), embedding.dim)
+    condition = Condition.from_config(cfg)     # stage 1 and 2, shared through the cache
     folder = RunFolder(out_dir)
     with folder.locked():
         folder.prepare(cfg)
-        return run_generations(cfg, folder, embedding, policy, arena, physics, device,
-                               show_progress)
+        return run_generations(cfg, folder, condition, show_progress)
 
 
-def run_generations(cfg, folder, embedding, policy, arena, physics, device,
-                    show_progress) -> Result:
+def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
+                    show_progress: bool | None) -> Result:
     """From the folder's checkpoint (or the start) until every run has ``max_evals``."""
+    device, policy, embedding = torch.device(cfg.device), condition.policy, condition.embedding
     optimizer = make_optimizer(cfg.es)
-    state = folder.load()
-    if state is None or "replay" in state:
-        recorded = None if state is None else state["replay"]
-        state = {"generation": 0, "evaluations": 0, "csv_bytes": 0, "fitness": [],
-                 # the optimizer's own state (for pycma: one strategy per run)
-                 "strategies": optimizer.start(policy.n_params, cfg.seed, cfg.runs),
-                 "best_so_far": [-math.inf] * cfg.runs,
-                 "best_genome": [np.full(policy.n_params, float(cfg.es.x0))] * cfg.runs}
+    state = folder.load()                  # the last checkpoint, if any
+    if state is None:
+        recorded = folder.fitness_record()  # a committed round keeps only this
+        if recorded is None:
+            folder.forget_metrics()
+        strategies = optimizer.start(policy.n_params, cfg.seed, cfg.runs)
+        state = RunState.start(strategies=strategies, runs=cfg.runs, n_params=policy.n_params,
+                               x0=cfg.es.x0)
         if recorded is not None:
             replay(optimizer, state, recorded, cfg, folder)
-    state.setdefault("fitness", None)     # None: a folder written before fitness.npy
-    if "provenance" not in state:         # a checkpoint written before provenance.csv
-        state["provenance"] = folder.read_provenance(state["generation"])
-    made_by = {"commit": code_version(), "laps": str(cfg.engine.get("laps", "skip"))}
-    logger = make_logger(cfg, folder.path) if state["evaluations"] < cfg.max_evals else None
+    made_by = {"commit": code_version(), "laps": condition.engine.laps}
+    logger = make_logger(cfg, folder.path) if state.evaluations < cfg.max_evals else None
     popsize = optimizer.popsize(policy.n_params)
     total_generations = math.ceil(cfg.max_evals / popsize)
-    progress = Progress(total_generations, state["generation"], show_progress)
-    started_at = state["generation"]
+    progress = Progress(total_generations, state.generation, show_progress)
+    started_at = state.generation
     online = online_mode(cfg)
-    state.setdefault("embeddings", None)          # None: every run uses ``embedding``
-    state.setdefault("online_rows", [])
 
-    while state["evaluations"] < cfg.max_evals:
+    while state.evaluations < cfg.max_evals:
         t0 = time.perf_counter()
-        genomes, flat = ask_genomes(optimizer, state["strategies"], device)
-        refit_now = online != "off" and (state["generation"] + 1) % cfg.online.every == 0
-        results = evaluate_runs(flat, state["embeddings"] or [embedding], arena, cfg, policy,
-                                physics, refit_now, state["generation"] + 1)
+        genomes, flat = ask_genomes(optimizer, state.strategies, device)
+        refit_now = online != "off" and (state.generation + 1) % cfg.online.every == 0
+        results = evaluate_runs(flat, state.embeddings or [embedding], condition, cfg,
+                                refit_now, state.generation + 1)
         fitness = torch.cat([r.fitness for r in results]).numpy().reshape(cfg.runs, popsize)
         successes = torch.cat([r.reached for r in results]).sum(dim=1).numpy().reshape(
             cfg.runs, popsize)
@@ -159,26 +137,28 @@ def run_generations(cfg, folder, embedding, policy, arena, physics, device,
         sigmas = tell(optimizer, state, genomes, fitness)
         for r in range(cfg.runs):
             best = int(np.argmax(fitness[r]))
-            rows.append({"run": r, "generation": state["generation"],
-                         "evaluations": state["evaluations"], "best": fmt(fitness[r, best]),
+            rows.append({"run": r, "generation": state.generation,
+                         "evaluations": state.evaluations, "best": fmt(fitness[r, best]),
                          "mean": fmt(fitness[r].mean()), "worst": fmt(fitness[r].min()),
-                         "best_so_far": fmt(state["best_so_far"][r]), "sigma": fmt(sigmas[r]),
+                         "best_so_far": fmt(state.best_so_far[r]), "sigma": fmt(sigmas[r]),
                          "successes": int(successes[r, best])})
-        note_provenance(state["provenance"], state["generation"], made_by)
+        note_provenance(state.provenance, state.generation, made_by)
         if refit_now:
-            state["embeddings"] = refit_runs(results, state["embeddings"] or [embedding] * cfg.runs,
-                                             state, arena, cfg, physics, online)
-        state["csv_bytes"] = folder.append_rows(rows)
+            state.embeddings = refit_runs(results, state.embeddings or [embedding] * cfg.runs,
+                                          state, condition, cfg, online)
+        state.csv_bytes = folder.append_rows(rows)
         folder.save(state)
         steps_per_s = sum(r.episodes.robot_steps for r in results) / (time.perf_counter() - t0)
-        progress.update(state, float(np.mean(state["best_so_far"])), steps_per_s)
+        progress.update(state, float(np.mean(state.best_so_far)), steps_per_s)
         log_generation(logger, rows, steps_per_s)
 
     progress.close()
     close_logger(logger)
-    return Result(folder, state["best_so_far"], state["best_genome"], state["generation"],
-                  state["evaluations"], embedding, policy, arena, physics, state["embeddings"],
-                  state["generation"] - started_at)
+    return Result(folder=folder, best_so_far=state.best_so_far,
+                  best_genome=state.best_genome, generations=state.generation,
+                  evaluations=state.evaluations, condition=condition,
+                  run_embeddings=state.embeddings,
+                  generations_run=state.generation - started_at)
 
 
 def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
@@ -192,25 +172,25 @@ def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
         rows.append({"first_generation": generation, "last_generation": generation, **made_by})
 
 
-def tell(optimizer: Optimizer, state: dict, genomes: np.ndarray, fitness: np.ndarray
+def tell(optimizer: Optimizer, state: RunState, genomes: np.ndarray, fitness: np.ndarray
          ) -> np.ndarray:
     """One generation's fitness [runs, popsize] to every run's optimizer, and the best so far
     updated; returns each run's step size after it.  The loop and ``replay`` share it, so a
     replayed run is the run itself."""
-    state["generation"] += 1
-    state["evaluations"] += fitness.shape[1]
-    if state["fitness"] is not None:
-        state["fitness"].append(np.array(fitness, dtype=np.float64))
-    state["strategies"] = optimizer.tell(state["strategies"], genomes, fitness)
+    state.generation += 1
+    state.evaluations += fitness.shape[1]
+    if state.fitness is not None:
+        state.fitness.append(np.array(fitness, dtype=np.float64))
+    state.strategies = optimizer.tell(state.strategies, genomes, fitness)
     for r in range(fitness.shape[0]):
         best = int(np.argmax(fitness[r]))
-        if fitness[r, best] > state["best_so_far"][r]:
-            state["best_so_far"][r] = float(fitness[r, best])
-            state["best_genome"][r] = genomes[r, best].copy()
-    return optimizer.sigma(state["strategies"])
+        if fitness[r, best] > state.best_so_far[r]:
+            state.best_so_far[r] = float(fitness[r, best])
+            state.best_genome[r] = genomes[r, best].copy()
+    return optimizer.sigma(state.strategies)
 
 
-def replay(optimizer: Optimizer, state: dict, recorded: np.ndarray, cfg: DictConfig,
+def replay(optimizer: Optimizer, state: RunState, recorded: np.ndarray, cfg: DictConfig,
            folder: RunFolder) -> None:
     """Rebuild a run's state from its fitness record [generations, runs, popsize] alone:
     ask each generation's genomes, tell the recorded fitness (no simulation; every optimizer
@@ -220,55 +200,54 @@ def replay(optimizer: Optimizer, state: dict, recorded: np.ndarray, cfg: DictCon
         raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={cfg.online.mode}"
                         " refits its embeddings from its robots' paths and cannot be replayed "
                         "from fitness.npy")
-    popsize = optimizer.popsize(len(state["best_genome"][0]))
+    popsize = optimizer.popsize(len(state.best_genome[0]))
     if recorded.shape[1:] != (cfg.runs, popsize):
         raise UserError(f"{folder.fitness} records {recorded.shape[1]} runs of population "
                         f"{recorded.shape[2]}, but the config asks for {cfg.runs} of {popsize}")
     for fitness in recorded:
-        tell(optimizer, state, optimizer.ask(state["strategies"]), fitness)
-    state["csv_bytes"] = folder.cut_metrics(len(recorded) * cfg.runs)
-    state["provenance"] = folder.read_provenance(len(recorded))
+        tell(optimizer, state, optimizer.ask(state.strategies), fitness)
+    state.csv_bytes = folder.cut_metrics(len(recorded) * cfg.runs)
+    state.provenance = folder.read_provenance(len(recorded))
     log.info("replayed %d generations from %s", len(recorded), folder.fitness.name)
 
 
-def evaluate_runs(flat, embeddings, arena, cfg, policy, physics, record, generation):
+def evaluate_runs(flat, embeddings, condition, cfg, record, generation):
     """One batch while the runs share an embedding; one per run once online refits gave
     each its own.  ``record`` keeps the poses (the refits sample readings from them); the
     sonar faults of ``cfg.faults`` are drawn from each episode's indices (``generation``:
     the one being evaluated)."""
     faults = faults_of(cfg)
     keys = None
+    S = condition.arena.starts.shape[0]
     if faults.active:
-        S = arena.starts.shape[0]
         keys = fault_keys(int(cfg.seed), generation, cfg.runs, flat.shape[0] // cfg.runs, S,
                           flat.device)
-    kw = dict(record=record, faults=faults, **engine_options(cfg.engine))
     if len(embeddings) == 1:
-        return [evaluate(flat, arena, int(cfg.sensors), embeddings[0], policy, physics,
-                         fault_keys=keys, **kw)]
+        return [condition.with_embedding(embeddings[0]).evaluate(
+            flat, record=record, faults=faults, fault_keys=keys)]
     per_run = flat.shape[0] // len(embeddings)
-    robots = per_run * arena.starts.shape[0]
-    return [evaluate(flat[r * per_run:(r + 1) * per_run], arena, int(cfg.sensors), emb, policy,
-                     physics, fault_keys=None if keys is None
-                     else keys[r * robots:(r + 1) * robots], **kw)
+    robots = per_run * S
+    return [condition.with_embedding(emb).evaluate(
+                flat[r * per_run:(r + 1) * per_run], record=record, faults=faults,
+                fault_keys=None if keys is None else keys[r * robots:(r + 1) * robots])
             for r, emb in enumerate(embeddings)]
 
 
-def refit_runs(results, embeddings, state, arena, cfg, physics, mode):
+def refit_runs(results, embeddings, state, condition, cfg, mode):
     """Each run's embedding refitted on readings its robots saw this generation."""
     from embedrl.evolution.online import refit, refit_stream, sample_readings
     new = []
     for r, (emb, (trajectory, steps)) in enumerate(zip(embeddings,
                                                        _per_run_paths(results, len(embeddings)),
                                                        strict=True)):
-        draw = np.random.default_rng(refit_stream(cfg.seed, r, state["generation"], 0))
-        fresh = sample_readings(trajectory, steps, arena, int(cfg.sensors), physics,
-                                int(cfg.online.fresh), draw)
-        done = refit(emb, fresh, mode, refit_stream(cfg.seed, r, state["generation"], 1))
+        draw = np.random.default_rng(refit_stream(cfg.seed, r, state.generation, 0))
+        fresh = sample_readings(trajectory, steps, condition.arena, int(cfg.sensors),
+                                condition.physics, int(cfg.online.fresh), draw)
+        done = refit(emb, fresh, mode, refit_stream(cfg.seed, r, state.generation, 1))
         new.append(done.embedding)
-        state["online_rows"].append({"run": r, "generation": state["generation"], **done.row})
+        state.online_rows.append({"run": r, "generation": state.generation, **done.row})
         log.info("refit run %d after generation %d: %d fresh readings, images moved %.4f "
-                 "(%.4f after alignment)", r, state["generation"], done.row["fresh"],
+                 "(%.4f after alignment)", r, state.generation, done.row["fresh"],
                  done.row["moved_before"], done.row["moved_after"])
     return new
 
@@ -298,15 +277,15 @@ class Progress:
             log.info("resuming after generation %d of %d", done, total)
         self.total = total
 
-    def update(self, state: dict, best_so_far: float, steps_per_s: float) -> None:
+    def update(self, state: RunState, best_so_far: float, steps_per_s: float) -> None:
         if self.bar is not None:
-            self.bar.set_postfix(evals=state["evaluations"], best=f"{best_so_far:.4f}",
+            self.bar.set_postfix(evals=state.evaluations, best=f"{best_so_far:.4f}",
                                  steps_s=f"{steps_per_s:.2e}", refresh=False)
             self.bar.update(1)
         else:
             log.info("generation %d/%d  evaluations %d  best so far (mean over runs) %.4f  "
-                     "robot-steps/s %.3g", state["generation"], self.total,
-                     state["evaluations"], best_so_far, steps_per_s)
+                     "robot-steps/s %.3g", state.generation, self.total,
+                     state.evaluations, best_so_far, steps_per_s)
 
     def close(self) -> None:
         if self.bar is not None:

@@ -32,8 +32,8 @@ MODES = ("off", "align", "raw")
 def online_mode(cfg) -> str:
     """``online.mode``: off (also when absent, and where YAML read a bare off as False),
     align or raw."""
-    mode = cfg.online.get("mode", "off") if "online" in cfg else "off"
-    return "off" if mode is False else mode
+    from embedrl.config import off_as_string
+    return off_as_string(cfg.online.get("mode", "off") if "online" in cfg else "off")
 
 
 def check_online(cfg, emb: Embedding | None) -> None:

@@ -77,5 +77,5 @@ def _check_groups(cfg: DictConfig, sensors: int) -> None:
         from embedrl.evolution.loggers import check_logger
         check_logger(cfg.logger)
     if "engine" in cfg:
-        from embedrl.evolution.evaluate import check_engine
+        from embedrl.evolution.engine import check_engine
         check_engine(cfg, emb, allocation)

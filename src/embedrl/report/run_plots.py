@@ -52,24 +52,21 @@ def learning_curve_figure(metrics: dict[int, dict[str, np.ndarray]], title: str)
 
 def write_run_pictures(cfg, result) -> None:
     """learning_curve.png and trajectories.png in the run folder (``result``: evolve's)."""
-    from embedrl.evolution.evaluate import engine_options, evaluate
-
     folder = result.folder
     metrics = read_metrics(folder.metrics)
     title = f"{cfg.method} in '{cfg.arena.name}'"
     save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
 
     device = torch.device(cfg.device)
-    arena = result.arena
+    condition = result.condition
     best_run = int(np.argmax(result.best_so_far))
     genome = torch.as_tensor(np.asarray(result.best_genome[best_run])[None], dtype=torch.float32,
                              device=device)
-    embedding = (result.run_embeddings[best_run] if result.run_embeddings  # refitted online
-                 else result.embedding)
-    ev = evaluate(genome, arena, int(cfg.sensors), embedding, result.policy,
-                  result.physics, record=True,
-                  **engine_options(cfg.engine))  # the loop whose fitness it shows
-    save(best_policy_figure(ev, arena, result.physics, result.policy, genome, title, best_run),
+    if result.run_embeddings:                                   # refitted online
+        condition = condition.with_embedding(result.run_embeddings[best_run])
+    ev = condition.evaluate(genome, record=True)   # with its engine: the fitness it shows
+    save(best_policy_figure(ev, condition.arena, condition.physics, condition.policy, genome,
+                            title, best_run),
          folder.path / "trajectories.png")
 
 

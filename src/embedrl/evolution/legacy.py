@@ -1,0 +1,82 @@
+"""What reads the folders and checkpoints of earlier versions, in one place, so that the
+rest of the code reads as today's.
+
+- ``upgrade_config``: a folder's config with the keys added since it was written, at the
+  value its run had (and a YAML 1.1 bare ``off`` read as False taken as ``"off"``).
+- ``upgrade_state``: a checkpoint's dict as a ``RunState`` (fields added since: their
+  value for such a run).
+- ``CheckpointUnpickler``: the class names that old pickles name, and where they live now.
+
+Every committed folder under ``results/`` resumes and replays through these.
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import yaml
+
+from embedrl.config import off_as_string
+from embedrl.evolution.state import RunState
+
+# ``conf/online/off.yaml`` and ``conf/faults/none.yaml``: what every run did before the
+# online and faults groups existed
+ONLINE_BEFORE = {"mode": "off", "every": 5, "fresh": 300}
+FAULTS_BEFORE = {"kind": "none", "p": 0.0, "k": None, "sigma": 0.0}
+
+
+def upgrade_config(config: dict) -> dict:
+    """Keys added since a folder's run was written, at the value that run had: folders
+    written before ``policy.kind`` existed ran the IBP, before ``online`` existed they
+    fitted the embedding once, before ``faults`` their sonars never failed, and before the
+    optimizer was a group they ran pycma's CMA-ES.  (Engine keys it lacks take today's
+    defaults: ``engine.Engine.from_config``.)"""
+    policy = config.get("policy")
+    if isinstance(policy, dict) and "kind" not in policy:
+        config = {**config, "policy": {**policy, "kind": "ibp"}}
+    if "policy" in config and "online" not in config:
+        config = {**config, "online": dict(ONLINE_BEFORE)}
+    online = config.get("online")
+    if isinstance(online, dict) and "mode" in online:
+        config = {**config, "online": {**online, "mode": off_as_string(online["mode"])}}
+    if "policy" in config and "faults" not in config:
+        config = {**config, "faults": dict(FAULTS_BEFORE)}
+    es = config.get("es")
+    if isinstance(es, dict) and "kind" not in es:   # before the optimizer was a group: pycma
+        config = {**config, "es": {"kind": "cma", **es}}
+    return config
+
+
+def read_config(path: Path):
+    """A run folder's ``config.yaml``, upgraded, as an OmegaConf node."""
+    from omegaconf import OmegaConf
+    return OmegaConf.create(upgrade_config(yaml.safe_load(Path(path).read_text())))
+
+
+def upgrade_state(saved: dict, read_provenance) -> RunState:
+    """A checkpoint's payload as a ``RunState``: checkpoints written before fitness.npy
+    existed have no fitness (None: it is not recorded for them), before provenance.csv
+    their provenance is read from the folder (``read_provenance(generations)``), before
+    online refits every run shares the fitted embedding."""
+    saved = {k: v for k, v in saved.items() if k != "version"}
+    saved.setdefault("fitness", None)
+    if "provenance" not in saved:
+        saved["provenance"] = read_provenance(saved["generation"])
+    saved.setdefault("embeddings", None)
+    saved.setdefault("online_rows", [])
+    return RunState(**saved)
+
+
+class CheckpointUnpickler(pickle.Unpickler):
+    """Unpickles a checkpoint, finding the classes that moved since it was written."""
+
+    MOVED = {
+        # checkpoints written before optimizers were a group pickled pycma's generator as
+        # embedrl.evolution.loop.SeededNormal
+        ("embedrl.evolution.loop", "SeededNormal"):
+            ("embedrl.evolution.optimizers.pycma_es", "SeededNormal"),
+    }
+
+    def find_class(self, module: str, name: str):
+        return super().find_class(*self.MOVED.get((module, name), (module, name)))
