@@ -133,7 +133,7 @@ def late_generation(overrides: list[str], after: int) -> dict:
     skipped = skip.search.skipped
     same = (skip.episodes.steps == e.steps) & (skip.episodes.reached == e.reached)
     return {"condition": f"{cfg.method} {cfg.arena.name}",
-            "generation": state["generation"] + 1, "episodes": e.steps.numel(),
+            "generation": state.generation + 1, "episodes": e.steps.numel(),
             "robot-steps": steps,
             "in time-outs": f"{float(e.steps[timeout].sum()) / steps:.0%}",
             "simulated": steps - skipped, "skipped": f"{skipped / steps:.0%}",

@@ -6,7 +6,7 @@ torch ops, and in the long tail of a generation (a few robots that circle near a
 over the running robots (numba; move and test, then sonar, translation and action), plus,
 for the few robots whose kept neighbours no longer certify the translation's answer, one
 float32 GEMM over all training readings and a second kernel.  The neighbour search is
-incremental and exact (``embedding/incremental.py``).  Why not one compiled loop per
+incremental and exact (``incremental.py``).  Why not one compiled loop per
 robot's whole episode (no steps at all): a robot's full scan alone is then a GEMV that
 streams all training readings (~30 us here), while batched over the step's robots the
 GEMM reuses them (~3 us a robot).
@@ -16,12 +16,12 @@ decision depends on them (motion, bump, goal, the sonar's slab test, the policy'
 distances).  Where this path computes more exactly it says so: ray directions are
 ``cos(h + o)`` by rotation in float64 (the reference rounds ``h + o`` to float32 first),
 and the translation's nearest pair and ``alpha`` are exact in float64
-(``embedding/incremental.py``); the reference ranks by a float32 GEMM.  So an episode
+(``incremental.py``); the reference ranks by a float32 GEMM.  So an episode
 whose reading sits on a decision edge can end a few steps apart; tests count how often.
 
 The kernels live in ``kernels.py`` (a step reads move, sense, act; the state travels in
 named bundles, ``robot.World``, ``robot.Robots``, ``kernels.Policy``,
-``incremental.Search``, ``kernels.FaultDraws``, ``laps.Laps``); lap skipping
+``search.Search``, ``kernels.FaultDraws``, ``laps.Laps``); lap skipping
 (``engine.laps``, ``laps.py``) moves a robot that is back where it was a whole lap ago, at
 one action all the way, through the rest of its episode without sensing.  Here:
 ``run_episodes_fast`` checks its input, ``_bundles`` builds the state, ``_run`` steps it to
@@ -41,21 +41,16 @@ import time
 import weakref
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import torch
 
 from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.embedding.identity import Identity
-from embedrl.embedding.incremental import (
-    AnchorSets,
-    CentredScores,
-    DistinctReadings,
-    Search,
-    make_search,
-)
 from embedrl.evolution import kernels
 from embedrl.evolution.engine import Engine
+from embedrl.evolution.incremental import AnchorSets, CentredScores, DistinctReadings
 from embedrl.evolution.kernels import FaultDraws, Policy, make_fault_draws, make_policy
 from embedrl.evolution.laps import Laps, make_laps
 from embedrl.evolution.robot import (
@@ -70,6 +65,7 @@ from embedrl.evolution.robot import (
     make_robots,
     make_world,
 )
+from embedrl.evolution.search import Search, make_search
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics
@@ -275,15 +271,16 @@ def _run(state: _Bundles, max_steps: int, record: bool, timing: dict | None):
             # (a robot's own step is t plus its offset: lap skipping moves it ahead, and back
             # at most once, so no robot needs more than 2 max_steps + 1 of these)
             t0 = clock()
+            parts = numba.get_num_threads()
             running, n_pending = kernels.step(running, t, s.world, s.robots, s.policy,
-                                              s.search, s.faults, s.laps)
+                                              s.search, s.faults, s.laps, parts)
             t1 = clock()
             spent[0] += t1 - t0
             if n_pending:
                 torch.mm(s.aug_t[:n_pending], s.scan_t, out=s.scores_t[:n_pending])
                 t2 = clock()
                 kernels.scan_and_act(s.robots.pending[:n_pending], scores, s.robots,
-                                     s.policy, s.search)
+                                     s.policy, s.search, parts)
                 spent += (0.0, t2 - t1, clock() - t2, n_pending)
             if record and t >= 1:
                 trajectory.append(pose.copy())

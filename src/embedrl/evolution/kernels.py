@@ -4,13 +4,13 @@ scans some of them wait for.
 A step of robot b reads **move, sense, act**: ``move`` (lap skipping first,
 ``laps.skip_or_rewind``, then ``robot.move_and_test`` and the time-out), ``sense``
 (``robot.sonar``) and ``act`` (the policy, on the readings or on their translation, whose
-nearest pair the incremental search answers: ``incremental.lookup``).  Robots whose kept
+nearest pair the incremental search answers: ``search.lookup``).  Robots whose kept
 neighbours cannot certify the pair wait for the loop's one GEMM over all of them and
-``scan_and_act`` (``incremental.rescan``).
+``scan_and_act`` (``search.rescan``).
 
 The kernels take their state in named bundles (numba compiles namedtuples of arrays as
 plain arguments; each is made by keyword beside its definition): ``robot.World``,
-``robot.Robots``, ``Policy``, ``incremental.Search``, ``FaultDraws`` and ``laps.Laps``.
+``robot.Robots``, ``Policy``, ``search.Search``, ``FaultDraws`` and ``laps.Laps``.
 ``fast.py`` builds them and runs the loop.
 """
 
@@ -21,8 +21,8 @@ from collections import namedtuple
 import numba
 import numpy as np
 
-from embedrl.embedding.incremental import lookup, queue_scan, rescan, to_pair
 from embedrl.evolution import laps
+from embedrl.evolution.incremental import to_pair
 from embedrl.evolution.robot import (
     ADOPTED,
     ANSWERED,
@@ -34,6 +34,7 @@ from embedrl.evolution.robot import (
     rect_distances,
     sonar,
 )
+from embedrl.evolution.search import lookup, queue_scan, rescan
 from embedrl.sim.faults import chosen_nb
 
 F32 = np.float32
@@ -181,12 +182,14 @@ def step_block(running, lo, hi, t, world, robots, policy, search, faults, lap):
 
 
 @numba.njit(parallel=True, cache=True)
-def step(running, t, world, robots, policy, search, faults, lap):
+def step(running, t, world, robots, policy, search, faults, lap, parts):
     """One step for every running robot: at t >= 1 ``move`` with the action of its step,
     then, for the robots still running, ``sense`` and ``act`` for the step after.  The
     robots that wait for a scan are listed in ``pending``, with their rows of the scan's
-    GEMM (``search.aug``, ``queue_scan``).  Returns (robots still running, count pending)."""
-    n, parts = running.shape[0], numba.get_num_threads()
+    GEMM (``search.aug``, ``queue_scan``).  ``parts``: blocks of robots, one a thread
+    (numba.get_num_threads(), passed in: a kernel that asks it cannot be cached).
+    Returns (robots still running, count pending)."""
+    n = running.shape[0]
     for c in numba.prange(parts):
         step_block(running, c * n // parts, (c + 1) * n // parts, t, world, robots, policy,
                    search, faults, lap)
@@ -226,10 +229,11 @@ def scan_block(pending, lo, hi, scores, robots, policy, search):
 
 
 @numba.njit(parallel=True, cache=True)
-def scan_and_act(pending, scores, robots, policy, search):
+def scan_and_act(pending, scores, robots, policy, search, parts):
     """The robots that waited for a scan this step (scores [pending, u]: their rows of the
-    GEMM): refill their kept neighbours (``rescan``), then translate and act."""
-    n, parts = pending.shape[0], numba.get_num_threads()
+    GEMM): refill their kept neighbours (``rescan``), then translate and act (``parts``:
+    as ``step``'s)."""
+    n = pending.shape[0]
     for c in numba.prange(parts):
         scan_block(pending, c * n // parts, (c + 1) * n // parts, scores, robots, policy,
                    search)

@@ -1,0 +1,97 @@
+"""Old folders and checkpoints, read through ``evolution/legacy.py`` alone.
+
+- A committed folder of each family under results/ replays from its fitness record to the
+  best fitness its best_genomes.csv holds, digit for digit, and to its best genomes (the
+  optimizer asks what it asked then, told what it was told: no simulation).  Exactly for
+  most; the paper's grid within 3e-9 (its rounds were continued on other machines, and
+  pycma's asks there differ in the last bits: the same on 3445063); the robustness runs
+  (made before ``es.kind`` existed, by 3687ee6) not at all: 18 of their 20 runs' genomes
+  differ, on 3445063 too, so only their fitness is held.
+- A checkpoint of the oldest layout (no fitness, provenance, embeddings, online rows)
+  becomes a ``RunState`` with their values for such a run.
+- A pickle that names ``embedrl.evolution.loop.SeededNormal`` (checkpoints from before the
+  optimizers were a group) still loads.
+"""
+
+from __future__ import annotations
+
+import io
+import pickle
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from embedrl.evolution.checkpoint import RunFolder
+from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_config, upgrade_state
+from embedrl.evolution.loop import replay
+from embedrl.evolution.optimizers import make_optimizer
+from embedrl.evolution.rebuild import best_genomes
+from embedrl.evolution.state import RunState
+from embedrl.policy import IBP
+from embedrl.policy.allocation import Allocation
+
+RESULTS = Path(__file__).parents[1] / "results"
+# one folder of each family whose policy needs no fitted embedding (a replay fits nothing,
+# but the genome's length is the policy's), and how close its replayed genomes must be
+# (None: not compared; the module's docstring says why)
+FOLDERS = {"paper/two_obstacles/IBP.6": 1e-8, "allocation/one_obstacle/Alloc.3": 0.0,
+           "optimizers/one_obstacle/IBP.6+pgpe": 0.0, "optimizers/one_obstacle/IBP.24+sep_cma": 0.0,
+           "robustness/one_obstacle/IBP.6+noise0.05": None}
+
+
+def _n_params(cfg) -> int:
+    n = int(cfg.policy.n_instances)
+    if cfg.policy.kind == "allocation":
+        return Allocation(int(cfg.policy.k), n).n_params
+    return IBP(n, int(cfg.sensors)).n_params
+
+
+@pytest.mark.parametrize("name, close", FOLDERS.items())
+def test_a_committed_folder_replays_to_its_best_genomes(name, close, tmp_path):
+    folder = tmp_path / "job"
+    shutil.copytree(RESULTS / name / "seed0", folder)
+    cfg = read_config(folder / "config.yaml")
+    optimizer = make_optimizer(cfg.es)
+    n = _n_params(cfg)
+    state = RunState.start(strategies=optimizer.start(n, int(cfg.seed), int(cfg.runs)),
+                           runs=int(cfg.runs), n_params=n, x0=float(cfg.es.x0))
+    record = RunFolder(folder).fitness_record()
+    replay(optimizer, state, record, cfg, RunFolder(folder))
+    fitness, genomes = best_genomes(RESULTS / name / "seed0")
+    assert state.generation == record.shape[0]
+    assert np.array_equal(np.array(state.best_so_far), fitness)
+    if close is not None:
+        assert np.abs(np.stack(state.best_genome) - genomes).max() <= close
+    # metrics.csv cut to the replayed generations: all of them, so the same bytes
+    assert (folder / "metrics.csv").read_bytes() == \
+        (RESULTS / name / "seed0/metrics.csv").read_bytes()
+
+
+def test_an_old_config_takes_the_values_its_run_had():
+    old = {"policy": {"n_instances": 5}, "es": {"x0": 0.5}, "online": {"mode": False}}
+    new = upgrade_config(old)
+    assert new["policy"]["kind"] == "ibp" and new["es"]["kind"] == "cma"
+    assert new["online"]["mode"] == "off"                 # YAML 1.1's bare off
+    assert new["faults"]["kind"] == "none"
+    assert upgrade_config({"policy": {"n_instances": 5}})["online"]["mode"] == "off"
+    assert old == {"policy": {"n_instances": 5}, "es": {"x0": 0.5}, "online": {"mode": False}}
+
+
+def test_the_oldest_checkpoint_becomes_a_run_state():
+    asked = []
+    saved = {"version": 1, "generation": 3, "evaluations": 36, "csv_bytes": 99,
+             "strategies": ["s"], "best_so_far": [0.1], "best_genome": [np.zeros(2)]}
+    state = upgrade_state(saved, lambda g: asked.append(g) or [{"first_generation": 1}])
+    assert state.fitness is None and state.embeddings is None and state.online_rows == []
+    assert asked == [3] and state.provenance == [{"first_generation": 1}]
+    assert (state.generation, state.evaluations, state.csv_bytes) == (3, 36, 99)
+
+
+def test_a_pickle_naming_the_old_place_of_seeded_normal_loads():
+    from embedrl.evolution.optimizers.pycma_es import SeededNormal
+    data = pickle.dumps(SeededNormal, protocol=0)       # text opcodes: the name is plain
+    old = data.replace(b"embedrl.evolution.optimizers.pycma_es", b"embedrl.evolution.loop")
+    assert old != data
+    assert CheckpointUnpickler(io.BytesIO(old)).load() is SeededNormal
