@@ -70,7 +70,7 @@ def _both_loops(arena, n, starts, genomes, owner, physics, record=False):
     def act(robots, sonar):
         return policy.act_per_robot(genomes, owner[robots], sonar)
 
-    ref = run_episodes(arena, n, starts, act, physics, record=record)
+    ref = run_episodes(starts, act, arena=arena, n_sensors=n, physics=physics, record=record)
     return {"fast": fast, "reference": ref}
 
 

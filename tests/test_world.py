@@ -47,7 +47,7 @@ def test_evaluation_formula():
 def test_goal_on_the_exact_step():
     # Heading pi, nothing in range: 0.025 m a step from x = 3.0123; x <= 1 first at step 81.
     arena = arena_with([], 1.0, [[3.0123, 0.0, math.pi]])
-    ep = run_episodes(arena, 72, arena.starts, constant(0.5))
+    ep = run_episodes(arena.starts, constant(0.5), arena=arena, n_sensors=72)
     assert ep.steps.item() == 81 and ep.reached.item() and not ep.bumped.item()
     assert ep.reward.item() == pytest.approx(0.1 + 1 / 81)
 
@@ -56,7 +56,7 @@ def test_bump_on_the_exact_step():
     # Wall face at x = 2.0123.  Free at 0.025 m/step while x <= 0.2123 (steps 1-9, x_9 = 0.225),
     # then sensing at 0.01 m/step: the disc overlaps when x > 1.7123, i.e. after 149 more steps.
     arena = arena_with([[2.0123, -5.0, 2.5, 5.0]], -1.0, [[0.0, 0.0, 0.0]])
-    ep = run_episodes(arena, 72, torch.tensor([[0.0, 0.0, 0.0]]), constant(0.5))
+    ep = run_episodes(torch.tensor([[0.0, 0.0, 0.0]]), constant(0.5), arena=arena, n_sensors=72)
     assert ep.steps.item() == 158 and ep.bumped.item() and not ep.reached.item()
     x = 0.225 + 0.01 * 149
     assert ep.final_pose[0, 0].item() == pytest.approx(x, abs=1e-4)
@@ -70,7 +70,7 @@ def circling_arena():
 
 def test_time_out_at_10000_steps():
     arena = circling_arena()
-    ep = run_episodes(arena, 12, arena.starts, constant(1.0))
+    ep = run_episodes(arena.starts, constant(1.0), arena=arena, n_sensors=12)
     assert ep.steps.item() == 10_000 and not ep.reached.item() and not ep.bumped.item()
     x = ep.final_pose[0, 0].item()
     assert ep.reward.item() == pytest.approx(-(1 / 10_000) * (x + 5.0))
@@ -92,7 +92,7 @@ def test_env_truncates_at_max_steps():
 
 def test_finished_robots_are_held():
     arena = Arena.load("one_obstacle")
-    ep = run_episodes(arena, 12, arena.starts, constant(0.5), record=True)
+    ep = run_episodes(arena.starts, constant(0.5), arena=arena, n_sensors=12, record=True)
     traj = ep.trajectory
     for b in range(5):
         t = ep.steps[b].item()
@@ -121,7 +121,8 @@ def test_env_episodes_against_reference(name, action):
 
 def test_run_episodes_matches_env():
     arena = Arena.load("two_obstacles")
-    ep = run_episodes(arena, 72, arena.starts, constant(0.8), Physics(max_steps=400))
+    ep = run_episodes(arena.starts, constant(0.8), arena=arena, n_sensors=72,
+                      physics=Physics(max_steps=400))
     env = SonarEnv(arena, sensors=72, batch_size=[5], physics=Physics(max_steps=400))
     td = env.rollout(400, lambda td: td.set("action", torch.full((5, 1), 0.8)),
                      break_when_any_done=False)

@@ -71,8 +71,9 @@ def evaluate(genomes: torch.Tensor, *, arena: Arena, sensors: int,
             y = sonar if embedding is None else embedding.transform(sonar)
             return policy.act_per_robot(genomes, owner[robots], y)
 
-        episodes = run_episodes(arena, sensors, robot_starts, act, physics, record=record,
-                                directions=directions, faults=faults, fault_keys=fault_keys)
+        episodes = run_episodes(robot_starts, act, arena=arena, n_sensors=sensors,
+                                physics=physics, record=record, directions=directions,
+                                faults=faults, fault_keys=fault_keys)
     fitness = episodes.reward.double().view(G, S).sum(dim=1)
     return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes, loop,
                       search)

@@ -1,8 +1,8 @@
 """The fast loop's compiled kernels (numba): one step of every running robot, and the
 scans some of them wait for.
 
-A step of robot b reads **move, sense, act**: ``move`` (lap skipping first,
-``laps.skip_or_rewind``, then ``robot.move_and_test`` and the time-out), ``sense``
+A step of robot b reads **move, sense, act** (``step_block``): lap skipping first
+(``laps.skip_or_rewind``), else ``move`` (``robot.move_and_test`` and the time-out), ``sense``
 (``robot.sonar``) and ``act`` (the policy, on the readings or on their translation, whose
 nearest pair the incremental search answers: ``search.lookup``).  Robots whose kept
 neighbours cannot certify the pair wait for the loop's one GEMM over all of them and
@@ -111,21 +111,22 @@ def translate(q, X, Y, i1, i2, clip, y):
 # count per array (it made a step 7 times slower).  So each parallel kernel splits its
 # robots into one contiguous block per thread (as prange's static schedule would) and
 # hands each block to a plain kernel, where the bundles are read and written by name.
+# Those kernels take numpy's error model, as a prange body does: Python's checks every
+# division for zero, which kept the sonar's loops from vectorising (a step 1.8 times
+# slower); the results are the same (no division here meets a zero: ``sonar`` guards it).
+# And each inlined function has one exit: several made the whole step some 30 % slower
+# (measured on IBP.72's first generation, one thread), even where they did not run.
 
 @numba.njit(cache=True, inline="always")
-def move(b, t, ts, world, robots, lap):
-    """Robot b's move of its step ts (the loop's step t plus its offset): skipped laps
-    first (``laps.skip_or_rewind``), else one move with its action, then the bump and goal
-    tests and the time-out.  Returns (its step now, whether its episode ended)."""
-    ts, skipped = laps.skip_or_rewind(b, t, ts, world, robots, lap)
-    if skipped:
-        return ts, False
+def move(b, ts, world, robots):
+    """Robot b's move of its step ts with its action, then the bump and goal tests and the
+    time-out; returns whether its episode ended there (its outcome written)."""
     hit, goal = move_and_test(world, robots.pose, b, robots.action[b], robots.fires[b],
                               robots.rect_dist[b])
-    if hit or goal or ts == world.max_steps:
+    ended = hit or goal or ts == world.max_steps
+    if ended:
         robots.steps[b], robots.reached[b], robots.bumped[b] = ts, goal, hit
-        return ts, True
-    return ts, False
+    return ended
 
 
 @numba.njit(cache=True, inline="always")
@@ -139,37 +140,36 @@ def sense(b, ts, world, robots, faults):
 
 @numba.njit(cache=True, inline="always")
 def act(b, robots, policy, search):
-    """Robot b's action for its next step, from its readings (identity) or from their
-    translation where the kept neighbours answer the pair; else it waits for a scan
-    (counts WAITS)."""
-    counts, readings = robots.counts, robots.readings
-    counts[b, SENSING] += 1
-    genome = policy.genomes[policy.owner[b]]
-    if policy.identity:
-        robots.action[b] = ibp_action(genome, readings[b], policy.n_inst, readings.shape[1])
-        return
-    s = search
+    """Robot b's action for its next step from the translation of its readings, where the
+    kept neighbours answer the pair (``search.lookup``); else it waits for a scan (counts
+    WAITS).  (The identity embedding's robots act on their readings: ``step_block``.)"""
+    counts, readings, s = robots.counts, robots.readings, search
     u1, u2, ok, adopted = lookup(readings[b], s, b)
     counts[b, ADOPTED] += adopted
-    if not ok:
+    if ok:
+        counts[b, ANSWERED] += 1
+        i1, i2 = to_pair(u1, u2, s.first, s.second)
+        translate(readings[b], s.X, s.Y, i1, i2, s.clip, robots.y_buf[b])
+        robots.action[b] = ibp_action(policy.genomes[policy.owner[b]], robots.y_buf[b],
+                                      policy.n_inst, s.Y.shape[1])
+    else:
         counts[b, WAITS] = 1
-        return
-    counts[b, ANSWERED] += 1
-    i1, i2 = to_pair(u1, u2, s.first, s.second)
-    translate(readings[b], s.X, s.Y, i1, i2, s.clip, robots.y_buf[b])
-    robots.action[b] = ibp_action(genome, robots.y_buf[b], policy.n_inst, s.Y.shape[1])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def step_block(running, lo, hi, t, world, robots, policy, search, faults, lap):
-    """``step`` for the robots running[lo:hi]."""
-    counts = robots.counts
+    """``step`` for the robots running[lo:hi]: move (lap skipping first), sense, act."""
+    counts, readings = robots.counts, robots.readings
     for i in range(lo, hi):
         b = running[i]
         ts = t + robots.offset[b]                     # robot b's own step
         ended = False
         if t >= 1:
-            ts, ended = move(b, t, ts, world, robots, lap)
+            skipped = False
+            if lap.on:
+                ts, skipped = laps.skip_or_rewind(b, t, ts, world, robots, lap)
+            if not skipped:
+                ended = move(b, ts, world, robots)
         robots.fires[b] = False
         robots.action[b] = F32(0.0)
         counts[b, ENDED] = ended
@@ -177,7 +177,13 @@ def step_block(running, lo, hi, t, world, robots, policy, search, faults, lap):
             continue
         counts[b, WAITS] = 0                          # 1: waits for a scan
         robots.fires[b] = sense(b, ts, world, robots, faults)
-        if robots.fires[b]:
+        if not robots.fires[b]:
+            continue
+        counts[b, SENSING] += 1
+        if policy.identity:                           # the readings are the policy's input
+            robots.action[b] = ibp_action(policy.genomes[policy.owner[b]], readings[b],
+                                          policy.n_inst, readings.shape[1])
+        else:
             act(b, robots, policy, search)
 
 
@@ -215,7 +221,7 @@ def _still_running(running, robots, search):
     return alive[:n_alive], n_pending
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def scan_block(pending, lo, hi, scores, robots, policy, search):
     """``scan_and_act`` for the robots pending[lo:hi]."""
     s = search

@@ -79,27 +79,27 @@ def closed(b, robots, lap):
     ``robots``) to its run.  Returns the lap's length P in steps when the run has closed a
     lap under conditions 1-2 above (the action for the coming step is the run's), else 0."""
     pose, readings, run_n, run_start = robots.pose, robots.readings[b], lap.run_n, lap.run_start
-    if not robots.fires[b]:
-        run_n[b] = 0
-        return 0
+    P = 0                                 # one exit: see kernels.py
     nearest = np.float32(1.0)
     for k in range(readings.shape[0]):
         nearest = min(nearest, readings[k])
-    if nearest > np.float32(1.0) - lap.fire_margin:
-        run_n[b] = 0
-        return 0
     a = robots.action[b]
-    if run_n[b] == 0 or a != lap.run_action[b]:
-        run_n[b] = 1
+    if not robots.fires[b] or nearest > np.float32(1.0) - lap.fire_margin:
+        run_n[b] = 0                      # condition 1 fails: no run goes on
+    elif run_n[b] == 0 or a != lap.run_action[b]:
+        run_n[b] = 1                      # a run starts at this pose
         lap.run_action[b] = a
         run_start[b, 0], run_start[b, 1], run_start[b, 2] = pose[b, 0], pose[b, 1], pose[b, 2]
-        return 0
-    run_n[b] += 1
-    dh = abs(np.float64(pose[b, 2]) - np.float64(run_start[b, 2]))
-    dh = min(dh, 2 * math.pi - dh)
-    back = (dh < lap.tol and abs(np.float64(pose[b, 0]) - np.float64(run_start[b, 0])) < lap.tol
-            and abs(np.float64(pose[b, 1]) - np.float64(run_start[b, 1])) < lap.tol)
-    return run_n[b] - 1 if back and a != np.float32(0.5) else 0
+    else:
+        run_n[b] += 1
+        dh = abs(np.float64(pose[b, 2]) - np.float64(run_start[b, 2]))
+        dh = min(dh, 2 * math.pi - dh)
+        back = (dh < lap.tol
+                and abs(np.float64(pose[b, 0]) - np.float64(run_start[b, 0])) < lap.tol
+                and abs(np.float64(pose[b, 1]) - np.float64(run_start[b, 1])) < lap.tol)
+        if back and a != np.float32(0.5):
+            P = run_n[b] - 1
+    return P
 
 
 @numba.njit(cache=True, inline="always")
@@ -120,12 +120,12 @@ def skip_or_rewind(b, t, ts, world, robots, lap):
     sends it back to the step and pose it skipped from (rewound: sensed every step from
     there).  Otherwise, where ``closed`` finds a lap and two are left, it is moved to P
     steps before its time-out (or, should a move on the way bump or reach the goal, put
-    back and never skipped again).  Returns (its step now, whether it was moved)."""
-    if not lap.on:
-        return ts, False
+    back and never skipped again).  Returns (its step now, whether it was moved).
+    (One exit, as every inlined kernel here: see kernels.py.)"""
     pose, action, fires, offset, counts = robots.pose, robots.action, robots.fires, \
         robots.offset, robots.counts
     saved_pose, last_step = lap.saved_pose, world.max_steps
+    moved = False
     if lap.phase[b] == VERIFYING and not (fires[b] and action[b] == lap.run_action[b]):
         pose[b, 0], pose[b, 1], pose[b, 2] = saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2]
         action[b], fires[b] = lap.run_action[b], True
@@ -134,19 +134,20 @@ def skip_or_rewind(b, t, ts, world, robots, lap):
         counts[b, SKIPPED] = 0
         counts[b, REWOUND] += 1
         lap.phase[b] = DONE
-        return ts, False
-    if lap.phase[b] != NORMAL:
-        return ts, False
-    P = closed(b, robots, lap)
-    if not (P > 0 and last_step - ts >= 2 * P):
-        return ts, False
-    lap.saved_step[b] = ts
-    saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2] = pose[b, 0], pose[b, 1], pose[b, 2]
-    if fast_forward(world, pose, robots.rect_dist, b, ts, last_step - P, action[b]):
-        counts[b, SKIPPED] += last_step - P - ts + 1
-        offset[b] = last_step - P - t
-        lap.phase[b] = VERIFYING
-        return last_step - P, True            # its step now: it senses for the next
-    pose[b, 0], pose[b, 1], pose[b, 2] = saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2]
-    lap.phase[b] = DONE
-    return ts, False
+    elif lap.phase[b] == NORMAL:
+        P = closed(b, robots, lap)
+        if P > 0 and last_step - ts >= 2 * P:
+            lap.saved_step[b] = ts
+            saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2] = pose[b, 0], pose[b, 1], \
+                pose[b, 2]
+            if fast_forward(world, pose, robots.rect_dist, b, ts, last_step - P, action[b]):
+                counts[b, SKIPPED] += last_step - P - ts + 1
+                ts = last_step - P                # its step now: it senses for the next
+                offset[b] = ts - t
+                lap.phase[b] = VERIFYING
+                moved = True
+            else:
+                pose[b, 0], pose[b, 1], pose[b, 2] = saved_pose[b, 0], saved_pose[b, 1], \
+                    saved_pose[b, 2]
+                lap.phase[b] = DONE
+    return ts, moved

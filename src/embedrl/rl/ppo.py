@@ -121,7 +121,8 @@ def fitness_of(agent: Agent, arena: Arena, sensors: int, physics: Physics, embed
         y = sonar if embedding is None else embedding.transform(sonar)
         return agent.act(y.to(torch.float32))
 
-    episodes = run_episodes(arena, sensors, arena.starts.clone(), act, physics)
+    episodes = run_episodes(arena.starts.clone(), act, arena=arena, n_sensors=sensors,
+                            physics=physics)
     return float(episodes.reward.double().sum()), int(episodes.reached.sum()), \
         int(episodes.robot_steps)
 

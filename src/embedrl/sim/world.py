@@ -104,7 +104,7 @@ class Episodes:
 ActFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 
 
-def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
+def run_episodes(starts: torch.Tensor, act: ActFn, *, arena: Arena, n_sensors: int,
                  physics: Physics = Physics(), record: bool = False,
                  on_step: Callable[[int, int], None] | None = None,
                  directions: torch.Tensor | None = None, faults: Faults | None = None,
@@ -115,13 +115,13 @@ def run_episodes(arena: Arena, n_sensors: int, starts: torch.Tensor, act: ActFn,
 
     Parameters
     ----------
-    arena : Arena
-    n_sensors : int
     starts : Tensor [B, 3]
         Start pose of each robot; its dtype and device are the simulation's.
     act : callable ``(robots [A] int64, sonar [A, n_sensors] in [0, 1]) -> actions [A]``
         Called each step for the running robots whose sensors fire (the others go
         straight and need no policy); ``robots`` are indices into the batch.
+    arena : Arena
+    n_sensors : int
     record : bool
         Keep every pose (for pictures); off in evolution.
     on_step : callable ``(step, running)``, optional
