@@ -110,7 +110,7 @@ def _closed(poses, actions, fires=True, nearest=0.5, fire_margin=0.0):
     out = []
     for k, (p, a) in enumerate(zip(poses, actions, strict=True)):
         robots.pose[0], robots.action[0] = p, a
-        if laps.closed(0, robots, lap):
+        if laps.closed(0, lap, robots.pose, robots.fires, robots.readings[0], robots.action):
             out.append(k)
     return out
 

@@ -114,28 +114,28 @@ def translate(q, X, Y, i1, i2, clip, y):
 # Those kernels take numpy's error model, as a prange body does: Python's checks every
 # division for zero, which kept the sonar's loops from vectorising (a step 1.8 times
 # slower); the results are the same (no division here meets a zero: ``sonar`` guards it).
-# And each inlined function has one exit: several made the whole step some 30 % slower
-# (measured on IBP.72's first generation, one thread), even where they did not run.
+# And the robot's arrays are taken out of their bundle once, at the block's top, and handed
+# to the inlined helpers: a bundle read inside them, every robot-step, made a step 25 to
+# 35 % slower (IBP.72's first generation, one thread; docs/performance.md).  Each inlined
+# helper has one exit, too (several cost some 10 %).
 
 @numba.njit(cache=True, inline="always")
-def move(b, ts, world, robots):
+def move(b, ts, world, pose, action, fires, rect_dist, steps, reached, bumped):
     """Robot b's move of its step ts with its action, then the bump and goal tests and the
     time-out; returns whether its episode ended there (its outcome written)."""
-    hit, goal = move_and_test(world, robots.pose, b, robots.action[b], robots.fires[b],
-                              robots.rect_dist[b])
+    hit, goal = move_and_test(world, pose, b, action[b], fires[b], rect_dist[b])
     ended = hit or goal or ts == world.max_steps
     if ended:
-        robots.steps[b], robots.reached[b], robots.bumped[b] = ts, goal, hit
+        steps[b], reached[b], bumped[b] = ts, goal, hit
     return ended
 
 
 @numba.njit(cache=True, inline="always")
-def sense(b, ts, world, robots, faults):
+def sense(b, ts, world, pose, rect_dist, ray_buf, readings, faults):
     """Robot b's readings at its step ts into readings[b]; returns whether a sensor fires."""
     o = b if world.cos_o.shape[0] > 1 else 0     # each robot's own directions, or shared
-    pose = robots.pose
-    return sonar(world, pose[b, 0], pose[b, 1], pose[b, 2], o, robots.rect_dist[b],
-                 robots.ray_buf[b], robots.readings[b], faults, b, ts)
+    return sonar(world, pose[b, 0], pose[b, 1], pose[b, 2], o, rect_dist[b], ray_buf[b],
+                 readings[b], faults, b, ts)
 
 
 @numba.njit(cache=True, inline="always")
@@ -159,30 +159,33 @@ def act(b, robots, policy, search):
 @numba.njit(cache=True, error_model="numpy")
 def step_block(running, lo, hi, t, world, robots, policy, search, faults, lap):
     """``step`` for the robots running[lo:hi]: move (lap skipping first), sense, act."""
-    counts, readings = robots.counts, robots.readings
+    pose, action, fires, rect_dist = robots.pose, robots.action, robots.fires, robots.rect_dist
+    readings, counts, offset = robots.readings, robots.counts, robots.offset
     for i in range(lo, hi):
         b = running[i]
-        ts = t + robots.offset[b]                     # robot b's own step
+        ts = t + offset[b]                            # robot b's own step
         ended = False
         if t >= 1:
             skipped = False
             if lap.on:
-                ts, skipped = laps.skip_or_rewind(b, t, ts, world, robots, lap)
+                ts, skipped = laps.skip_or_rewind(b, t, ts, world, lap, pose, action, fires,
+                                                  readings[b], rect_dist, offset, counts)
             if not skipped:
-                ended = move(b, ts, world, robots)
-        robots.fires[b] = False
-        robots.action[b] = F32(0.0)
+                ended = move(b, ts, world, pose, action, fires, rect_dist, robots.steps,
+                             robots.reached, robots.bumped)
+        fires[b] = False
+        action[b] = F32(0.0)
         counts[b, ENDED] = ended
         if ended:
             continue
         counts[b, WAITS] = 0                          # 1: waits for a scan
-        robots.fires[b] = sense(b, ts, world, robots, faults)
-        if not robots.fires[b]:
+        fires[b] = sense(b, ts, world, pose, rect_dist, robots.ray_buf, readings, faults)
+        if not fires[b]:
             continue
         counts[b, SENSING] += 1
         if policy.identity:                           # the readings are the policy's input
-            robots.action[b] = ibp_action(policy.genomes[policy.owner[b]], readings[b],
-                                          policy.n_inst, readings.shape[1])
+            action[b] = ibp_action(policy.genomes[policy.owner[b]], readings[b],
+                                   policy.n_inst, readings.shape[1])
         else:
             act(b, robots, policy, search)
 

@@ -74,17 +74,18 @@ def make_laps(*, on: bool, fire_margin: float, robots: int, tol: float = TOLERAN
 
 
 @numba.njit(cache=True, inline="always")
-def closed(b, robots, lap):
-    """Add robot b's last sensing step (its pose, fires, readings / range and action in
-    ``robots``) to its run.  Returns the lap's length P in steps when the run has closed a
+def closed(b, lap, pose, fires, readings, action):
+    """Add robot b's last sensing step (at pose[b], with fires[b], readings [N] / range and
+    action[b]) to its run.  Returns the lap's length P in steps when the run has closed a
     lap under conditions 1-2 above (the action for the coming step is the run's), else 0."""
-    pose, readings, run_n, run_start = robots.pose, robots.readings[b], lap.run_n, lap.run_start
+    run_n, run_start = lap.run_n, lap.run_start
     P = 0                                 # one exit: see kernels.py
     nearest = np.float32(1.0)
-    for k in range(readings.shape[0]):
-        nearest = min(nearest, readings[k])
-    a = robots.action[b]
-    if not robots.fires[b] or nearest > np.float32(1.0) - lap.fire_margin:
+    if fires[b]:                          # (no sensor fires: nothing to look at)
+        for k in range(readings.shape[0]):
+            nearest = min(nearest, readings[k])
+    a = action[b]
+    if not fires[b] or nearest > np.float32(1.0) - lap.fire_margin:
         run_n[b] = 0                      # condition 1 fails: no run goes on
     elif run_n[b] == 0 or a != lap.run_action[b]:
         run_n[b] = 1                      # a run starts at this pose
@@ -114,16 +115,15 @@ def fast_forward(world, pose, rect_dist, b, first, last, action):
 
 
 @numba.njit(cache=True, inline="always")
-def skip_or_rewind(b, t, ts, world, robots, lap):
+def skip_or_rewind(b, t, ts, world, lap, pose, action, fires, readings, rect_dist, offset,
+                   counts):
     """The rule above for robot b before its move of step ts (the loop's step t plus its
-    offset).  In its last lap after a skip, a step that does not fire at the run's action
-    sends it back to the step and pose it skipped from (rewound: sensed every step from
-    there).  Otherwise, where ``closed`` finds a lap and two are left, it is moved to P
-    steps before its time-out (or, should a move on the way bump or reach the goal, put
-    back and never skipped again).  Returns (its step now, whether it was moved).
-    (One exit, as every inlined kernel here: see kernels.py.)"""
-    pose, action, fires, offset, counts = robots.pose, robots.action, robots.fires, \
-        robots.offset, robots.counts
+    offset; the arrays are ``robot.Robots``', readings robot b's row).  In its last lap
+    after a skip, a step that does not fire at the run's action sends it back to the step
+    and pose it skipped from (rewound: sensed every step from there).  Otherwise, where
+    ``closed`` finds a lap and two are left, it is moved to P steps before its time-out
+    (or, should a move on the way bump or reach the goal, put back and never skipped
+    again).  Returns (its step now, whether it was moved)."""
     saved_pose, last_step = lap.saved_pose, world.max_steps
     moved = False
     if lap.phase[b] == VERIFYING and not (fires[b] and action[b] == lap.run_action[b]):
@@ -135,12 +135,12 @@ def skip_or_rewind(b, t, ts, world, robots, lap):
         counts[b, REWOUND] += 1
         lap.phase[b] = DONE
     elif lap.phase[b] == NORMAL:
-        P = closed(b, robots, lap)
+        P = closed(b, lap, pose, fires, readings, action)
         if P > 0 and last_step - ts >= 2 * P:
             lap.saved_step[b] = ts
             saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2] = pose[b, 0], pose[b, 1], \
                 pose[b, 2]
-            if fast_forward(world, pose, robots.rect_dist, b, ts, last_step - P, action[b]):
+            if fast_forward(world, pose, rect_dist, b, ts, last_step - P, action[b]):
                 counts[b, SKIPPED] += last_step - P - ts + 1
                 ts = last_step - P                # its step now: it senses for the next
                 offset[b] = ts - t
