@@ -50,7 +50,6 @@ import numpy as np
 
 from embedrl.evolution.robot import REWOUND, SKIPPED, move_and_test
 
-MODES = ("skip", "off")
 TOLERANCE = 1e-5          # m and rad: a pose "back" after a lap
 NORMAL, VERIFYING, DONE = 0, 1, 2     # a robot's phase (DONE: rewound, never skips again)
 
