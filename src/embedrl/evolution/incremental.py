@@ -178,8 +178,10 @@ def adopt(q, X, i1, anchor_idx, anchor_r, anchor_n, kept_idx, kept_q, d32):
     for _ in range(2):
         a = i1
         n_kept = anchor_n[a]
-        kept_idx[:n_kept] = anchor_idx[a, :n_kept]
-        kept_q[:] = X[a]
+        for k in range(n_kept):               # loops, not slices: ``kernels.step_block``
+            kept_idx[k] = anchor_idx[a, k]    # runs without numba's runtime (no copies)
+        for j in range(kept_q.shape[0]):
+            kept_q[j] = X[a, j]
         r = anchor_r[a]
         i1, i2, ok = check(q, X, kept_idx, kept_q, r, n_kept, d32)
         if ok or i1 == a:

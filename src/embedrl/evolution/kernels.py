@@ -107,35 +107,40 @@ def translate(q, X, Y, i1, i2, clip, y):
 
 
 # numba 0.68 loses the writes made through a namedtuple's arrays inside a prange body
-# (numba#5872, numba#7135), and a call per robot that passes the bundles costs a reference
-# count per array (it made a step 7 times slower).  So each parallel kernel splits its
-# robots into one contiguous block per thread (as prange's static schedule would) and
-# hands each block to a plain kernel, where the bundles are read and written by name.
-# Those kernels take numpy's error model, as a prange body does: Python's checks every
-# division for zero, which kept the sonar's loops from vectorising (a step 1.8 times
-# slower); the results are the same (no division here meets a zero: ``sonar`` guards it).
-# And the robot's arrays are taken out of their bundle once, at the block's top, and handed
-# to the inlined helpers: a bundle read inside them, every robot-step, made a step 25 to
-# 35 % slower (IBP.72's first generation, one thread; docs/performance.md).  Each inlined
+# (numba#5872, numba#7135).  So each parallel kernel splits its robots into one contiguous
+# block per thread (as prange's static schedule would) and hands each block to a plain
+# kernel, where the bundles are read and written by name.  Those block kernels take
+# numpy's error model, as a prange body does: Python's checks every division for zero,
+# which kept the sonar's loops from vectorising (a step 1.8 times slower); the results are
+# the same (no division here meets a zero: ``sonar`` guards it).  And they run without
+# numba's reference counts (``_nrt=False``, which their callees inherit): every read of an
+# array from a bundle, and every array handed to an inlined helper, is otherwise an atomic
+# increment and decrement, a few dozen of them per robot-step (a step 6 % slower without
+# lap skipping, 17 to 25 % with it; docs/performance.md).  They allocate nothing (numba
+# refuses to compile an allocation there: ``incremental.adopt`` copies by loops) and
+# borrow every array from ``fast.py``, which holds it for the whole loop.  Each inlined
 # helper has one exit, too (several cost some 10 %).
 
 @numba.njit(cache=True, inline="always")
-def move(b, ts, world, pose, action, fires, rect_dist, steps, reached, bumped):
+def move(b, ts, world, robots):
     """Robot b's move of its step ts with its action, then the bump and goal tests and the
     time-out; returns whether its episode ended there (its outcome written)."""
-    hit, goal = move_and_test(world, pose, b, action[b], fires[b], rect_dist[b])
+    r = robots
+    hit, goal = move_and_test(world, r.pose, b, r.action[b], r.fires[b], r.rect_dist[b])
     ended = hit or goal or ts == world.max_steps
     if ended:
-        steps[b], reached[b], bumped[b] = ts, goal, hit
+        r.steps[b], r.reached[b], r.bumped[b] = ts, goal, hit
     return ended
 
 
 @numba.njit(cache=True, inline="always")
-def sense(b, ts, world, pose, rect_dist, ray_buf, readings, faults):
-    """Robot b's readings at its step ts into readings[b]; returns whether a sensor fires."""
+def sense(b, ts, world, robots, faults):
+    """Robot b's readings at its step ts into its row of readings; returns whether a sensor
+    fires."""
+    r = robots
     o = b if world.cos_o.shape[0] > 1 else 0     # each robot's own directions, or shared
-    return sonar(world, pose[b, 0], pose[b, 1], pose[b, 2], o, rect_dist[b], ray_buf[b],
-                 readings[b], faults, b, ts)
+    return sonar(world, r.pose[b, 0], r.pose[b, 1], r.pose[b, 2], o, r.rect_dist[b],
+                 r.ray_buf[b], r.readings[b], faults, b, ts)
 
 
 @numba.njit(cache=True, inline="always")
@@ -156,36 +161,33 @@ def act(b, robots, policy, search):
         counts[b, WAITS] = 1
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def step_block(running, lo, hi, t, world, robots, policy, search, faults, lap):
     """``step`` for the robots running[lo:hi]: move (lap skipping first), sense, act."""
-    pose, action, fires, rect_dist = robots.pose, robots.action, robots.fires, robots.rect_dist
-    readings, counts, offset = robots.readings, robots.counts, robots.offset
+    r = robots
     for i in range(lo, hi):
         b = running[i]
-        ts = t + offset[b]                            # robot b's own step
+        ts = t + r.offset[b]                          # robot b's own step
         ended = False
         if t >= 1:
             skipped = False
             if lap.on:
-                ts, skipped = laps.skip_or_rewind(b, t, ts, world, lap, pose, action, fires,
-                                                  readings[b], rect_dist, offset, counts)
+                ts, skipped = laps.skip_or_rewind(b, t, ts, world, lap, robots)
             if not skipped:
-                ended = move(b, ts, world, pose, action, fires, rect_dist, robots.steps,
-                             robots.reached, robots.bumped)
-        fires[b] = False
-        action[b] = F32(0.0)
-        counts[b, ENDED] = ended
+                ended = move(b, ts, world, robots)
+        r.fires[b] = False
+        r.action[b] = F32(0.0)
+        r.counts[b, ENDED] = ended
         if ended:
             continue
-        counts[b, WAITS] = 0                          # 1: waits for a scan
-        fires[b] = sense(b, ts, world, pose, rect_dist, robots.ray_buf, readings, faults)
-        if not fires[b]:
+        r.counts[b, WAITS] = 0                        # 1: waits for a scan
+        r.fires[b] = sense(b, ts, world, robots, faults)
+        if not r.fires[b]:
             continue
-        counts[b, SENSING] += 1
+        r.counts[b, SENSING] += 1
         if policy.identity:                           # the readings are the policy's input
-            action[b] = ibp_action(policy.genomes[policy.owner[b]], readings[b],
-                                   policy.n_inst, readings.shape[1])
+            r.action[b] = ibp_action(policy.genomes[policy.owner[b]], r.readings[b],
+                                     policy.n_inst, r.readings.shape[1])
         else:
             act(b, robots, policy, search)
 
@@ -224,7 +226,7 @@ def _still_running(running, robots, search):
     return alive[:n_alive], n_pending
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def scan_block(pending, lo, hi, scores, robots, policy, search):
     """``scan_and_act`` for the robots pending[lo:hi]."""
     s = search

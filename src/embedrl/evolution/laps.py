@@ -114,15 +114,16 @@ def fast_forward(world, pose, rect_dist, b, first, last, action):
 
 
 @numba.njit(cache=True, inline="always")
-def skip_or_rewind(b, t, ts, world, lap, pose, action, fires, readings, rect_dist, offset,
-                   counts):
+def skip_or_rewind(b, t, ts, world, lap, robots):
     """The rule above for robot b before its move of step ts (the loop's step t plus its
-    offset; the arrays are ``robot.Robots``', readings robot b's row).  In its last lap
+    offset; robots: ``robot.Robots``).  In its last lap
     after a skip, a step that does not fire at the run's action sends it back to the step
     and pose it skipped from (rewound: sensed every step from there).  Otherwise, where
     ``closed`` finds a lap and two are left, it is moved to P steps before its time-out
     (or, should a move on the way bump or reach the goal, put back and never skipped
     again).  Returns (its step now, whether it was moved)."""
+    pose, action, fires, counts, offset = (robots.pose, robots.action, robots.fires,
+                                           robots.counts, robots.offset)
     saved_pose, last_step = lap.saved_pose, world.max_steps
     moved = False
     if lap.phase[b] == VERIFYING and not (fires[b] and action[b] == lap.run_action[b]):
@@ -134,12 +135,12 @@ def skip_or_rewind(b, t, ts, world, lap, pose, action, fires, readings, rect_dis
         counts[b, REWOUND] += 1
         lap.phase[b] = DONE
     elif lap.phase[b] == NORMAL:
-        P = closed(b, lap, pose, fires, readings, action)
+        P = closed(b, lap, pose, fires, robots.readings[b], action)
         if P > 0 and last_step - ts >= 2 * P:
             lap.saved_step[b] = ts
             saved_pose[b, 0], saved_pose[b, 1], saved_pose[b, 2] = pose[b, 0], pose[b, 1], \
                 pose[b, 2]
-            if fast_forward(world, pose, rect_dist, b, ts, last_step - P, action[b]):
+            if fast_forward(world, pose, robots.rect_dist, b, ts, last_step - P, action[b]):
                 counts[b, SKIPPED] += last_step - P - ts + 1
                 ts = last_step - P                # its step now: it senses for the next
                 offset[b] = ts - t
