@@ -270,6 +270,7 @@ def _run(state: _Bundles, max_steps: int, record: bool, timing: dict | None):
     torch.set_num_threads(1)
     clock = time.perf_counter if timing is not None else _no_clock
     spent = np.zeros(4)                    # step kernel, GEMM, scan kernel, scans
+    parts = numba.get_num_threads()        # blocks a step: asked once (some 4 us a call)
     t = 0
     try:
         while True:
@@ -277,7 +278,6 @@ def _run(state: _Bundles, max_steps: int, record: bool, timing: dict | None):
             # (a robot's own step is t plus its offset: lap skipping moves it ahead, and back
             # at most once, so no robot needs more than 2 max_steps + 1 of these)
             t0 = clock()
-            parts = numba.get_num_threads()
             running, n_pending = kernels.step(running, t, s.world, s.robots, s.policy,
                                               s.search, s.faults, s.laps, parts)
             t1 = clock()
