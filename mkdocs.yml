@@ -75,5 +75,6 @@ nav:
       - Embeddings: embeddings/README.md
       - Optimizers: optimizers/README.md
       - Sonar faults: robustness/README.md
+      - Generalization: generalization/README.md
       - Tuning: tune/README.md
       - PPO beside CMA-ES: rl/README.md

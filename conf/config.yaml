@@ -31,10 +31,10 @@ hydra:
   # One folder per condition, independent of the time of day: the same command finds
   # the same folder again, so a stopped run resumes instead of starting over.
   run:
-    dir: outputs/${hydra:runtime.choices.arena}/${method}/seed${seed}
+    dir: outputs/${arena_folder:}/${method}/seed${seed}
   sweep:
     dir: multirun/${sweep_name}
-    subdir: ${hydra:runtime.choices.arena}/${method}/seed${seed}
+    subdir: ${arena_folder:}/${method}/seed${seed}
   job:
     name: embedrl
     chdir: false

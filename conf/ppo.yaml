@@ -19,10 +19,10 @@ sweep_name: rl
 
 hydra:
   run:
-    dir: outputs/rl/${hydra:runtime.choices.arena}/${method}/seed${seed}
+    dir: outputs/rl/${arena_folder:}/${method}/seed${seed}
   sweep:
     dir: multirun/${sweep_name}
-    subdir: ${hydra:runtime.choices.arena}/${method}/seed${seed}
+    subdir: ${arena_folder:}/${method}/seed${seed}
   job:
     name: embedrl-rl
     chdir: false

@@ -77,6 +77,29 @@ def _register_resolvers() -> None:
             str(e), int(s), int(d), str(policy), k, str(online), fault, p, fk, sigma,
             str(projection), str(optimizer)),
         replace=True)
+    OmegaConf.register_new_resolver(
+        "world_name", lambda o, s, k=0: _world_name(o, s, k), replace=True)
+    OmegaConf.register_new_resolver("arena_folder", _arena_folder, replace=True)
+
+
+def _world_name(obstacles, seed, per_generation) -> str:
+    from embedrl.sim.generate import world_name
+    return world_name(obstacles, seed, per_generation)
+
+
+def _arena_folder(*, _root_) -> str:
+    """A run folder's arena part: the arena's ``folder`` where it has one (a generated world:
+    its blocks and seed), else the option chosen (``arena=one_obstacle``).  No argument: a
+    nested interpolation is no valid command-line override (``hydra.sweep.subdir=...``)."""
+    arena = _root_.get("arena")
+    folder = arena.get("folder") if arena is not None else None
+    if folder:
+        return str(folder)
+    choice = OmegaConf.select(_root_, "hydra.runtime.choices.arena", default=None)
+    if choice is None:
+        from hydra.core.hydra_config import HydraConfig
+        choice = HydraConfig.get().runtime.choices.arena
+    return str(choice)
 
 
 _register_resolvers()

@@ -1,6 +1,8 @@
 """Pictures of the world, of the embeddings, and of a run's best policy.
 
     python -m embedrl.render arena=collect                  # the arena, robots, sonar rays
+    python -m embedrl.render arena=generated arena.seed=3   # a generated world
+    python -m embedrl.render arena=generated count=12       # seeds 0..11 (from arena.seed)
     python -m embedrl.render embedding=isomap sensors=72 dim=2   # the fitted embedding
     python -m embedrl.render FOLDER                         # a run's best policy, its paths
     python -m embedrl.render FOLDER animate=true            # ... as a GIF of its episodes
@@ -33,11 +35,13 @@ def main(argv: list[str]) -> None:
     if argv and "=" not in argv[0]:
         render_folder(Path(argv[0]), argv[1:])
         return
-    out = None
+    out, count = None, None
     rest = []
     for a in argv:
         if a.startswith("out="):
             out = Path(a[4:])
+        elif a.startswith("count="):
+            count = a[6:]
         else:
             rest.append(a)
     cfg = compose(rest)
@@ -45,7 +49,9 @@ def main(argv: list[str]) -> None:
     from embedrl.report.draw import arena_figure, save
     from embedrl.sim import Arena
 
-    if any(a.split("=")[0].lstrip("+") in ("embedding", "dim") for a in rest):
+    if count is not None:
+        path = _render_worlds(cfg, count, out)
+    elif any(a.split("=")[0].lstrip("+") in ("embedding", "dim") for a in rest):
         from embedrl.report.embedding_plot import render_embedding
         path = render_embedding(cfg, out)
     else:
@@ -56,6 +62,27 @@ def main(argv: list[str]) -> None:
         path = out or Path("outputs/render") / f"arena_{arena.name}.png"
         save(arena_figure(arena, sensors=int(cfg.sensors)), path)
     print(f"wrote {path}")
+
+
+def _render_worlds(cfg, count: str, out: Path | None) -> Path:
+    """``count`` generated worlds from ``arena.seed`` on, in one gallery."""
+    from omegaconf import OmegaConf
+
+    from embedrl.report.draw import save, worlds_figure
+    from embedrl.sim import Arena
+    if "obstacles" not in cfg.arena:
+        raise UserError("count=N draws generated worlds: use it with arena=generated")
+    if not count.isdigit() or not 1 <= int(count) <= 60:
+        raise UserError(f"count = {count!r}: expected an integer from 1 to 60 (worlds drawn)")
+    spec = OmegaConf.to_container(cfg.arena, resolve=True)
+    keep = {k: v for k, v in spec.items()
+            if k not in ("name", "folder", "seed", "per_generation")}
+    first, last = int(spec["seed"]), int(spec["seed"]) + int(count) - 1
+    arenas = [Arena.generate(seed, **keep) for seed in range(first, last + 1)]
+    path = out or Path("outputs/render") / f"worlds_o{spec['obstacles']}_s{first}-{last}.png"
+    save(worlds_figure(arenas, title=f"{len(arenas)} generated worlds, {spec['obstacles']} "
+                       f"blocks, seeds {first} to {last}"), path)
+    return path
 
 
 def _folder_options(args: list[str]) -> dict[str, str]:

@@ -82,8 +82,12 @@ def _in_sweep() -> bool:
 
 
 def _skip_reason(cfg: DictConfig, name: str, in_sweep: bool) -> str | None:
-    """Why a job ends at once: outside the paper's grid under ``+experiment=paper``, or a
-    pair of a sweep's product (sensors=72,6 dim=2,10) that is no condition."""
+    """Why a job ends at once: outside the arenas its condition names (``only_arenas``),
+    outside the paper's grid under ``+experiment=paper``, or a pair of a sweep's product
+    (sensors=72,6 dim=2,10) that is no condition."""
+    only = cfg.get("only_arenas")
+    if only and cfg.arena.name not in only:
+        return f"{name} runs only in {', '.join(only)} (only_arenas), not in {cfg.arena.name}"
     if cfg.get("paper_grid") and not in_paper_grid(name, cfg.sensors, cfg.dim):
         return f"{name} with {cfg.sensors} sensors and dim {cfg.dim} is not in the paper's grid"
     if in_sweep and not is_condition(name, cfg.sensors, cfg.dim):
@@ -116,7 +120,7 @@ def app(cfg: DictConfig):
 # Each trial of an optimizing sweeper (Optuna, Nevergrad) gets a folder of its own, named by
 # its trial number and a digest of its values (the values themselves are in its config.yaml):
 # trials that draw the same values are still two trials, and no trial resumes another's run.
-TRIAL_SUBDIR = ("${hydra:runtime.choices.arena}/${method}/"
+TRIAL_SUBDIR = ("${arena_folder:}/${method}/"
                 "trial${hydra:job.num}_${digest:${hydra:job.override_dirname}}")
 
 
@@ -216,8 +220,8 @@ def _check_not_shared(base_job, job, key: str, value: str, base_value: str) -> N
         raise UserError(
             f"{key}={base_value} and {key}={value} would write to the same folder {folder}, "
             f"whose name does not show {key}; put it in the name: "
-            f"hydra.sweep.subdir='${{hydra:runtime.choices.arena}}/${{method}}/"
-            f"{key}_${{{key}}}/seed${{seed}}'")
+            "hydra.sweep.subdir='${arena_folder:}/"
+            f"${{method}}/{key}_${{{key}}}/seed${{seed}}'")
 
 
 def _check_writable(folder: Path) -> None:

@@ -9,6 +9,11 @@ the mean over the draws of the fitness, summed over the starts, and of the goals
 fitness against level, a line per method with a 95 % band over runs, a panel per arena.
 With ``faults=none`` (one draw) it gives back each run's recorded best fitness.
 
+``python -m embedrl.evaluate FOLDER worlds=generated worlds.count=100 worlds.seed=0``
+evaluates the best genomes instead in generated worlds that no training used, and writes
+``transfer.csv`` and ``transfer.png`` (``evaluate/transfer.py``; ``worlds.obstacles``: the
+worlds' blocks, default 2).
+
 Options (key=value; a comma list sweeps the level): ``faults=none|dead|stuck|noise|
 dropout``, ``faults.p`` (dead, stuck, dropout), ``faults.k`` (dead, stuck: exactly k
 sonars), ``faults.sigma`` (noise), ``draws=20``, ``methods=IBP.6,Isomap.72.2``,
@@ -20,21 +25,30 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from embedrl.config import run_cli
-from embedrl.evaluate import parse_folder_options
+from embedrl.config import UserError, run_cli
+from embedrl.evaluate import parse_folder_options, transfer
 from embedrl.evaluate.robustness import evaluate_folder
 
-_KEYS = {"faults", "faults.p", "faults.k", "faults.sigma", "draws", "methods", "arenas"}
+_KEYS = {"faults", "faults.p", "faults.k", "faults.sigma", "draws", "methods", "arenas",
+         *transfer.KEYS}
 
 
 def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
     return parse_folder_options(argv, _KEYS, "python -m embedrl.evaluate FOLDER faults=KIND "
-                                "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]")
+                                "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]  or  "
+                                "python -m embedrl.evaluate FOLDER worlds=generated "
+                                "[worlds.count=100] [worlds.seed=0]")
 
 
 def main(argv: list[str]) -> None:
     folder, options = parse(argv)
-    written = evaluate_folder(folder, options)
+    if any(k.startswith("worlds") for k in options):
+        faults = sorted(k for k in options if k.startswith(("faults", "draws")))
+        if faults:
+            raise UserError(f"{', '.join(faults)}: not with worlds=... (one call each)")
+        written = transfer.evaluate_folder(folder, options)
+    else:
+        written = evaluate_folder(folder, options)
     print("wrote " + ", ".join(str(p) for p in written))
 
 

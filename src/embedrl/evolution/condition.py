@@ -67,6 +67,28 @@ class Condition:
         """This condition with another fitted embedding (a run's, after online refits)."""
         return dataclasses.replace(self, embedding=embedding)
 
+    def with_arena(self, arena: Arena) -> Condition:
+        """This condition in another world (a generation's drawn world, a held-out one)."""
+        return dataclasses.replace(self, arena=arena.to(self.arena.device))
+
+    def arenas(self, generation: int) -> list[Arena]:
+        """The worlds generation ``generation`` (1, 2, ...) is evaluated in: this condition's
+        arena, or with ``arena.per_generation`` k > 0 (``arena=generated``) k worlds drawn
+        for that generation (``generate.training_seeds``), the same for every run."""
+        spec = self.config.get("arena")
+        k = int(spec.get("per_generation", 0) or 0) if spec is not None else 0
+        if k == 0:
+            return [self.arena]
+        from omegaconf import OmegaConf
+
+        from embedrl.sim.generate import training_seeds
+        spec = OmegaConf.to_container(spec, resolve=True) if OmegaConf.is_config(spec) \
+            else dict(spec)
+        keep = {key: v for key, v in spec.items()
+                if key not in ("name", "folder", "seed", "per_generation")}
+        return [Arena.generate(int(s), device=self.arena.device, **keep)
+                for s in training_seeds(int(spec["seed"]), generation, k)]
+
     def evaluate(self, genomes: torch.Tensor, *, engine: Engine | None = None, **kw):
         """``evolution.evaluate`` of ``genomes`` [G, n] in this condition, with its engine
         (or ``engine``); ``kw``: ``record``, ``faults``, ``fault_keys``, ``timing``."""

@@ -127,11 +127,14 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
         t0 = time.perf_counter()
         genomes, flat = ask_genomes(optimizer, state.strategies, device)
         refit_now = online != "off" and (state.generation + 1) % cfg.online.every == 0
-        results = evaluate_runs(flat, state.embeddings or [embedding], condition, cfg,
-                                refit_now, state.generation + 1)
-        fitness = torch.cat([r.fitness for r in results]).numpy().reshape(cfg.runs, popsize)
-        successes = torch.cat([r.reached for r in results]).sum(dim=1).numpy().reshape(
-            cfg.runs, popsize)
+        worlds = condition.arenas(state.generation + 1)     # one, or k drawn for it
+        results = [evaluate_runs(flat, state.embeddings or [embedding],
+                                 condition.with_arena(arena), cfg, refit_now,
+                                 state.generation + 1) for arena in worlds]
+        fitness = _summed([torch.cat([r.fitness for r in world]).numpy().reshape(
+            cfg.runs, popsize) for world in results])       # summed over worlds and starts
+        successes = _summed([torch.cat([r.reached for r in world]).sum(dim=1).numpy().reshape(
+            cfg.runs, popsize) for world in results])
 
         rows = []
         sigmas = tell(optimizer, state, genomes, fitness)
@@ -144,11 +147,13 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
                          "successes": int(successes[r, best])})
         note_provenance(state.provenance, state.generation, made_by)
         if refit_now:
-            state.embeddings = refit_runs(results, state.embeddings or [embedding] * cfg.runs,
+            state.embeddings = refit_runs(list(zip(worlds, results, strict=True)),
+                                          state.embeddings or [embedding] * cfg.runs,
                                           state, condition, cfg, online)
         state.csv_bytes = folder.append_rows(rows)
         folder.save(state)
-        steps_per_s = sum(r.episodes.robot_steps for r in results) / (time.perf_counter() - t0)
+        steps_per_s = sum(r.episodes.robot_steps for world in results for r in world) / (
+            time.perf_counter() - t0)
         progress.update(state, float(np.mean(state.best_so_far)), steps_per_s)
         log_generation(logger, rows, steps_per_s)
 
@@ -233,16 +238,22 @@ def evaluate_runs(flat, embeddings, condition, cfg, record, generation):
             for r, emb in enumerate(embeddings)]
 
 
-def refit_runs(results, embeddings, state, condition, cfg, mode):
-    """Each run's embedding refitted on readings its robots saw this generation."""
+def refit_runs(worlds, embeddings, state, condition, cfg, mode):
+    """Each run's embedding refitted on readings its robots saw this generation; worlds:
+    (arena, its evaluations) of each world the generation ran in, which give the fresh
+    readings in equal shares (the first the remainder), each cast in its own world."""
     from embedrl.evolution.online import refit, refit_stream, sample_readings
+    fresh_total = int(cfg.online.fresh)
+    shares = [fresh_total // len(worlds)] * len(worlds)
+    shares[0] += fresh_total - sum(shares)
+    paths = [_per_run_paths(results, len(embeddings)) for _, results in worlds]
     new = []
-    for r, (emb, (trajectory, steps)) in enumerate(zip(embeddings,
-                                                       _per_run_paths(results, len(embeddings)),
-                                                       strict=True)):
+    for r, emb in enumerate(embeddings):
         draw = np.random.default_rng(refit_stream(cfg.seed, r, state.generation, 0))
-        fresh = sample_readings(trajectory, steps, condition.arena, int(cfg.sensors),
-                                condition.physics, int(cfg.online.fresh), draw)
+        fresh = torch.cat([sample_readings(trajectory, steps, arena, int(cfg.sensors),
+                                           condition.physics, share, draw)
+                           for (arena, _), (trajectory, steps), share
+                           in zip(worlds, [p[r] for p in paths], shares, strict=True)])
         done = refit(emb, fresh, mode, refit_stream(cfg.seed, r, state.generation, 1))
         new.append(done.embedding)
         state.online_rows.append({"run": r, "generation": state.generation, **done.row})
@@ -250,6 +261,14 @@ def refit_runs(results, embeddings, state, condition, cfg, mode):
                  "(%.4f after alignment)", r, state.generation, done.row["fresh"],
                  done.row["moved_before"], done.row["moved_after"])
     return new
+
+
+def _summed(arrays: list[np.ndarray]) -> np.ndarray:
+    """Elementwise sum in list order (one array: itself, bit for bit)."""
+    total = arrays[0]
+    for a in arrays[1:]:
+        total = total + a
+    return total
 
 
 def _per_run_paths(results, runs):

@@ -52,6 +52,9 @@ def _check_groups(cfg: DictConfig, sensors: int) -> None:
             Physics(**OmegaConf.to_container(cfg.sim, resolve=True))
         except TypeError as exc:
             raise UserError(f"sim: {exc}") from None
+    if "arena" in cfg and "obstacles" in cfg.arena:   # a generated world: its keys, no draw
+        from embedrl.sim.generate import WorldSpec
+        WorldSpec.from_dict(OmegaConf.to_container(cfg.arena, resolve=True))
     allocation = False
     if "policy" in cfg:
         from embedrl.policy import check_policy

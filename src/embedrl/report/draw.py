@@ -64,6 +64,27 @@ def arena_figure(arena: Arena, sensors: int = 72, title: str | None = None):
     return fig
 
 
+def worlds_figure(arenas: list[Arena], columns: int = 3, title: str | None = None):
+    """A gallery of worlds (generated ones: ``render arena=generated count=12``), each with
+    its start and goal line, titled by its name."""
+    rows = math.ceil(len(arenas) / columns)
+    fig, axes = plt.subplots(rows, columns, squeeze=False, figsize=(4.2 * columns, 1.85 * rows))
+    for ax, arena in zip(axes.flat, arenas, strict=False):
+        draw_arena(ax, arena)
+        x, y, _ = arena.starts[0].tolist()
+        ax.add_patch(Circle((x, y), 0.3, facecolor="tab:blue", edgecolor="k", alpha=0.8))
+        ax.set_title(arena.name, fontsize=8)
+        ax.set_xlabel("")
+        ax.set_ylabel("")
+        ax.tick_params(labelsize=6)
+    for ax in list(axes.flat)[len(arenas):]:
+        ax.axis("off")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def trajectory_figure(arena: Arena, trajectories, reached, title: str, directions=None,
                       reach: float = 1.8):
     """Paths of one policy from each start pose. trajectories: list of [T_i, 3] arrays;

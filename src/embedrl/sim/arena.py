@@ -83,6 +83,10 @@ class Arena:
         except yaml.YAMLError as exc:
             raise ArenaError(f"arena file {path}: not valid YAML ({_yaml_problem(exc)})") \
                 from None
+        if isinstance(data, dict) and "defaults" in data and path.parent == conf_dir() / "arena":
+            # a config built on another (generated_k4): Hydra composes it
+            from embedrl.config import compose
+            return cls.from_config(compose([f"arena={path.stem}"]).arena, device)
         return cls.from_dict(data, source=str(path)).to(device)
 
     @classmethod
@@ -94,10 +98,24 @@ class Arena:
         return cls.from_dict(data, source=f"'{name}'").to(device)
 
     @classmethod
+    def generate(cls, seed: int = 0, *, obstacles: int = 2, device: torch.device | str = "cpu",
+                 **spec) -> Arena:
+        """A world drawn from ``seed`` (``sim/generate.py``): the paper's corridor with
+        ``obstacles`` blocks, solvable from every start; ``spec``: the other keys of
+        ``conf/arena/generated.yaml`` (frame, zone, block_width, ...)."""
+        from embedrl.sim.generate import WorldSpec, generate
+        world = generate(WorldSpec.from_dict({"seed": seed, "obstacles": obstacles, **spec}))
+        return cls.from_dict(world.data, source=f"'{world.data['name']}'").to(device)
+
+    @classmethod
     def from_dict(cls, data: object, source: str = "<dict>") -> Arena:
-        """Build an arena from the YAML's mapping, checking every rule of SPEC."""
+        """Build an arena from the YAML's mapping, checking every rule of SPEC (a mapping of
+        ``seed`` and ``obstacles`` instead of ``rects``: a generated world)."""
         def fail(msg: str) -> ArenaError:
             return ArenaError(f"arena {source}: {msg}")
+
+        if isinstance(data, dict) and "rects" not in data and "obstacles" in data:
+            return cls.generate(**{k: v for k, v in data.items() if k not in ("name", "folder")})
 
         if not isinstance(data, dict):
             raise fail("expected a mapping with keys rects, goal_x, starts")
