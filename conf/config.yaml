@@ -22,8 +22,8 @@ objective: mean_best # what a run returns to an optimizing sweeper: mean_best, m
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k;
 # +native where the embedding's own map replaces the paper's translation; +pgpe (the optimizer)
-# where es is not the paper's cma
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma}}
+# where es is not the paper's cma; +collect<seed> where a reduction's readings are not collection 0
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma},${oc.select:collect.seed,0}}
 paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
 sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
 

@@ -183,3 +183,30 @@ def test_the_check_skips_what_the_sweep_skips(tmp_path):
     check_command_line(["-m", *[a for a in TINY if not a.startswith("embedding")],
                         "embedding=pca", "sensors=3,6", "dim=2,5",
                         f"hydra.sweep.dir={tmp_path / 'm'}"])
+
+
+def test_a_reduction_fitted_to_another_collection_is_named_apart():
+    assert compose(["+condition=isomap72_2", "collect.seed=3"]).method == "Isomap.72.2+collect3"
+    assert compose(["+condition=isomap72_2"]).method == "Isomap.72.2"      # the grid's name
+    assert compose(["embedding=identity", "collect.seed=3"]).method == "IBP.72"  # no readings
+    cfg = compose(["+experiment=collections"], keep_hydra=True)
+    assert cfg.arena.name == "two_obstacles" and cfg.max_evals == 250
+    assert cfg.hydra.sweeper.params["collect.seed"] == "1,2,3,4"
+
+
+def test_the_generalization_experiment_has_its_13_jobs():
+    from embedrl.app.main import _skip_reason
+    cfg = compose(["+experiment=generalization"], keep_hydra=True)
+    params = cfg.hydra.sweeper.params
+    run, jobs = [], []
+    for a in params.arena.split(","):
+        for c in params["+condition"].split(","):
+            job = compose([f"arena={a}", f"+condition={c}"])   # ${method} reads this choice
+            jobs.append(job)
+            if _skip_reason(job, job.method, True) is None:
+                run.append((job.arena.name, job.method))
+    assert len(run) == 13 and len(set(run)) == 13
+    assert ("generated-o2-s0-k4", "Isomap.72.2+align") in run
+    assert ("two_obstacles", "Isomap.72.2+align") not in run
+    assert all(j.arena.get("per_generation") == 4 for j in jobs
+               if j.arena.name.startswith("generated"))
