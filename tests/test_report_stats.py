@@ -223,3 +223,33 @@ def test_fault_tables_from_rows_hand_worked(tmp_path):
     main([str(path), "--out", str(tmp_path / "out"), "--stem", "grid"])
     assert (tmp_path / "out/grid_contrasts.csv").is_file()
     assert (tmp_path / "out/grid.md").read_text().count("\n") == 4     # head, rule, 2 methods
+
+
+def test_the_collections_variance_split_is_the_balanced_anova_one():
+    # balanced one-way design: REML's between and within variances are the ANOVA moment
+    # estimators (within = MSW, between = (MSB - MSW) / n) whenever MSB > MSW
+    from embedrl.report.collections import variance_components
+    rng = np.random.default_rng(4)
+    groups = [rng.normal(loc, 1.0, size=20) for loc in (0.0, 1.5, -0.7, 2.2, 0.4)]
+    k, n = len(groups), 20
+    means = np.array([g.mean() for g in groups])
+    msw = sum(((g - g.mean()) ** 2).sum() for g in groups) / (k * (n - 1))
+    msb = n * ((means - means.mean()) ** 2).sum() / (k - 1)
+    between, within = variance_components(groups)
+    assert np.isclose(within, msw, rtol=1e-4) and np.isclose(between, (msb - msw) / n, rtol=1e-3)
+    # no spread between collections: nothing is theirs
+    same = [rng.normal(0.0, 1.0, size=20) for _ in range(5)]
+    for g in same:
+        g -= g.mean()
+    between, within = variance_components(same)
+    assert between / (between + within) < 1e-3          # REML stops near the boundary
+
+
+def test_kendalls_w_is_one_for_one_ranking_and_low_for_reversed_ones():
+    from embedrl.report.collections import base_and_collection, kendall_w
+    agree = np.array([[3.0, 2.0, 1.0, 0.5]] * 5)
+    assert kendall_w(agree)[0] == 1.0
+    split = np.array([[3.0, 2.0, 1.0, 0.5], [0.5, 1.0, 2.0, 3.0]] * 2)
+    assert kendall_w(split)[0] == 0.0
+    assert base_and_collection("Isomap.72.2+collect3") == ("Isomap.72.2", 3)
+    assert base_and_collection("KernelPCA.72.2") == ("KernelPCA.72.2", 0)
