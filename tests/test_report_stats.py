@@ -253,3 +253,21 @@ def test_kendalls_w_is_one_for_one_ranking_and_low_for_reversed_ones():
     assert kendall_w(split)[0] == 0.0
     assert base_and_collection("Isomap.72.2+collect3") == ("Isomap.72.2", 3)
     assert base_and_collection("KernelPCA.72.2") == ("KernelPCA.72.2", 0)
+
+
+def test_on_four_worlds_a_generation_every_goal_is_twenty():
+    from embedrl.report.collect_runs import Job
+    from embedrl.report.summary import episodes_of, row_of
+    cols = {"evaluations": np.array([12, 24, 36]), "best": np.array([1.0, 2.0, 3.0]),
+            "best_so_far": np.array([1.0, 2.0, 3.0]), "successes": np.array([5, 12, 20])}
+    starts = [[10.9, 2.0, 3.14]] * 5
+
+    def job(per_generation):
+        config = {"arena": {"starts": starts, "per_generation": per_generation}}
+        return Job(Path("x"), "a", "IBP.6", "IBP", 6, None, 36, config, {0: cols})
+
+    assert episodes_of(job(0)) == 5 and episodes_of(job(4)) == 20
+    one, four = row_of(job(0)), row_of(job(4))
+    assert one["evals_to_full_success_median"] == 12          # 5 of 5 at the first
+    assert four["evals_to_full_success_median"] == 36         # 20 of 20 only at the third
+    assert four["best_goal_share"] == 1.0 and one["best_goal_share"] == 4.0

@@ -12,7 +12,8 @@ Columns of ``summary.csv``:
 - ``median``, ``iqm``: of the runs' finals;
 - ``success_rate``, ``success_low``/``success_high``: the share of runs that had a policy
   at 5 of 5 goals in some generation (``runs_full_success`` counts them), Wilson's interval;
-- ``best_goal_share``: the mean over runs of the goals (of 5) their best policy reached, / 5;
+- ``best_goal_share``: the mean over runs of the goals (of 5) their best policy reached, / 5
+  (of 5 x k, / 5 x k, on k worlds a generation: ``arena.per_generation``);
 - ``ert``, ``ert_low``/``ert_high``: all evaluations spent by all runs (to the first 5 of
   5, or to the budget) over the runs that got there; inf where none did;
 - ``evals_to_full_success_median``: the median over the runs that got there.
@@ -40,9 +41,18 @@ def best_policy_successes(cols: dict) -> int:
     return int(cols["successes"][idx])
 
 
-def full_successes(cols: dict) -> np.ndarray:
-    """Indices of the run's generations whose best policy reached 5 of 5 goals."""
-    return np.flatnonzero(cols["successes"] >= 5)
+def full_successes(cols: dict, episodes: int = 5) -> np.ndarray:
+    """Indices of the run's generations whose best policy reached every goal (5 of 5; of
+    ``episodes`` where a genome is examined more often)."""
+    return np.flatnonzero(cols["successes"] >= episodes)
+
+
+def episodes_of(job: Job) -> int:
+    """Examinations a fitness sums: the arena's starts, times the worlds a generation where
+    it trains on a distribution of them (``arena.per_generation``)."""
+    arena = job.config.get("arena") or {}
+    starts = len(arena.get("starts") or [None] * 5)
+    return starts * max(1, int(arena.get("per_generation") or 0))
 
 
 def finals_of(job: Job) -> np.ndarray:
@@ -55,8 +65,9 @@ def time_to_full(job: Job) -> tuple[np.ndarray, np.ndarray]:
     5 of 5 spent the evaluations to the end of that generation, one that did not its whole
     budget (censored there)."""
     spent, reached = [], []
+    episodes = episodes_of(job)
     for _, cols in sorted(job.metrics.items()):
-        full = full_successes(cols)
+        full = full_successes(cols, episodes)
         reached.append(full.size > 0)
         spent.append(cols["evaluations"][full[0]] if full.size else cols["evaluations"][-1])
     return np.array(spent, dtype=float), np.array(reached, dtype=bool)
@@ -85,7 +96,7 @@ def row_of(job: Job) -> dict:
     return {"arena": job.arena, "method": job.label, "evaluations": evals,
             **describe(finals_of(job), spent, reached),
             "runs_full_success": f"{int(reached.sum())}/{len(reached)}",
-            "best_goal_share": float(np.mean(successes)) / 5.0,
+            "best_goal_share": float(np.mean(successes)) / episodes_of(job),
             "evals_to_full_success_median": int(np.median(firsts)) if firsts.size else None,
             "status": job.status}
 
