@@ -16,7 +16,8 @@ streams draw below 2**30, these lie above).  Writes into FOLDER:
 - ``transfer_contrasts.csv``: each reduction against IBP over the same sonars, in the same
   trained arena (gap with Welch's interval, rank test with Holm over the file, probability
   of improvement);
-- ``transfer.png``: the means with their intervals, a panel per trained arena.
+- ``transfer.png``: the means with their intervals, a panel per trained arena;
+- ``transfer.md``: the summary and the contrasts as markdown tables.
 """
 
 from __future__ import annotations
@@ -214,14 +215,38 @@ def write_reports(rows: list[dict], folder: Path) -> list[Path]:
     from embedrl.report.draw import save
     if not rows:
         raise UserError("no transfer row to report")
-    written = [folder / "transfer.csv", folder / "transfer.png"]
+    written = [folder / "transfer.csv", folder / "transfer.png", folder / "transfer.md"]
     written[0].write_text(tables.write_csv(summary_rows(rows), COLUMNS, P_FORMATS))
     save(transfer_figure(rows), written[1])
     contrasts = contrast_rows(rows)
+    written[2].write_text(transfer_markdown(rows, contrasts))
     if contrasts:
         written.append(folder / "transfer_contrasts.csv")
-        written[2].write_text(tables.write_csv(contrasts, CONTRAST_COLUMNS, P_FORMATS))
+        written[3].write_text(tables.write_csv(contrasts, CONTRAST_COLUMNS, P_FORMATS))
     return written
+
+
+def transfer_markdown(rows: list[dict], contrasts: list[dict]) -> str:
+    """The summary as markdown (by trained arena, best held-out mean first), then the
+    reductions against IBP over the same sonars."""
+    from embedrl.report import tables
+    summary = sorted(summary_rows(rows), key=lambda r: (r["arena"], -r["mean"]))
+    text = tables.markdown(
+        ["trained in", "method", "runs", "held-out fitness (bootstrap 95%)", "goal",
+         "bump", "time-out", "trained-in fitness"],
+        [[r["arena"], r["method"], str(r["runs"]),
+          tables.interval(r["mean"], r["boot_low"], r["boot_high"]),
+          f"{r['goal_share']:.0%}", f"{r['bump_share']:.0%}", f"{r['timeout_share']:.0%}",
+          tables.num(r["trained_mean"])] for r in summary])
+    if contrasts:
+        text += "\n" + tables.markdown(
+            ["trained in", "method", "against", "difference (Welch 95%)",
+             "P(method > against) (95%)", "rank p (Holm)"],
+            [[r["arena"], r["method"], r["against"],
+              tables.interval(r["gap"], r["welch_low"], r["welch_high"], "+.3f"),
+              tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
+              tables.pvalue(r["p_holm"])] for r in contrasts])
+    return text
 
 
 def transfer_figure(rows: list[dict]):
