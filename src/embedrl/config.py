@@ -33,6 +33,20 @@ def check_integer(key: str, value, low: int = 1, high: int | None = None, what: 
     return value
 
 
+def integer_option(options: dict, key: str, default, low: int, high: int | None = None,
+                   expected: str | None = None):
+    """A command's ``key=value`` option as an integer in [low, high] (``default`` where it is
+    absent), or a UserError naming the text given and ``expected``."""
+    value = options.get(key)
+    if value is None:
+        return default
+    try:
+        return check_integer(key, int(value), low, high)
+    except (ValueError, UserError):
+        span = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
+        raise UserError(f"{key} = {value!r}: expected {expected or span}") from None
+
+
 def check_number(key: str, value, low: float | None = None, open_low: bool = True,
                  high: float | None = None, what: str = "") -> float:
     """``value`` as a finite number (> low, or >= low with ``open_low`` False; < high), or a

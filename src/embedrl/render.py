@@ -20,7 +20,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from embedrl.config import UserError, compose, run_cli
+from embedrl.config import UserError, compose, integer_option, run_cli
 from embedrl.evolution.validate import validate
 
 FOLDER_OPTIONS = {"animate": "true or false", "fps": "an integer >= 1",
@@ -97,16 +97,7 @@ def _folder_options(args: list[str]) -> dict[str, str]:
 
 
 def _integer(options: dict, key: str, default, low: int):
-    value = options.get(key)
-    if value is None:
-        return default
-    try:
-        number = int(value)
-    except ValueError:
-        number = None
-    if number is None or number < low:
-        raise UserError(f"{key} = {value!r}: expected {FOLDER_OPTIONS[key]}")
-    return number
+    return integer_option(options, key, default, low, expected=FOLDER_OPTIONS[key])
 
 
 def render_folder(folder: Path, args: list[str]) -> Path:

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from embedrl.config import UserError
+from embedrl.config import UserError, integer_option
 
 RUN_COLUMNS = ["method", "arena", "run", "worlds_seed", "world", "obstacles", "fitness", "goals",
                "bumps", "timeouts", "starts", "trained_fitness"]
@@ -57,16 +57,7 @@ class Worlds:
             raise UserError(f"worlds = {options.get('worlds')!r}: expected generated")
 
         def integer(key, default, low, high):
-            value = options.get(key)
-            if value is None:
-                return default
-            try:
-                number = int(value)
-            except ValueError:
-                number = None
-            if number is None or not low <= number <= high:
-                raise UserError(f"{key} = {value!r}: expected an integer from {low} to {high}")
-            return number
+            return integer_option(options, key, default, low, high)
 
         return cls(count=integer("worlds.count", 100, 1, 10_000),
                    seed=integer("worlds.seed", 0, 0, 9_999),
