@@ -12,7 +12,7 @@ defaults:
   - logger: none
   - _self_
 
-sensors: 72          # sonars used by the policy: 72, 24, 12, 6, 4 or 3 (divisors of 72)
+sensors: 72          # sonars used by the policy: a divisor of collect.sensors (72: 72, 24, 12, 6, 4, 3)
 dim: 2               # embedding dimension (identity: ignored, = sensors)
 runs: 3              # independent runs of the optimizer es (each (seed, run) has a stream of its own)
 max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
@@ -22,8 +22,9 @@ objective: mean_best # what a run returns to an optimizing sweeper: mean_best, m
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k;
 # +native where the embedding's own map replaces the paper's translation; +pgpe (the optimizer)
-# where es is not the paper's cma; +collect<seed> where a reduction's readings are not collection 0
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma},${oc.select:collect.seed,0}}
+# where es is not the paper's cma; +collect<seed> where a reduction's readings are not collection 0;
+# +of<count> where they come from a collection robot of another count than 72 (collect.sensors)
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma},${oc.select:collect.seed,0},${oc.select:collect.sensors,72}}
 paper_grid: false    # +experiment=paper sets it: jobs outside the paper's Table I are skipped
 sweep_name: sweep    # multirun/<sweep_name>/ holds a sweep's jobs
 
@@ -58,7 +59,7 @@ hydra:
       == Configuration groups (group=option) ==
       $APP_CONFIG_GROUPS
       == Main keys (key=value) ==
-      sensors    sonars the policy sees: a divisor of 72 (72, 24, 12, 6, 4, 3 in the paper)
+      sensors    sonars the policy sees: a divisor of collect.sensors (72: 72, 24, 12, 6, 4, 3 in the paper)
       dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
       runs       independent optimizer runs       max_evals  fitness evaluations per run
       seed       run r: SeedSequence(seed) child r  device     cpu or cuda

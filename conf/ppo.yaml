@@ -14,7 +14,7 @@ dim: 2
 runs: 3              # independent PPO runs, one after the other (run r: SeedSequence(seed) child r)
 seed: 0
 device: cpu
-method: ${rl.name}.${method:${hydra:runtime.choices.embedding},${sensors},${dim}}
+method: ${rl.name}.${method:${hydra:runtime.choices.embedding},${sensors},${dim},ibp,0,off,none,0,null,0,line,cma,${oc.select:collect.seed,0},${oc.select:collect.sensors,72}}
 sweep_name: rl
 
 hydra:

@@ -53,6 +53,9 @@ def test_help_and_cfg(tmp_path):
     (["online=maybe"], "Could not find 'online/maybe'; accepted: align, off, raw"),
     (["online=raw", "embedding=identity"], "online=raw refits an embedding"),
     (["online=align", "online.fresh=5000"], "online.fresh = 5000: expected an integer from 1"),
+    (["collect.sensors=360", "sensors=7"],
+     "sensors = 7: expected a divisor of 360 = collect.sensors (360, 180, 120, 90, 72, 60"),
+    (["collect.sensors=0"], "collect.sensors = 0: expected an integer >= 1"),
 ])
 def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, args, message, tally):
     # in-process: the command line is checked before Hydra starts (a process each would
@@ -192,6 +195,17 @@ def test_a_reduction_fitted_to_another_collection_is_named_apart():
     cfg = compose(["+experiment=collections"], keep_hydra=True)
     assert cfg.arena.name == "two_obstacles" and cfg.max_evals == 250
     assert cfg.hydra.sweeper.params["collect.seed"] == "1,2,3,4"
+
+
+def test_a_reduction_of_another_collection_robot_is_named_apart():
+    """+of<count> where the readings come from a collection robot of another count; the
+    72-sonar default keeps every name (and cache key) it had."""
+    assert compose(["collect.sensors=360", "sensors=72"]).method == "Isomap.72.2+of360"
+    assert compose(["collect.sensors=360", "sensors=120"]).method == "Isomap.120.2+of360"
+    assert compose(["collect.sensors=360", "sensors=360"]).method == "Isomap.360.2"
+    assert compose(["collect.sensors=360", "embedding=identity", "sensors=72"]).method \
+        == "IBP.72"                                   # the raw readings use no collection
+    assert compose(["collect.sensors=72", "+condition=kpca72_2"]).method == "KernelPCA.72.2"
 
 
 def test_the_generalization_experiment_has_its_13_jobs():

@@ -63,6 +63,20 @@ def test_bad_arguments():
         SonarEnv("empty", sensors=5, batch_size=[2])
     with pytest.raises(ValueError, match="unknown arena 'nowhere'"):
         SonarEnv("nowhere", sensors=6, batch_size=[2])
+    with pytest.raises(ValueError, match="sensors = 7 must divide 360"):
+        SonarEnv("empty", sensors=7, batch_size=[2], collect_sensors=360)
+
+
+@pytest.mark.parametrize("sensors", [360, 120])
+def test_a_ray_a_degree(sensors):
+    """Sonars of a 360-sonar collection robot: torchrl's spec check, and the readings of
+    one ray a degree at the rays 120 sonars share with it."""
+    env = SonarEnv("one_obstacle", sensors=sensors, batch_size=[3], collect_sensors=360)
+    check_env_specs(env)
+    full = SonarEnv("one_obstacle", sensors=360, batch_size=[3], collect_sensors=360)
+    seen, all_rays = env.reset()["sonar"], full.reset()["sonar"]
+    assert seen.shape == (3, sensors)
+    assert torch.equal(seen, all_rays[:, :: 360 // sensors])
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")

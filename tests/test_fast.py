@@ -92,9 +92,9 @@ def test_adopted_kept_sets_stay_exact(D, K, speed):
     assert search.queries - search.hits < plain.queries - plain.hits   # fewer scans
 
 
-def _setup(arena, embedding, sensors, dim=2, runs=6):
+def _setup(arena, embedding, sensors, dim=2, runs=6, collected=72):
     cfg = compose([f"arena={arena}", f"embedding={embedding}", f"sensors={sensors}",
-                   f"dim={dim}", f"runs={runs}", *SMALL])
+                   f"dim={dim}", f"runs={runs}", f"collect.sensors={collected}", *SMALL])
     emb, _ = fitted_embedding(cfg)
     policy = IBP(5, emb.dim)
     _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, runs)
@@ -123,6 +123,23 @@ def test_fast_loop_gives_the_reference_episodes(arena, embedding, sensors):
     assert r.steps.max() == 1000 and (r.reached.any() or r.bumped.any())  # not trivial
     if embedding != "identity":
         assert 0.5 < fast.search.hit_rate < 1
+
+
+@pytest.mark.parametrize("embedding, sensors", [("isomap", 120), ("identity", 360)])
+def test_fast_loop_serves_a_360_sonar_collection(embedding, sensors):
+    """One ray a degree (identity: 1,805 genes) and 120 of them reduced: the reference
+    loop's episodes, up to float32 rounding as above."""
+    arena_, emb, policy, genomes, _ = _setup("two_obstacles", embedding, sensors, runs=2,
+                                             collected=360)
+    physics = Physics(max_steps=600)
+    ref, fast = (evaluate(genomes, arena=arena_, sensors=sensors, embedding=emb,
+                          policy=policy, physics=physics, engine=Engine(kind=kind))
+                 for kind in ("reference", "fast"))
+    r, f = ref.episodes, fast.episodes
+    differ = (r.steps != f.steps) | (r.reached != f.reached) | (r.bumped != f.bumped)
+    assert int(differ.sum()) <= 1, int(differ.sum())
+    assert torch.allclose(r.reward[~differ], f.reward[~differ], rtol=0, atol=1e-6)
+    assert r.bumped.any() and len(r.steps) == genomes.shape[0] * 5
 
 
 def test_recorded_paths_follow_the_reference():

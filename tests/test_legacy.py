@@ -76,6 +76,7 @@ def test_an_old_config_takes_the_values_its_run_had():
     assert new["online"]["mode"] == "off"                 # YAML 1.1's bare off
     assert new["faults"]["kind"] == "none"
     assert upgrade_config({"policy": {"n_instances": 5}})["online"]["mode"] == "off"
+    assert upgrade_config({"collect": {"seed": 0}})["collect"]["sensors"] == 72
     assert old == {"policy": {"n_instances": 5}, "es": {"x0": 0.5}, "online": {"mode": False}}
 
 

@@ -48,7 +48,8 @@ class Robots:
 
     def __init__(self, arena="empty", sensors: int = 72, embedding=None, dim: int = 2,
                  reward: str = "paper", progress: float = 0.1, max_steps: int | None = None,
-                 num_envs: int = 1, device: str = "cpu", physics: Physics | None = None):
+                 num_envs: int = 1, device: str = "cpu", physics: Physics | None = None,
+                 collect_sensors: int = 72):
         if reward not in REWARDS:
             raise UserError(f"reward = {reward!r}: expected one of {', '.join(REWARDS)}")
         if not progress >= 0:
@@ -57,8 +58,8 @@ class Robots:
         if max_steps is not None:
             physics = dataclasses.replace(physics, max_steps=int(max_steps))
         self.sim = SonarEnv(arena, sensors, batch_size=[num_envs], device=device,
-                            physics=physics)
-        self.embedding = _embedding(embedding, sensors, dim)
+                            physics=physics, collect_sensors=collect_sensors)
+        self.embedding = _embedding(embedding, sensors, dim, collect_sensors)
         self.reward, self.progress, self.num_envs = reward, float(progress), num_envs
         width = sensors if self.embedding is None else self.embedding.dim
         bounded = self.embedding is None or embedding_is_bounded(self.embedding)
@@ -107,14 +108,15 @@ class Robots:
                 nxt["truncated"][:, 0].cpu().numpy())
 
 
-def _embedding(embedding, sensors: int, dim: int) -> Embedding | None:
+def _embedding(embedding, sensors: int, dim: int, collect_sensors: int) -> Embedding | None:
     if embedding is None or isinstance(embedding, Embedding):
         if isinstance(embedding, Embedding) and getattr(embedding, "Y_", None) is None:
             raise UserError("embedding: a fitted Embedding is needed "
                              "(make_embedding(name, dim=...).fit(readings)), or its name")
         return embedding
     from embedrl.envs import EmbedReadings
-    return EmbedReadings.from_cache(str(embedding), sensors=sensors, dim=dim).embedding
+    return EmbedReadings.from_cache(str(embedding), sensors=sensors, dim=dim,
+                                    overrides=[f"collect.sensors={collect_sensors}"]).embedding
 
 
 class SonarGymEnv(gymnasium.Env):

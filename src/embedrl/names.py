@@ -26,14 +26,15 @@ PAPER_DIMS = (10, 5, 2)
 def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0,
                 online: str = "off", fault: str = "none", p=0.0, fault_k=None,
                 sigma=0.0, projection: str = "line", optimizer: str = "cma",
-                collection: int = 0) -> str:
+                collection: int = 0, collection_sensors: int = 72) -> str:
     """``IBP.72``, ``Isomap.24.2``, ``KernelPCA.12.5``, ``Alloc.4`` (evolved sensor
     allocation: no embedding), ``Isomap.72.2+align`` (refitted online),
     ``Isomap.72.2+noise0.05`` (evolved under sonar faults), ``Autoencoder.72.2+native``
     (the embedding's own out-of-sample map), ``IBP.72+pgpe`` (an optimizer other than the
     paper's CMA-ES), ``Isomap.72.2+collect3`` (a reduction fitted to the readings of
-    ``collect.seed=3``; the raw readings' IBP and an allocation use no collection); a plugin
-    keeps its own name."""
+    ``collect.seed=3``; the raw readings' IBP and an allocation use no collection),
+    ``Isomap.72.2+of360`` (fitted to every 5th sonar of a 360-sonar collection,
+    ``collect.sensors=360``; ``Isomap.360.2`` needs no suffix); a plugin keeps its own name."""
     if policy == "allocation":
         name = f"Alloc.{k}"
     elif embedding == "identity":
@@ -49,6 +50,9 @@ def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0
     if str(collection) not in ("0", "None") and policy != "allocation" \
             and embedding != "identity":
         name = f"{name}+collect{collection}"
+    if str(collection_sensors) not in ("72", "None", str(sensors)) \
+            and policy != "allocation" and embedding != "identity":
+        name = f"{name}+of{collection_sensors}"
     return name + fault_legend(fault, p, fault_k, sigma)
 
 
@@ -79,9 +83,9 @@ def _register_resolvers() -> None:
         "digest", lambda text: hashlib.sha1(str(text).encode()).hexdigest()[:8], replace=True)
     OmegaConf.register_new_resolver(
         "method", lambda e, s, d, policy="ibp", k=0, online="off", fault="none", p=0, fk=None,
-        sigma=0, projection="line", optimizer="cma", collection=0: method_name(
+        sigma=0, projection="line", optimizer="cma", collection=0, full=72: method_name(
             str(e), int(s), int(d), str(policy), k, str(online), fault, p, fk, sigma,
-            str(projection), str(optimizer), collection),
+            str(projection), str(optimizer), collection, full),
         replace=True)
     OmegaConf.register_new_resolver(
         "world_name", lambda o, s, k=0: _world_name(o, s, k), replace=True)

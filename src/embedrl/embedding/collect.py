@@ -22,8 +22,9 @@ DATA_VERSION = 1  # bump when the collection rule changes: old cache entries sto
 
 
 def wander(arena: Arena, physics: Physics, robots: int = 64, pool: int = 30_000,
-           hold_min: float = 0.5, hold_max: float = 2.0, seed: int = 0) -> torch.Tensor:
-    """Firing 72-sensor readings [>= pool, 72] in metres, in the order they were seen."""
+           hold_min: float = 0.5, hold_max: float = 2.0, seed: int = 0,
+           sensors: int = N_SENSORS_FULL) -> torch.Tensor:
+    """Firing readings [>= pool, sensors] in metres, in the order they were seen."""
     if robots < 1 or pool < 1 or not 0 < hold_min <= hold_max:
         raise UserError(f"collect: robots = {robots}, pool = {pool} must be >= 1 and "
                          f"0 < hold_min = {hold_min} <= hold_max = {hold_max}")
@@ -35,7 +36,7 @@ def wander(arena: Arena, physics: Physics, robots: int = 64, pool: int = 30_000,
     hold = torch.randint(lo, hi + 1, (robots,), generator=gen)
     kept, count = [], 0
     while count < pool:
-        readings = cast_sonar(arena, pose[:, :2], pose[:, 2], N_SENSORS_FULL, physics.radius,
+        readings = cast_sonar(arena, pose[:, :2], pose[:, 2], sensors, physics.radius,
                               physics.max_range)
         fires = (readings < physics.max_range).any(dim=1)
         kept.append(readings[fires])
@@ -54,17 +55,20 @@ def wander(arena: Arena, physics: Physics, robots: int = 64, pool: int = 30_000,
 
 
 def collect_readings(cfg: DictConfig | dict, physics: Physics) -> torch.Tensor:
-    """The n_d chosen 72-sensor readings [n_d, 72], scaled to [0, 1]; cached on disk.
+    """The n_d chosen readings [n_d, collect.sensors], scaled to [0, 1]; cached on disk.
 
     ``cfg`` is the ``collect`` config group."""
     cfg = OmegaConf.to_container(cfg, resolve=True) if OmegaConf.is_config(cfg) else dict(cfg)
+    cfg.setdefault("sensors", N_SENSORS_FULL)
     arena = Arena.load(cfg["arena"])
-    parts = {"version": DATA_VERSION, "collect": cfg, "physics": asdict(physics),
+    # the 72-sonar collections keep the cache keys they had before collect.sensors existed
+    key = {k: v for k, v in cfg.items() if k != "sensors" or v != N_SENSORS_FULL}
+    parts = {"version": DATA_VERSION, "collect": key, "physics": asdict(physics),
              "arena": {"rects": arena.rects.tolist(), "goal_x": arena.goal_x}}
 
     def build() -> torch.Tensor:
         seen = wander(arena, physics, cfg["robots"], cfg["pool"], cfg["hold_min"],
-                      cfg["hold_max"], cfg["seed"])
+                      cfg["hold_max"], cfg["seed"], cfg["sensors"])
         if seen.shape[0] < cfg["n_d"]:
             raise UserError(f"collect: n_d = {cfg['n_d']} is more than the {seen.shape[0]} "
                              "readings gathered; raise collect.pool")
@@ -75,9 +79,10 @@ def collect_readings(cfg: DictConfig | dict, physics: Physics) -> torch.Tensor:
     return cached("readings", parts, build)
 
 
-def readings_for(readings72: torch.Tensor, sensors: int) -> torch.Tensor:
-    """The same readings seen by ``sensors`` sonars (every 72/sensors-th, front kept)."""
-    return readings72[:, sensor_subset(sensors)].contiguous()
+def readings_for(readings: torch.Tensor, sensors: int) -> torch.Tensor:
+    """The same readings [n, full] seen by ``sensors`` sonars (every full/sensors-th, the
+    front one kept)."""
+    return readings[:, sensor_subset(sensors, readings.shape[1])].contiguous()
 
 
 def check_collect(c) -> None:
@@ -92,6 +97,7 @@ def check_collect(c) -> None:
     check_number("collect.hold_max", c.get("hold_max"), low=c.hold_min, open_low=False,
                  what=" (seconds, at least collect.hold_min)")
     check_integer("collect.seed", c.get("seed"), low=0)
+    check_integer("collect.sensors", c.get("sensors", N_SENSORS_FULL), low=1)
     try:
         Arena.load(str(c.get("arena")))
     except ArenaError as exc:

@@ -30,7 +30,8 @@ def upgrade_config(config: dict) -> dict:
     """Keys added since a folder's run was written, at the value that run had: folders
     written before ``policy.kind`` existed ran the IBP, before ``online`` existed they
     fitted the embedding once, before ``faults`` their sonars never failed, and before the
-    optimizer was a group they ran pycma's CMA-ES.  (Engine keys it lacks take today's
+    optimizer was a group they ran pycma's CMA-ES, before ``collect.sensors``
+    their collection robot had 72 sonars.  (Engine keys it lacks take today's
     defaults: ``engine.Engine.from_config``.)"""
     policy = config.get("policy")
     if isinstance(policy, dict) and "kind" not in policy:
@@ -45,6 +46,9 @@ def upgrade_config(config: dict) -> dict:
     es = config.get("es")
     if isinstance(es, dict) and "kind" not in es:   # before the optimizer was a group: pycma
         config = {**config, "es": {"kind": "cma", **es}}
+    collect = config.get("collect")
+    if isinstance(collect, dict) and "sensors" not in collect:   # a 72-sonar collection
+        config = {**config, "collect": {**collect, "sensors": 72}}
     return config
 
 

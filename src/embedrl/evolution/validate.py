@@ -13,13 +13,16 @@ def validate(cfg: DictConfig, embedding: str | None = None) -> None:
     """``embedding``: the chosen option; identity ignores ``dim`` (it keeps every sensor)."""
     from embedrl.sim.sonar import N_SENSORS_FULL, divisors
 
+    full = OmegaConf.select(cfg, "collect.sensors", default=N_SENSORS_FULL)
+    check_integer("collect.sensors", full, low=1)
     sensors = cfg.get("sensors")
     if isinstance(sensors, bool) or not isinstance(sensors, int) or sensors < 1 \
-            or N_SENSORS_FULL % sensors:
-        raise UserError(f"sensors = {sensors!r}: expected a divisor of {N_SENSORS_FULL} "
-                        f"({', '.join(map(str, divisors(N_SENSORS_FULL)))})")
+            or full % sensors:
+        of = "" if full == N_SENSORS_FULL else " = collect.sensors"
+        raise UserError(f"sensors = {sensors!r}: expected a divisor of {full}{of} "
+                        f"({', '.join(map(str, divisors(full)))})")
     dim = cfg.get("dim")
-    top = N_SENSORS_FULL if embedding == "identity" else sensors
+    top = full if embedding == "identity" else sensors
     if isinstance(dim, bool) or not isinstance(dim, int) or not 1 <= dim <= top:
         raise UserError(f"dim = {dim!r}: expected an integer from 1 to sensors = {sensors}")
     for key in ("runs", "max_evals"):

@@ -18,7 +18,7 @@ UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (A
              "PPO.IBP": "PPO, no reduction"}
 VARIANT_STYLES = {"": "-", "align": "--", "raw": ":"}
 SENSOR_COLORS = {72: "tab:blue", 24: "tab:orange", 12: "tab:green", 6: "tab:red",
-                 4: "tab:purple", 3: "tab:brown"}
+                 4: "tab:purple", 3: "tab:brown", 360: "tab:olive", 120: "tab:cyan"}
 
 
 def curve(job: Job) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

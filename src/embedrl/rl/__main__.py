@@ -158,11 +158,13 @@ def _trainer(cfg: DictConfig, arena, physics, embedding, device, run: int):
         from embedrl.rl.sb3 import SB3Trainer, SB3VecEnv
         envs = SonarVectorEnv(num_envs=int(rl.envs), arena=arena, sensors=int(cfg.sensors),
                               embedding=embedding, reward=str(rl.reward),
-                              progress=float(rl.progress), physics=physics, device=str(device))
+                              progress=float(rl.progress), physics=physics, device=str(device),
+                              collect_sensors=int(cfg.collect.sensors))
         return SB3Trainer(SB3VecEnv(envs), rl, seed=int(cfg.seed) * 1000 + run)
     from embedrl.rl.ppo import Trainer, make_agent, make_env
     env, obs_key = make_env(arena, int(cfg.sensors), int(rl.envs), physics, embedding,
-                            str(rl.reward), float(rl.progress), device)
+                            str(rl.reward), float(rl.progress), device,
+                            collect_sensors=int(cfg.collect.sensors))
     env.set_seed(int(cfg.seed) * 1000 + run)
     return Trainer(env, make_agent(env, obs_key, int(rl.hidden)), rl)
 

@@ -84,7 +84,7 @@ class Agent:
 
 
 def make_env(arena: Arena, sensors: int, envs: int, physics: Physics, embedding, reward: str,
-             progress: float, device) -> tuple[TransformedEnv, str]:
+             progress: float, device, collect_sensors: int = 72) -> tuple[TransformedEnv, str]:
     transforms = []
     obs_key = "sonar"
     if embedding is not None:
@@ -93,7 +93,8 @@ def make_env(arena: Arena, sensors: int, envs: int, physics: Physics, embedding,
     if reward == "progress":
         transforms.append(ProgressReward(progress))
     env = TransformedEnv(SonarEnv(arena, sensors=sensors, batch_size=[envs], device=device,
-                                  physics=physics), Compose(*transforms))
+                                  physics=physics, collect_sensors=collect_sensors),
+                         Compose(*transforms))
     return env, obs_key
 
 

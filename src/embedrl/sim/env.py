@@ -22,13 +22,16 @@ class SonarEnv(EnvBase):
     arena : str, Path or Arena
         A name from ``conf/arena/``, a YAML path, or a loaded arena.
     sensors : int
-        Sonars per robot; must divide 72.
+        Sonars per robot; must divide ``collect_sensors``.
     batch_size : sequence of one int
         ``[B]`` robots; robot ``b`` starts at ``arena.starts[b % 5]``.
     device : str or torch.device
     physics : Physics, optional
     random_starts : bool
         Start at random free poses (seeded with ``set_seed``) instead of the arena's.
+    collect_sensors : int
+        The collection robot's sonars (``collect.sensors``), whose readings an embedding of
+        these robots' readings was fitted to: ``sensors`` are every k-th of them.
 
     Notes
     -----
@@ -41,11 +44,12 @@ class SonarEnv(EnvBase):
     batch_locked = True
 
     def __init__(self, arena="empty", sensors: int = 72, batch_size=(1,), device="cpu",
-                 physics: Physics | None = None, random_starts: bool = False):
+                 physics: Physics | None = None, random_starts: bool = False,
+                 collect_sensors: int = 72):
         batch_size = torch.Size(batch_size)
         if len(batch_size) != 1 or batch_size[0] < 1:
             raise UserError(f"batch_size = {list(batch_size)}: expected one positive int, [B]")
-        sensor_subset(sensors)  # validates
+        sensor_subset(sensors, collect_sensors)  # validates
         super().__init__(device=device, batch_size=batch_size)
         self.arena = (arena if isinstance(arena, Arena) else Arena.load(arena)).to(self.device)
         self.sensors = sensors
