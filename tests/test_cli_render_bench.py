@@ -1,6 +1,7 @@
 """The render and bench commands, as a user types them (render's through its entry point
 in this process: a process would spend most of its time importing)."""
 
+import csv
 import subprocess
 import sys
 
@@ -158,3 +159,39 @@ def test_render_animate_mp4_is_written_or_names_ffmpeg(run_folder, tmp_path, cap
         err = capsys.readouterr().err
         assert status == 2 and err.strip().count("\n") == 0 and "needs ffmpeg" in err
         assert not out.exists()
+
+
+def test_bench_scale_prints_its_table_and_writes_its_figure(tmp_path):
+    r = run("embedrl.bench", "scale", "--sensors", "12", "--readings", "400",
+            "--at-sensors", "12", "--at-readings", "400", "--runs", "1", "--after", "1",
+            "--embeddings", "isomap", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "| axis | embedding | method |" in r.stdout
+    rows = list(csv.DictReader(open(tmp_path / "scale.csv")))
+    assert [(x["embedding"], x["method"], x["sensors"]) for x in rows] == [
+        ("isomap", "exact", "12"), ("isomap", "landmark", "12"), ("identity", "", "12")]
+    assert all(0.1 < float(x["peak_gb"]) < 6 for x in rows if x["embedding"] == "isomap")
+    assert float(rows[0]["generation_after_s"]) > 0 and float(rows[0]["translate_us"]) > 0
+    assert (tmp_path / "scale.png").stat().st_size > 10_000
+    bad = run("embedrl.bench", "scale", "--sensors", "7")
+    assert bad.returncode == 2 and bad.stderr.strip() == \
+        "error: --sensors 7: expected divisors of 360"
+
+
+def test_scale_exponents_are_the_slopes_of_the_log_log_curves():
+    """Hand-made costs: fit time n^2 along the readings, memory 3 n; translation s^0.5
+    along the sonars (the crossing, 72 sonars and 3,000 readings, on both curves)."""
+    from embedrl.bench.scale import exponents
+    rows = [{"axis": "readings", "embedding": "isomap", "method": "exact", "sensors": 72,
+             "readings": n, "fit_s": 1e-6 * n ** 2, "peak_gb": 3e-4 * n}
+            for n in (1000, 10000, 30000)]
+    rows += [{"axis": "sonars", "embedding": "isomap", "method": "exact", "sensors": s,
+              "readings": 3000, "fit_s": 9.0, "peak_gb": 0.9, "translate_us": s ** 0.5}
+             for s in (6, 72, 360)]
+    got = {(e["axis"], e["cost"]): (e["points"], e["exponent"]) for e in exponents(rows)}
+    assert got[("readings", "fit_s")][0] == 4
+    assert abs(got[("readings", "fit_s")][1] - 2) < 1e-9
+    assert abs(got[("readings", "peak_gb")][1] - 1) < 1e-9
+    assert abs(got[("sonars", "translate_us")][1] - 0.5) < 1e-9
+    assert abs(got[("sonars", "fit_s")][1]) < 1e-9
+    assert ("readings", "translate_us") not in got          # one point: no curve

@@ -1,11 +1,11 @@
-"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers} [options]``."""
+"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers,scale} [options]``."""
 
 import importlib
 import sys
 
 BENCHES = {"sim": "embedrl.bench.sim", "embed": "embedrl.bench.embed",
            "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps",
-           "optimizers": "embedrl.bench.optimizers"}
+           "optimizers": "embedrl.bench.optimizers", "scale": "embedrl.bench.scale"}
 
 
 def main(argv=None):
@@ -14,7 +14,12 @@ def main(argv=None):
         print(f"usage: python -m embedrl.bench {{{','.join(BENCHES)}}} [options]",
               file=sys.stderr)
         return 2
-    importlib.import_module(BENCHES[argv[0]]).main(argv[1:])
+    from embedrl.config import UserError
+    try:
+        importlib.import_module(BENCHES[argv[0]]).main(argv[1:])
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

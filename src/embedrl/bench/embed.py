@@ -18,11 +18,12 @@ from embedrl.paths import conf_dir
 from embedrl.sim import Arena, Physics, cast_sonar, random_free_poses
 
 
-def queries(batch: int, seed: int = 12345) -> torch.Tensor:
-    """Fresh 72-sensor readings / range at random free poses of the collect arena."""
+def queries(batch: int, seed: int = 12345, sensors: int = 72) -> torch.Tensor:
+    """Fresh readings / range of ``sensors`` sonars at random free poses of the collect
+    arena."""
     arena = Arena.load("collect")
     poses = random_free_poses(arena, batch, torch.Generator().manual_seed(seed))
-    return cast_sonar(arena, poses[:, :2], poses[:, 2], 72) / 1.5
+    return cast_sonar(arena, poses[:, :2], poses[:, 2], sensors) / 1.5
 
 
 def bench_embed(batch: int = 1024, dim: int = 2, device: str = "cpu"):

@@ -87,6 +87,11 @@ class Embedding(ABC):
                     names.append(p.name)
         return {n: getattr(self, n) for n in names if hasattr(self, n)}
 
+    def key_params(self) -> dict:
+        """The parameters a fit's cache entry is keyed by: ``get_params()``, less what a
+        subclass added at the value its earlier fits had (they keep their entries)."""
+        return self.get_params()
+
     def _check_params(self, n_features: int) -> None:
         if not isinstance(self.dim, int | np.integer) or not 1 <= self.dim <= n_features:
             raise UserError(f"dim = {self.dim} must be an int from 1 to the number of "
@@ -187,6 +192,15 @@ class Embedding(ABC):
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
         return f"{type(self).__name__}({args})"
+
+
+def without_exact_fit(params: dict) -> dict:
+    """Cache-key parameters of an embedding with an approximate ``method``: at
+    ``method=exact`` neither it nor ``landmarks`` (which then does nothing) are in the key,
+    as before they existed."""
+    if params.get("method") != "exact":
+        return params
+    return {k: v for k, v in params.items() if k not in ("method", "landmarks")}
 
 
 def _as_numpy(readings) -> np.ndarray:

@@ -20,7 +20,7 @@ def key_parts(embedding: Embedding, digest: str, shape: list) -> dict:
     """What a fit's cache entry is keyed by: the class, its parameters, the readings."""
     cls = type(embedding)
     return {"version": FIT_VERSION, "class": f"{cls.__module__}.{cls.__qualname__}",
-            "params": embedding.get_params(), "readings": digest, "shape": list(shape)}
+            "params": embedding.key_params(), "readings": digest, "shape": list(shape)}
 
 
 def fit_cached(embedding: Embedding, readings: torch.Tensor) -> Embedding:

@@ -1,11 +1,15 @@
-"""Isomap (Tenenbaum et al.), through scikit-learn: the paper's main embedding."""
+"""Isomap (Tenenbaum et al.), through scikit-learn: the paper's main embedding; landmark
+Isomap (embedding/landmark.py) for more readings than a dense geodesic matrix fits."""
 
 from __future__ import annotations
 
 import numpy as np
 from sklearn.manifold import Isomap as SkIsomap
 
-from embedrl.embedding.base import Embedding
+from embedrl.config import UserError, check_integer
+from embedrl.embedding.base import Embedding, without_exact_fit
+
+METHODS = ("exact", "landmark")
 
 
 class Isomap(Embedding):
@@ -17,20 +21,45 @@ class Isomap(Embedding):
         Neighbours of the k-NN graph whose shortest paths give the geodesic distances.
     eigen_solver : {"auto", "arpack", "dense"}
     path_method : {"auto", "FW", "D"}
+    method : {"exact", "landmark"}
+        ``exact``: scikit-learn's Isomap, every pair's geodesic ([n, n] float64: 7.2 GB at
+        30,000 readings).  ``landmark``: landmark Isomap, the geodesics to ``landmarks``
+        readings drawn at random (seed 0) only; approximate, the same where every reading
+        is a landmark.  Its images have no native out-of-sample map (``projection=line``).
+    landmarks : int
+        Landmarks of ``method=landmark`` (all readings where there are fewer).
     """
 
     def __init__(self, dim: int = 2, n_neighbors: int = 10, eigen_solver: str = "auto",
-                 path_method: str = "auto", **kwargs):
+                 path_method: str = "auto", method: str = "exact", landmarks: int = 1000,
+                 **kwargs):
         super().__init__(dim=dim, **kwargs)
         self.n_neighbors = n_neighbors
         self.eigen_solver = eigen_solver
         self.path_method = path_method
+        self.method = method
+        self.landmarks = landmarks
+
+    def key_params(self) -> dict:
+        return without_exact_fit(self.get_params())
 
     def _estimator(self) -> SkIsomap:
         return SkIsomap(n_neighbors=self.n_neighbors, n_components=self.dim,
                         eigen_solver=self.eigen_solver, path_method=self.path_method)
 
+    def _check_params(self, n_features: int) -> None:
+        super()._check_params(n_features)
+        if self.method not in METHODS:
+            raise UserError(f"method = {self.method!r}: expected one of {', '.join(METHODS)}")
+        check_integer("landmarks", self.landmarks, low=self.dim + 1)
+        if self.method == "landmark" and self.projection == "native":
+            raise UserError("projection = native: landmark Isomap has no out-of-sample map "
+                             "of its own; use projection=line or method=exact")
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
+        if self.method == "landmark":
+            from embedrl.embedding.landmark import landmark_isomap
+            return landmark_isomap(X, self.dim, self.n_neighbors, self.landmarks)
         self.estimator_ = self._estimator()
         return self.estimator_.fit_transform(X)
 

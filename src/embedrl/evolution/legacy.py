@@ -24,6 +24,8 @@ from embedrl.evolution.state import RunState
 # online and faults groups existed
 ONLINE_BEFORE = {"mode": "off", "every": 5, "fresh": 300}
 FAULTS_BEFORE = {"kind": "none", "p": 0.0, "k": None, "sigma": 0.0}
+# embeddings that gained ``method`` (exact, or an approximate fit) and ``landmarks``
+APPROXIMATED = ("embedrl.embedding.isomap.Isomap", "embedrl.embedding.kpca.KernelPCA")
 
 
 def upgrade_config(config: dict) -> dict:
@@ -31,7 +33,8 @@ def upgrade_config(config: dict) -> dict:
     written before ``policy.kind`` existed ran the IBP, before ``online`` existed they
     fitted the embedding once, before ``faults`` their sonars never failed, and before the
     optimizer was a group they ran pycma's CMA-ES, before ``collect.sensors``
-    their collection robot had 72 sonars.  (Engine keys it lacks take today's
+    their collection robot had 72 sonars, before ``embedding.method`` Isomap and Kernel PCA
+    were fitted exactly.  (Engine keys it lacks take today's
     defaults: ``engine.Engine.from_config``.)"""
     policy = config.get("policy")
     if isinstance(policy, dict) and "kind" not in policy:
@@ -46,6 +49,10 @@ def upgrade_config(config: dict) -> dict:
     es = config.get("es")
     if isinstance(es, dict) and "kind" not in es:   # before the optimizer was a group: pycma
         config = {**config, "es": {"kind": "cma", **es}}
+    embedding = config.get("embedding")
+    if isinstance(embedding, dict) and embedding.get("_target_") in APPROXIMATED \
+            and "method" not in embedding:                  # before approximate fits
+        config = {**config, "embedding": {**embedding, "method": "exact", "landmarks": 1000}}
     collect = config.get("collect")
     if isinstance(collect, dict) and "sensors" not in collect:   # a 72-sonar collection
         config = {**config, "collect": {**collect, "sensors": 72}}
