@@ -13,7 +13,8 @@ approximate (``embedding.method=landmark`` / ``nystroem``, 1,000 landmarks):
   pair, a scan of every training reading) on 2,048 fresh readings;
 - **generation**: seconds of the fast loop's generation at CMA-ES's start and after
   ``--after`` evaluations (``--runs`` runs, two_obstacles), for the reductions and for the
-  IBP over the raw readings (which has no readings axis).
+  IBP over the raw readings (which has no readings axis); and of that late generation,
+  the optimizer's own ask and tell (``es_after_s``: full CMA-ES in ``genes`` dimensions).
 
 The table is printed and written to ``--out`` (scale.csv), with a log-log figure
 (scale.png) and the fitted exponent of each curve (the slope of log cost on log size,
@@ -33,8 +34,8 @@ from pathlib import Path
 SENSORS = (6, 24, 72, 120, 360)
 READINGS = (1000, 3000, 10000, 30000)
 FITS = {"isomap": ("exact", "landmark"), "kpca": ("exact", "nystroem")}
-COLUMNS = ["axis", "embedding", "method", "sensors", "readings", "fit_s", "peak_gb",
-           "translate_us", "generation_start_s", "generation_after_s"]
+COLUMNS = ["axis", "embedding", "method", "sensors", "readings", "genes", "fit_s", "peak_gb",
+           "translate_us", "generation_start_s", "generation_after_s", "es_after_s"]
 
 
 def overrides(embedding: str, method: str, sensors: int, readings: int) -> list[str]:
@@ -74,18 +75,22 @@ def child(task: dict) -> dict:
     strategies = optimizer.start(condition.policy.n_params, cfg.seed, cfg.runs)
     warm = torch.full((1, condition.policy.n_params), float(cfg.es.x0))
     condition.evaluate(warm, engine=Engine(kind="fast"))     # compile before timing
-    popsize, evaluations, first = optimizer.popsize(condition.policy.n_params), 0, None
+    popsize, evaluations = optimizer.popsize(condition.policy.n_params), 0
+    out["genes"] = condition.policy.n_params
     while True:
+        t0 = time.perf_counter()
         genomes, flat = ask_genomes(optimizer, strategies, torch.device("cpu"))
+        asked = time.perf_counter() - t0
         t0 = time.perf_counter()
         fitness = condition.evaluate(flat, engine=Engine(kind="fast")).fitness
         seconds = time.perf_counter() - t0
-        if first is None:
-            first = out["generation_start_s"] = seconds
-        if evaluations >= task["after"]:
-            out["generation_after_s"] = seconds
-            return out
+        out.setdefault("generation_start_s", seconds)
+        t0 = time.perf_counter()
         strategies = optimizer.tell(strategies, genomes, fitness.numpy().reshape(cfg.runs, -1))
+        told = time.perf_counter() - t0
+        if evaluations >= task["after"]:   # the optimizer's own ask and tell, all runs
+            out.update(generation_after_s=seconds, es_after_s=asked + told)
+            return out
         evaluations += popsize
 
 
