@@ -208,6 +208,21 @@ def test_a_reduction_of_another_collection_robot_is_named_apart():
     assert compose(["collect.sensors=72", "+condition=kpca72_2"]).method == "KernelPCA.72.2"
 
 
+def test_the_redundancy_experiment_has_its_9_jobs():
+    cfg = compose(["+experiment=redundancy"], keep_hydra=True)
+    params = cfg.hydra.sweeper.params
+    assert cfg.max_evals == 250 and cfg.runs == 20 and cfg.arena.name == "two_obstacles"
+    names = set()
+    for e in params.embedding.split(","):
+        for s in params.sensors.split(","):
+            job = compose(["+experiment=redundancy", f"embedding={e}", f"sensors={s}"])
+            assert job.collect.sensors == 360 and job.dim == 2
+            names.add(job.method)
+    assert names == {"Isomap.72.2+of360", "Isomap.120.2+of360", "Isomap.360.2",
+                     "KernelPCA.72.2+of360", "KernelPCA.120.2+of360", "KernelPCA.360.2",
+                     "IBP.72", "IBP.120", "IBP.360"}
+
+
 def test_the_generalization_experiment_has_its_13_jobs():
     from embedrl.app.main import _skip_reason
     cfg = compose(["+experiment=generalization"], keep_hydra=True)

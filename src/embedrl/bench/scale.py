@@ -54,11 +54,18 @@ def child(task: dict) -> dict:
     import torch
 
     from embedrl.config import compose
-    from embedrl.embedding.stage import fitted_embedding
     cfg = compose(task["overrides"] + [f"runs={task['runs']}"])
-    if task["kind"] == "fit":
-        embedding, _ = fitted_embedding(cfg)
-        return {"fit_s": float(getattr(embedding, "fit_seconds_", 0.0))}
+    if task["kind"] == "fit":   # its own fit (a cached one's time is another's), then cached
+        from embedrl.cache import cached
+        from embedrl.embedding.collect import collect_readings, readings_for
+        from embedrl.embedding.fitted import key_parts, readings_digest
+        from embedrl.embedding.stage import build_embedding, physics_of
+        readings = readings_for(collect_readings(cfg.collect, physics_of(cfg)),
+                                int(cfg.sensors))
+        embedding = build_embedding(cfg).fit(readings)
+        parts = key_parts(embedding, readings_digest(readings), list(readings.shape))
+        cached("embeddings", parts, lambda: embedding)
+        return {"fit_s": float(embedding.fit_seconds_)}
     from embedrl.bench.embed import queries
     from embedrl.evolution.condition import Condition
     from embedrl.evolution.engine import Engine
