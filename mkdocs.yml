@@ -76,5 +76,6 @@ nav:
       - Optimizers: optimizers/README.md
       - Sonar faults: robustness/README.md
       - Generalization: generalization/README.md
+      - More redundancy: scale/README.md
       - Tuning: tune/README.md
       - PPO beside CMA-ES: rl/README.md

@@ -173,6 +173,10 @@ def test_bench_scale_prints_its_table_and_writes_its_figure(tmp_path):
     assert all(0.1 < float(x["peak_gb"]) < 6 for x in rows if x["embedding"] == "isomap")
     assert float(rows[0]["generation_after_s"]) > 0 and float(rows[0]["translate_us"]) > 0
     assert (tmp_path / "scale.png").stat().st_size > 10_000
+    again = run("embedrl.bench", "scale", "--from", str(tmp_path / "scale.csv"), "--at-sensors",
+                "12", "--at-readings", "400", "--out", str(tmp_path / "again"))
+    assert again.returncode == 0 and "scale bench:" not in again.stdout     # nothing measured
+    assert (tmp_path / "again/scale.csv").read_text() == (tmp_path / "scale.csv").read_text()
     bad = run("embedrl.bench", "scale", "--sensors", "7")
     assert bad.returncode == 2 and bad.stderr.strip() == \
         "error: --sensors 7: expected divisors of 360"

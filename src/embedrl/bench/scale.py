@@ -35,7 +35,7 @@ SENSORS = (6, 24, 72, 120, 360)
 READINGS = (1000, 3000, 10000, 30000)
 FITS = {"isomap": ("exact", "landmark"), "kpca": ("exact", "nystroem")}
 COLUMNS = ["axis", "embedding", "method", "sensors", "readings", "genes", "fit_s", "peak_gb",
-           "translate_us", "generation_start_s", "generation_after_s", "es_after_s"]
+           "translate_us", "generation_start_s", "generation_after_s", "es_after_s", "commit"]
 
 
 def overrides(embedding: str, method: str, sensors: int, readings: int) -> list[str]:
@@ -125,7 +125,8 @@ def points(sensors, readings, at_sensors=72, at_readings=3000) -> list[tuple[str
 
 def bench(sensors=SENSORS, readings=READINGS, runs=10, after=100, exact_max=10_000,
           at_sensors=72, at_readings=3000, embeddings=tuple(FITS), progress=print) -> list[dict]:
-    rows = []
+    from embedrl.paths import code_version
+    commit, rows = code_version(), []
     for axis, s, n in points(sensors, readings, at_sensors, at_readings):
         for embedding in embeddings:
             methods = FITS[embedding]
@@ -142,14 +143,14 @@ def bench(sensors=SENSORS, readings=READINGS, runs=10, after=100, exact_max=10_0
                     run.pop("peak_gb", None)                # (the fit's peak is the one kept)
                     row.update(run)
                     timed = True
-                rows.append(row)
+                rows.append({**row, "commit": commit})
                 progress(_line(row))
         if axis == "sonars":
             task = {"overrides": overrides("identity", "", s, n), "runs": runs, "after": after}
             row = {"axis": axis, "embedding": "identity", "method": "", "sensors": s,
                    "readings": "", **measure({**task, "kind": "run"})}
             row.pop("peak_gb", None)
-            rows.append(row)
+            rows.append({**row, "commit": commit})
             progress(_line(row))
     return rows
 
@@ -159,54 +160,64 @@ def _line(row: dict) -> str:
                             for k, v in row.items())
 
 
-def _on(row: dict, axis: str, at: tuple[int, int]) -> bool:
-    """On this axis's curve: its own rows, and the crossing (kept on the sonar axis)."""
-    return row["axis"] == axis or (row["sensors"], row["readings"]) == at
+FIT_COSTS = ("fit_s", "peak_gb")
+# what a fitted embedding's images cost, exact or approximate alike (the bench times them
+# once a point, on the first fit it measured): one curve an embedding
+RUN_COSTS = ("translate_us", "generation_start_s", "generation_after_s", "es_after_s")
+
+
+def curves(rows: list[dict], at: tuple[int, int] = (72, 3000)) -> dict:
+    """(axis, embedding, method, cost) -> sorted [(size, cost)]: each axis's own rows and
+    the crossing ``at`` (sonars, readings), kept on the sonar axis; the run costs under
+    method "" (any fit)."""
+    out = {}
+    for axis, size in (("sonars", "sensors"), ("readings", "readings")):
+        for r in rows:
+            if not (r["axis"] == axis or (int(r["sensors"]), _int(r["readings"])) == at):
+                continue
+            if r[size] in ("", None):
+                continue
+            for cost in FIT_COSTS + RUN_COSTS:
+                if r.get(cost) in (None, "") or float(r[cost]) <= 0:
+                    continue
+                method = r["method"] if cost in FIT_COSTS else ""
+                out.setdefault((axis, r["embedding"], method, cost), []).append(
+                    (float(r[size]), float(r[cost])))
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def _int(value):
+    return int(value) if value not in ("", None) else None
 
 
 def exponents(rows: list[dict], at: tuple[int, int] = (72, 3000)) -> list[dict]:
-    """The slope of log(cost) on log(size) for each curve with three points or more."""
+    """The slope of log(cost) on log(size) for each curve with three sizes or more."""
     import numpy as np
     out = []
-    for axis, size in (("sonars", "sensors"), ("readings", "readings")):
-        curves = {}
-        for r in rows:
-            if _on(r, axis, at):
-                curves.setdefault((r["embedding"], r["method"]), []).append(r)
-        for (embedding, method), rs in curves.items():
-            for cost in ("fit_s", "peak_gb", "translate_us", "generation_start_s",
-                         "generation_after_s"):
-                xy = [(float(r[size]), float(r[cost])) for r in rs
-                      if r.get(cost) not in (None, "") and r[size] not in ("", None)
-                      and float(r[cost]) > 0]
-                if len({x for x, _ in xy}) >= 3:
-                    x, y = np.log(np.array(xy)).T
-                    out.append({"axis": axis, "embedding": embedding, "method": method,
-                                "cost": cost, "points": len(xy),
-                                "exponent": float(np.polyfit(x, y, 1)[0])})
+    for (axis, embedding, method, cost), xy in curves(rows, at).items():
+        if len({x for x, _ in xy}) >= 3:
+            x, y = np.log(np.array(xy)).T
+            out.append({"axis": axis, "embedding": embedding, "method": method, "cost": cost,
+                        "points": len(xy), "exponent": float(np.polyfit(x, y, 1)[0])})
     return out
 
 
 def figure(rows: list[dict], fits: list[dict], commit: str, at: tuple[int, int] = (72, 3000)):
     import matplotlib.pyplot as plt
-    costs = [("fit_s", "fit (s)"), ("peak_gb", "peak memory (GB)"),
+    costs = [("fit_s", "fit (s)"), ("peak_gb", "peak resident memory (GB)"),
              ("translate_us", "translation (us / reading)"),
              ("generation_after_s", "generation after 100 evals (s)")]
     fig, axes = plt.subplots(2, len(costs), figsize=(4 * len(costs), 7), squeeze=False)
     slope = {(f["axis"], f["embedding"], f["method"], f["cost"]): f["exponent"] for f in fits}
+    lines = curves(rows, at)
     for i, (axis, size) in enumerate((("sonars", "sensors"), ("readings", "readings"))):
         for j, (cost, label) in enumerate(costs):
             ax = axes[i][j]
-            curves = {}
-            for r in rows:
-                if _on(r, axis, at) and r.get(cost) not in (None, "") \
-                        and r[size] not in ("", None):
-                    curves.setdefault((r["embedding"], r["method"]), []).append(
-                        (float(r[size]), float(r[cost])))
-            for (embedding, method), xy in sorted(curves.items()):
-                xy.sort()
-                k = slope.get((axis, embedding, method, cost))
-                name = f"{embedding} {method}".strip()
+            for key, xy in sorted(lines.items()):
+                if key[0] != axis or key[3] != cost:
+                    continue
+                k = slope.get(key)
+                name = f"{key[1]} {key[2]}".strip()
                 ax.loglog(*zip(*xy, strict=True), "o-",
                           label=name + (f" (slope {k:.2f})" if k is not None else ""))
             ax.set_xlabel(size)
@@ -234,6 +245,8 @@ def main(argv=None):
                     help="the most readings the exact fits are measured at")
     ap.add_argument("--out", type=Path, default=None, help="a folder for scale.csv, "
                     "scale_exponents.csv and scale.png (docs/scale keeps the committed ones)")
+    ap.add_argument("--from", dest="source", type=Path, default=None, help="a scale.csv "
+                    "written before: its exponents and figure again, nothing measured")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
@@ -254,24 +267,31 @@ def main(argv=None):
     if not set(embeddings) <= set(FITS):
         raise UserError(f"--embeddings {args.embeddings!r}: expected some of "
                         f"{', '.join(FITS)}")
-    print(f"scale bench: {args.runs} runs, late generation after {args.after} evaluations, "
-          f"exact fits up to {args.exact_max} readings", flush=True)
     at = (args.at_sensors, args.at_readings)
-    rows = bench(sensors, readings, args.runs, args.after, args.exact_max, *at, embeddings,
-                 progress=lambda line: print(line, flush=True))
+    if args.source:
+        import csv
+        if not args.source.is_file():
+            raise UserError(f"--from {args.source}: no such file (a scale.csv of --out)")
+        with open(args.source, newline="") as f:
+            rows = list(csv.DictReader(f))
+    else:
+        print(f"scale bench: {args.runs} runs, late generation after {args.after} "
+              f"evaluations, exact fits up to {args.exact_max} readings", flush=True)
+        rows = bench(sensors, readings, args.runs, args.after, args.exact_max, *at,
+                     embeddings, progress=lambda line: print(line, flush=True))
+    commit = rows[0].get("commit") if rows else None
     fits = exponents(rows, at)
     print(table(rows, COLUMNS))
     print()
     print(table(fits, ["axis", "embedding", "method", "cost", "points", "exponent"]))
     if args.out:
         from embedrl.cache import csv_text
-        from embedrl.paths import code_version
         from embedrl.report.draw import save
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "scale.csv").write_text(csv_text(rows, COLUMNS + ["error"]))
         (args.out / "scale_exponents.csv").write_text(
             csv_text(fits, ["axis", "embedding", "method", "cost", "points", "exponent"]))
-        save(figure(rows, fits, code_version(), at), args.out / "scale.png")
+        save(figure(rows, fits, commit or "?", at), args.out / "scale.png")
         print(f"wrote {args.out}/scale.csv, scale_exponents.csv, scale.png")
 
 
