@@ -86,3 +86,16 @@ def test_an_exact_fit_keeps_its_cache_key(cls, method):
 def test_bad_values_are_named(readings, cls, kw, message):
     with pytest.raises(UserError, match=message):
         cls(dim=2, **kw).fit(readings[:50])
+
+
+@pytest.mark.parametrize("cls", [Isomap, KernelPCA])
+def test_a_fit_pickled_before_method_existed_refits_and_keeps_its_key(readings, cls):
+    """A checkpoint's online refits and cache entries hold embeddings pickled before
+    ``method``/``landmarks`` existed: they read as exact fits (scripts/identity_check.sh
+    resumes such a checkpoint)."""
+    import pickle
+    old = cls(dim=2).fit(readings[:80])
+    del old.__dict__["method"], old.__dict__["landmarks"]
+    again = pickle.loads(pickle.dumps(old))
+    assert key_parts(again, "d", [80, 24]) == key_parts(cls(dim=2), "d", [80, 24])
+    assert again.fit(readings[:60]).Y_.shape == (60, 2)

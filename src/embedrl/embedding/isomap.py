@@ -30,6 +30,11 @@ class Isomap(Embedding):
         Landmarks of ``method=landmark`` (all readings where there are fewer).
     """
 
+    # what a fit pickled before these parameters existed (a checkpoint's online refits, a
+    # cache entry) reads: it was fitted exactly
+    method = "exact"
+    landmarks = 1000
+
     def __init__(self, dim: int = 2, n_neighbors: int = 10, eigen_solver: str = "auto",
                  path_method: str = "auto", method: str = "exact", landmarks: int = 1000,
                  **kwargs):
