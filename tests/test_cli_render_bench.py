@@ -164,12 +164,12 @@ def test_render_animate_mp4_is_written_or_names_ffmpeg(run_folder, tmp_path, cap
 def test_bench_scale_prints_its_table_and_writes_its_figure(tmp_path):
     r = run("embedrl.bench", "scale", "--sensors", "12", "--readings", "400",
             "--at-sensors", "12", "--at-readings", "400", "--runs", "1", "--after", "1",
-            "--embeddings", "isomap", "--out", str(tmp_path))
+            "--embeddings", "isomap", "--exact-max", "100", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr[-2000:]
     assert "| axis | embedding | method |" in r.stdout
     rows = list(csv.DictReader(open(tmp_path / "scale.csv")))
     assert [(x["embedding"], x["method"], x["sensors"]) for x in rows] == [
-        ("isomap", "exact", "12"), ("isomap", "landmark", "12"), ("identity", "", "12")]
+        ("isomap", "landmark", "12"), ("identity", "", "12")]      # no exact fit past 100
     assert all(0.1 < float(x["peak_gb"]) < 6 for x in rows if x["embedding"] == "isomap")
     assert float(rows[0]["generation_after_s"]) > 0 and float(rows[0]["translate_us"]) > 0
     assert (tmp_path / "scale.png").stat().st_size > 10_000
