@@ -128,11 +128,11 @@ hydra:
     hydra: []
     task:
     - +experiment=generalization
-    - max_evals=100
+    - max_evals=250
   job:
     name: embedrl
     chdir: false
-    override_dirname: +experiment=generalization,max_evals=100
+    override_dirname: +experiment=generalization,max_evals=250
     id: ???
     num: ???
     config_name: config
@@ -284,10 +284,10 @@ logger:
 sensors: 72
 dim: 2
 runs: 20
-max_evals: 100
+max_evals: 250
 seed: 0
 device: cpu
 objective: mean_best
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma}}
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma},${oc.select:collect.seed,0}}
 paper_grid: false
 sweep_name: generalization
