@@ -87,7 +87,7 @@ logger:
 sensors: 24
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
