@@ -255,6 +255,23 @@ def test_kendalls_w_is_one_for_one_ranking_and_low_for_reversed_ones():
     assert base_and_collection("KernelPCA.72.2") == ("KernelPCA.72.2", 0)
 
 
+def test_a_collections_conditions_are_told_apart_by_kruskal_wallis_with_holm():
+    # worked by hand: groups {1,2,3} and {4,5,6} give H = 12/42 (6**2/3 + 15**2/3) - 21 = 27/7,
+    # p = chi2(1).sf(27/7) = 0.0495; {1,3,5} and {2,4,6} give H = 3/7, p = 0.5127; Holm over
+    # the two: 2 x 0.0495 = 0.0990 and max(0.0990, 0.5127)
+    from embedrl.report.collections import means
+    found = {("a", "A"): {0: np.array([1.0, 2, 3]), 1: np.array([1.0, 3, 5])},
+             ("a", "B"): {0: np.array([4.0, 5, 6]), 1: np.array([2.0, 4, 6])}}
+    rows = {(r["method"], r["collection"]): r for r in means(found)}
+    assert len(rows) == 4
+    assert np.isclose(rows[("A", 0)]["p_kruskal"], 0.04953, atol=1e-5)
+    assert np.isclose(rows[("B", 1)]["p_kruskal"], 0.51269, atol=1e-5)
+    assert np.isclose(rows[("A", 0)]["p_holm"], 0.09907, atol=1e-5)
+    assert np.isclose(rows[("A", 1)]["p_holm"], 0.51269, atol=1e-5)
+    first = rows[("A", 0)]
+    assert first["mean"] == 2.0 and 1.0 <= first["low"] <= 2.0 <= first["high"] <= 3.0
+
+
 def test_on_four_worlds_a_generation_every_goal_is_twenty():
     from embedrl.report.collect_runs import Job
     from embedrl.report.summary import episodes_of, row_of

@@ -14,7 +14,11 @@ collection 3; the first folder's job of a condition and collection is kept), cut
   percentile bootstrap 95 % interval (collections resampled, then runs within each);
 - ``collections_ranking.csv``: per arena, each collection's ranking of the conditions (by
   mean final fitness), Kendall's W over the collections with Friedman's p-value, and how many
-  collections put collection 0's best condition first.
+  collections put collection 0's best condition first;
+- ``collections_means.csv``: per arena, condition and collection, the runs and their mean
+  final fitness with its percentile bootstrap 95 % interval (scipy's, as every report), and
+  whether the collection's conditions differ at all: Kruskal-Wallis over their runs, with
+  Holm's correction over the arena's collections.
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ COLUMNS = ["arena", "method", "collections", "runs", "between", "within", "share
            "share_low", "share_high"]
 RANKING_COLUMNS = ["arena", "collections", "methods", "kendall_w", "p_friedman",
                    "best_of_collection_0", "same_best", "rankings"]
+MEANS_COLUMNS = ["arena", "method", "collection", "runs", "mean", "low", "high", "p_kruskal",
+                 "p_holm"]
 BOOTSTRAP = 200
 
 
@@ -127,6 +133,33 @@ def rows(found: dict) -> tuple[list[dict], list[dict]]:
     return out, ranking
 
 
+def means(found: dict) -> list[dict]:
+    """A row per arena, condition and collection: the runs' mean final fitness, its
+    bootstrap interval, and the collection's Kruskal-Wallis p over its conditions (Holm over
+    the arena's collections)."""
+    from scipy import stats as sstats
+
+    from embedrl.report.stats import boot_mean_ci, holm
+    out = []
+    for arena in sorted({a for a, _ in found}):
+        methods = sorted(m for a, m in found if a == arena)
+        collections = sorted({c for m in methods for c in found[(arena, m)]})
+        p = {}
+        for c in collections:
+            groups = [found[(arena, m)][c] for m in methods if c in found[(arena, m)]]
+            if len(groups) >= 2 and np.ptp(np.concatenate(groups)) > 0:
+                p[c] = float(sstats.kruskal(*groups).pvalue)
+        adjusted = dict(zip(p, holm(list(p.values())), strict=True))
+        for method in methods:
+            for c in sorted(found[(arena, method)]):
+                finals = found[(arena, method)][c]
+                low, high = boot_mean_ci(finals, seed=0)
+                out.append({"arena": arena, "method": method, "collection": c,
+                            "runs": len(finals), "mean": float(finals.mean()), "low": low,
+                            "high": high, "p_kruskal": p.get(c), "p_holm": adjusted.get(c)})
+    return out
+
+
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(prog="python -m embedrl.report.collections",
                                      description=__doc__.split("\n\n")[0])
@@ -148,7 +181,10 @@ def main(argv: list[str]) -> None:
         table, COLUMNS, {"between": ".4g", "within": ".4g"}))
     (args.out / "collections_ranking.csv").write_text(
         tables.write_csv(ranking, RANKING_COLUMNS, {"p_friedman": ".4g"}))
-    print(f"wrote {args.out / 'collections.csv'}, {args.out / 'collections_ranking.csv'}")
+    (args.out / "collections_means.csv").write_text(
+        tables.write_csv(means(found), MEANS_COLUMNS))
+    print(f"wrote collections.csv, collections_ranking.csv, collections_means.csv "
+          f"in {args.out}")
 
 
 if __name__ == "__main__":
