@@ -161,7 +161,7 @@ def test_render_animate_mp4_is_written_or_names_ffmpeg(run_folder, tmp_path, cap
         assert not out.exists()
 
 
-def test_bench_scale_prints_its_table_and_writes_its_figure(tmp_path):
+def test_bench_scale_prints_its_table_and_writes_its_figure(tmp_path, capsys):
     r = run("embedrl.bench", "scale", "--sensors", "12", "--readings", "400",
             "--at-sensors", "12", "--at-readings", "400", "--runs", "1", "--after", "1",
             "--embeddings", "isomap", "--exact-max", "100", "--out", str(tmp_path))
@@ -173,13 +173,16 @@ def test_bench_scale_prints_its_table_and_writes_its_figure(tmp_path):
     assert all(0.1 < float(x["peak_gb"]) < 6 for x in rows if x["embedding"] == "isomap")
     assert float(rows[0]["generation_after_s"]) > 0 and float(rows[0]["translate_us"]) > 0
     assert (tmp_path / "scale.png").stat().st_size > 10_000
-    again = run("embedrl.bench", "scale", "--from", str(tmp_path / "scale.csv"), "--at-sensors",
-                "12", "--at-readings", "400", "--out", str(tmp_path / "again"))
-    assert again.returncode == 0 and "scale bench:" not in again.stdout     # nothing measured
+    # in this process: reading a table back measures nothing, and a bad count is one line
+    from embedrl.bench.scale import main
+    from embedrl.config import run_cli
+    capsys.readouterr()
+    assert run_cli(main, ["--from", str(tmp_path / "scale.csv"), "--at-sensors", "12",
+                          "--at-readings", "400", "--out", str(tmp_path / "again")]) == 0
+    assert "scale bench:" not in capsys.readouterr().out
     assert (tmp_path / "again/scale.csv").read_text() == (tmp_path / "scale.csv").read_text()
-    bad = run("embedrl.bench", "scale", "--sensors", "7")
-    assert bad.returncode == 2 and bad.stderr.strip() == \
-        "error: --sensors 7: expected divisors of 360"
+    assert run_cli(main, ["--sensors", "7"]) == 2
+    assert capsys.readouterr().err.strip() == "error: --sensors 7: expected divisors of 360"
 
 
 def test_scale_exponents_are_the_slopes_of_the_log_log_curves():

@@ -55,7 +55,7 @@ def test_a_collection_robot_of_360_sonars(tmp_path, monkeypatch):
     many = cast_sonar(arena, pose[:, :2], pose[:, 2], 360)
     few = cast_sonar(arena, pose[:, :2], pose[:, 2], 72)
     assert torch.equal(many[:, ::5], few)
-    with pytest.raises(ValueError, match="sensors = 7 must divide 360"):
+    with pytest.raises(ValueError, match="sensors = 7: expected a divisor of 360 "):
         readings_for(r, 7)
 
 

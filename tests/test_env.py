@@ -59,11 +59,11 @@ def test_seeded_random_starts_repeat():
 
 
 def test_bad_arguments():
-    with pytest.raises(ValueError, match="sensors = 5 must divide 72"):
+    with pytest.raises(ValueError, match="sensors = 5: expected a divisor of 72 "):
         SonarEnv("empty", sensors=5, batch_size=[2])
     with pytest.raises(ValueError, match="unknown arena 'nowhere'"):
         SonarEnv("nowhere", sensors=6, batch_size=[2])
-    with pytest.raises(ValueError, match="sensors = 7 must divide 360"):
+    with pytest.raises(ValueError, match="sensors = 7: expected a divisor of 360 "):
         SonarEnv("empty", sensors=7, batch_size=[2], collect_sensors=360)
 
 

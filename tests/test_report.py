@@ -4,7 +4,9 @@ a missing job, a failed job, a partly written metrics.csv, a plugin embedding.""
 import csv
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -155,6 +157,28 @@ def test_every_condition_against_a_baseline(sweep, tmp_path):
         main([str(sweep), "--no-embeddings", "--out", str(tmp_path / "none"),
               "--against", "IBP.99"])
     assert not (tmp_path / "none").exists()              # refused before anything is written
+
+
+def test_each_reduction_against_the_raw_readings_of_its_sonars():
+    from embedrl.report.collect_runs import Job
+    from embedrl.report.findings import against, contrast_rows
+    cols = {"evaluations": np.array([4, 8]), "best": np.array([0.1, 0.2]),
+            "best_so_far": np.array([0.1, 0.2]), "successes": np.array([1, 2])}
+
+    def job(arena, method, family, sensors, dim, finals):
+        runs = {r: {**cols, "best_so_far": np.array([0.0, f])} for r, f in enumerate(finals)}
+        return Job(Path("x"), arena, method, family, sensors, dim, 8, {}, runs)
+
+    jobs = [job("a", "IBP.120", "IBP", 120, None, [0.1, 0.2, 0.3]),
+            job("a", "Isomap.120.2+of360", "Isomap", 120, 2, [0.4, 0.5]),
+            job("a", "KernelPCA.360.2", "KernelPCA", 360, 2, [0.5, 0.5]),   # no IBP.360
+            job("b", "Isomap.120.2+of360", "Isomap", 120, 2, [0.5, 0.5])]   # none in b
+    (c,) = against(jobs, "raw")
+    assert (c.arena, c.left[0], c.right[0], c.expect) == ("a", "Isomap.120.2+of360",
+                                                          "IBP.120", "above")
+    (row,) = contrast_rows(jobs, [c])
+    # both of Isomap's runs above all three of IBP's: P = 1, exact rank p 2 / C(5, 2)
+    assert row["prob_improvement"] == 1.0 and row["p_rank"] == pytest.approx(0.2)
 
 
 def test_two_folders_are_reported_together(sweep, tmp_path):

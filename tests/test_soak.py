@@ -1,4 +1,4 @@
-"""A kill soak: a small multirun (4 jobs, joblib, 2 workers) killed with SIGKILL at 12
+"""A kill soak: a small multirun (4 jobs, joblib, 2 workers) killed with SIGKILL at 10
 random moments and started again each time ends with every job's metrics.csv,
 best_genomes.csv and fitness.npy byte for byte those of the same sweep never killed.
 
@@ -26,9 +26,9 @@ SWEEP = ["-m", "arena=one_obstacle", "embedding=identity", "sensors=3,6", "seed=
          "es.popsize=6", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]
 JOBS = [f"one_obstacle/IBP.{s}/seed{seed}" for s in (3, 6) for seed in (0, 1)]
 FILES = ("metrics.csv", "best_genomes.csv", "fitness.npy")
-KILLS = scaled(12)       # EMBEDRL_EXAMPLES scales it with the other generated counts
-# (12 at the default budget: 20 took 290 to 465 s of a suite that must stay under ten minutes;
-# EMBEDRL_EXAMPLES=40 gives 24)
+KILLS = scaled(10)       # EMBEDRL_EXAMPLES scales it with the other generated counts
+# (10 at the default budget: 20 took 290 to 465 s and 12 took 230 s of a suite that must stay
+# under ten minutes, nine tenths of a launch being its start; EMBEDRL_EXAMPLES=40 gives 20)
 
 
 def _start(folder, cwd):

@@ -122,8 +122,10 @@ def test_bad_generated_worlds_are_one_line(override, message):
         validate(compose(["arena=generated", override]))
 
 
-def test_an_impossible_world_says_what_would_pass():
-    with pytest.raises(UserError, match="no solvable world in 1000 draws of 12 blocks"):
+def test_an_impossible_world_says_what_would_pass(monkeypatch):
+    from embedrl.sim import generate
+    monkeypatch.setattr(generate, "MAX_DRAWS", 40)      # 1,000 draws take half a minute
+    with pytest.raises(UserError, match="no solvable world in 40 draws of 12 blocks"):
         Arena.generate(0, obstacles=12, block_length=[3.5, 4.0])
 
 

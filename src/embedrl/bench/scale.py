@@ -127,32 +127,39 @@ def bench(sensors=SENSORS, readings=READINGS, runs=10, after=100, exact_max=10_0
           at_sensors=72, at_readings=3000, embeddings=tuple(FITS), progress=print) -> list[dict]:
     from embedrl.paths import code_version
     commit, rows = code_version(), []
+
+    def add(row: dict) -> None:
+        rows.append({**row, "commit": commit})
+        progress(_line(row))
+
     for axis, s, n in points(sensors, readings, at_sensors, at_readings):
         for embedding in embeddings:
-            methods = FITS[embedding]
-            timed = False
-            for method in methods:
+            timed = False       # exact or approximate images: the same work a generation
+            for method in FITS[embedding]:
                 if method == "exact" and n > exact_max:
                     continue
-                task = {"overrides": overrides(embedding, method, s, n), "runs": runs,
-                        "after": after}
-                row = {"axis": axis, "embedding": embedding, "method": method, "sensors": s,
-                       "readings": n, **measure({**task, "kind": "fit"})}
-                if not timed and "error" not in row:   # exact or approximate images: the
-                    run = measure({**task, "kind": "run"})  # same work a generation
-                    run.pop("peak_gb", None)                # (the fit's peak is the one kept)
-                    row.update(run)
-                    timed = True
-                rows.append({**row, "commit": commit})
-                progress(_line(row))
+                row = _row(axis, embedding, method, s, n, runs, after, run=not timed)
+                timed = timed or "error" not in row
+                add(row)
         if axis == "sonars":
-            task = {"overrides": overrides("identity", "", s, n), "runs": runs, "after": after}
-            row = {"axis": axis, "embedding": "identity", "method": "", "sensors": s,
-                   "readings": "", **measure({**task, "kind": "run"})}
-            row.pop("peak_gb", None)
-            rows.append({**row, "commit": commit})
-            progress(_line(row))
+            add(_row(axis, "identity", "", s, n, runs, after, fit=False))
     return rows
+
+
+def _row(axis, embedding, method, sensors, readings, runs, after, fit=True, run=True) -> dict:
+    """One row: the fit's time and peak memory (``fit``), then the generations' times
+    (``run``, unless the fit failed); a row's peak is only its fit's."""
+    task = {"overrides": overrides(embedding, method, sensors, readings), "runs": runs,
+            "after": after}
+    row = {"axis": axis, "embedding": embedding, "method": method, "sensors": sensors,
+           "readings": readings if fit else ""}
+    if fit:
+        row.update(measure({**task, "kind": "fit"}))
+    if run and "error" not in row:
+        timing = measure({**task, "kind": "run"})
+        timing.pop("peak_gb", None)
+        row.update(timing)
+    return row
 
 
 def _line(row: dict) -> str:

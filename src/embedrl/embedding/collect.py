@@ -86,7 +86,8 @@ def readings_for(readings: torch.Tensor, sensors: int) -> torch.Tensor:
 
 
 def check_collect(c) -> None:
-    """The ``collect`` group checked; a UserError names a bad value."""
+    """The ``collect`` group checked (``collect.sensors`` with ``sensors``, in validate); a
+    UserError names a bad value."""
     from embedrl.config import UserError, check_integer, check_number
     from embedrl.sim.arena import ArenaError
     for key in ("robots", "pool", "n_d"):
@@ -97,7 +98,6 @@ def check_collect(c) -> None:
     check_number("collect.hold_max", c.get("hold_max"), low=c.hold_min, open_low=False,
                  what=" (seconds, at least collect.hold_min)")
     check_integer("collect.seed", c.get("seed"), low=0)
-    check_integer("collect.sensors", c.get("sensors", N_SENSORS_FULL), low=1)
     try:
         Arena.load(str(c.get("arena")))
     except ArenaError as exc:

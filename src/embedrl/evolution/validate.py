@@ -11,16 +11,13 @@ from embedrl.config import UserError, check_integer
 
 def validate(cfg: DictConfig, embedding: str | None = None) -> None:
     """``embedding``: the chosen option; identity ignores ``dim`` (it keeps every sensor)."""
-    from embedrl.sim.sonar import N_SENSORS_FULL, divisors
+    from embedrl.sim.sonar import N_SENSORS_FULL, check_sensors
 
+    # collect.sensors is checked here, not in check_collect: sensors is checked against it
     full = OmegaConf.select(cfg, "collect.sensors", default=N_SENSORS_FULL)
     check_integer("collect.sensors", full, low=1)
     sensors = cfg.get("sensors")
-    if isinstance(sensors, bool) or not isinstance(sensors, int) or sensors < 1 \
-            or full % sensors:
-        of = "" if full == N_SENSORS_FULL else " = collect.sensors"
-        raise UserError(f"sensors = {sensors!r}: expected a divisor of {full}{of} "
-                        f"({', '.join(map(str, divisors(full)))})")
+    check_sensors(sensors, full, None if full == N_SENSORS_FULL else "collect.sensors")
     dim = cfg.get("dim")
     top = full if embedding == "identity" else sensors
     if isinstance(dim, bool) or not isinstance(dim, int) or not 1 <= dim <= top:

@@ -50,8 +50,9 @@ def main(argv: list[str]) -> None:
                     help="cut every run at the first generation reaching N evaluations")
     ap.add_argument("--against", metavar="LABEL",
                     help="test every other condition of LABEL's arena against it (a method "
-                         "or a label of summary.csv), or with 'base' each variant "
-                         "(Isomap.72.2+align) against its base (Isomap.72.2): against.csv, "
+                         "or a label of summary.csv), with 'base' each variant "
+                         "(Isomap.72.2+align) against its base (Isomap.72.2), with 'raw' "
+                         "each reduction against IBP over the same sonars: against.csv, "
                          "with the contrasts' tests")
     ap.add_argument("--expect", choices=("above", "below"), default="above",
                     help="the direction --against's verdicts test: the others above it "

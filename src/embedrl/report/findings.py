@@ -100,8 +100,16 @@ def paper_contrasts() -> list[Contrast]:
 def against(jobs: list[Job], label: str, expect: str = "above") -> list[Contrast]:
     """Each other condition of ``label``'s arena (or arenas) against it, expected ``expect``
     it (a tuned setting or a new embedding against a baseline); ``label`` ``base``: each
-    variant (``Isomap.72.2+align``) against its base (``Isomap.72.2``) in its arena."""
+    variant (``Isomap.72.2+align``) against its base (``Isomap.72.2``) in its arena;
+    ``raw``: each reduction (``Isomap.120.2+of360``) against the IBP over the same sonars'
+    raw readings (``IBP.120``) in its arena."""
     done = sorted((j for j in jobs if j.metrics), key=lambda j: (j.arena, j.label))
+    if label == "raw":
+        have = {(j.arena, j.label) for j in done}
+        return [Contrast(j.arena, "against the raw sonars", (j.label, (j.label,)),
+                         (raw, (raw,)), expect=expect)
+                for j in done if j.dim is not None
+                and (j.arena, raw := f"IBP.{j.sensors}") in have]
     if label == "base":
         have = {(j.arena, j.label) for j in done}
         return [Contrast(j.arena, "against its base", (j.label, (j.label,)),
