@@ -157,6 +157,14 @@ def test_every_condition_against_a_baseline(sweep, tmp_path):
         main([str(sweep), "--no-embeddings", "--out", str(tmp_path / "none"),
               "--against", "IBP.99"])
     assert not (tmp_path / "none").exists()              # refused before anything is written
+    # --against raw: each 24-sonar reduction beside the raw readings of its 24 sonars,
+    # IBP.72 beside none (a lead table needs two sonar counts: none)
+    make_job(sweep, "empty", "IBP.24", [[(4, 0.2, 0.2, 2), (8, 0.2, 0.2, 2)]], max_evals=8)
+    assert _report(str(sweep), "--evals", "8", "--out", str(out), "--against", "raw") == 0
+    rows = [(r["left"], r["right"], r["finding"])
+            for r in csv.DictReader(open(out / "against.csv"))]
+    assert rows == [(m, "IBP.24", "against the raw sonars") for m in ("Isomap.24.2", "pca.24.2")]
+    assert not (out / "lead.csv").exists()
 
 
 def test_each_reduction_against_the_raw_readings_of_its_sonars():
@@ -179,6 +187,41 @@ def test_each_reduction_against_the_raw_readings_of_its_sonars():
     (row,) = contrast_rows(jobs, [c])
     # both of Isomap's runs above all three of IBP's: P = 1, exact rank p 2 / C(5, 2)
     assert row["prob_improvement"] == 1.0 and row["p_rank"] == pytest.approx(0.2)
+
+
+def test_the_lead_over_the_raw_readings_against_the_sonars():
+    from embedrl.report.collect_runs import Job
+    from embedrl.report.lead import lead_rows
+
+    def job(method, family, sensors, dim, finals):
+        runs = {r: {"evaluations": np.array([4, 8]), "best": np.array([0.0, f]),
+                    "best_so_far": np.array([0.0, f]), "successes": np.array([0, 1])}
+                for r, f in enumerate(finals)}
+        return Job(Path("x"), "a", method, family, sensors, dim, 8, {}, runs)
+
+    jobs = [job("IBP.6", "IBP", 6, None, [0.4, 0.4, 0.4]),
+            job("Isomap.6.2+of360", "Isomap", 6, 2, [0.5, 0.5, 0.5]),
+            job("IBP.24", "IBP", 24, None, [0.2, 0.3, 0.4]),
+            job("Isomap.24.2+of360", "Isomap", 24, 2, [0.3, 0.5, 0.7]),
+            job("IBP.360", "IBP", 360, None, [0.1, 0.1, 0.1]),
+            job("Isomap.360.2", "Isomap", 360, 2, [0.5, 0.5, 0.5]),
+            job("Isomap.360.2+align", "Isomap", 360, 2, [0.5, 0.5, 0.5])]  # alone: no row
+    rows = {r["sensors"]: r for r in lead_rows(jobs)}
+    assert sorted(rows) == [6, 24, 360]
+    # no spread: the lead and its interval are the one value, 0.5 - 0.4
+    assert rows[6]["lead"] == pytest.approx(0.1) and "change" not in rows[6]
+    assert rows[6]["lead_low"] == pytest.approx(0.1) == rows[6]["lead_high"]
+    # 360 sonars: a lead of 0.4, 0.3 more than at 6, every resample on the same side of 0
+    top = rows[360]
+    assert top["lead"] == pytest.approx(0.4) and top["change_from"] == 6
+    assert top["change"] == pytest.approx(0.3) and top["p_change"] == 0.0
+    # 24 sonars: a lead of 0.5 - 0.3 = 0.2 inside its interval, which lies between the
+    # smallest and largest differences of resampled means (0.3 - 0.4 and 0.7 - 0.2)
+    mid = rows[24]
+    assert mid["lead"] == pytest.approx(0.2)
+    assert -0.1 <= mid["lead_low"] < 0.2 < mid["lead_high"] <= 0.5
+    assert mid["change_low"] < 0.1 < mid["change_high"] and mid["p_change"] > 0.05
+    assert mid["p_change_holm"] >= mid["p_change"]
 
 
 def test_two_folders_are_reported_together(sweep, tmp_path):

@@ -4,7 +4,7 @@
 # 120 and 360 sonars of a 360-sonar collection robot (one ray a degree), in two_obstacles,
 # 20 runs, 250 evaluations (9 jobs; IBP.360 evolves 1,805 genes):
 #   python -m embedrl +experiment=redundancy hydra/launcher=joblib
-#   python -m embedrl.report results/redundancy --no-embeddings --out docs/scale/experiment
+#   python -m embedrl.report results/redundancy --no-embeddings --against raw --out docs/scale
 runs: 20
 max_evals: 250
 sweep_name: redundancy

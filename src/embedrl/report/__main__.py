@@ -52,8 +52,9 @@ def main(argv: list[str]) -> None:
                     help="test every other condition of LABEL's arena against it (a method "
                          "or a label of summary.csv), with 'base' each variant "
                          "(Isomap.72.2+align) against its base (Isomap.72.2), with 'raw' "
-                         "each reduction against IBP over the same sonars: against.csv, "
-                         "with the contrasts' tests")
+                         "each reduction against IBP over the same sonars (and lead.csv: "
+                         "the lead against the sonars): against.csv, with the contrasts' "
+                         "tests")
     ap.add_argument("--expect", choices=("above", "below"), default="above",
                     help="the direction --against's verdicts test: the others above it "
                          "(default) or below it")
@@ -110,6 +111,14 @@ def main(argv: list[str]) -> None:
         (out / "against.csv").write_text(findings.to_csv(against))
         lines += [f"## Every condition against {args.against}", "",
                   findings.to_markdown(against)]
+    (out / "lead.csv").unlink(missing_ok=True)
+    if args.against == "raw":
+        from embedrl.report.lead import lead_rows
+        from embedrl.report.lead import to_csv as lead_csv
+        if lead := lead_rows(done):
+            (out / "lead.csv").write_text(lead_csv(lead))
+            lines += ["The lead over the raw readings against the sonars: `lead.csv` "
+                      "(`report/lead.py`).", ""]
 
     def wanted(arena: str, method: str) -> bool:     # the jobs --methods and --arenas keep
         return all(given is None or value in given.split(",")
