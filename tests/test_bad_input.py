@@ -23,7 +23,8 @@ from embedrl.sim.arena import Arena, ArenaError
 
 ARENAS = {name: yaml.safe_load((conf_dir() / "arena" / f"{name}.yaml").read_text())
           for name in ("empty", "one_obstacle", "two_obstacles", "collect")}
-N_ARENAS, N_OVERRIDES = scaled(300), scaled(150)
+# 120 overrides: about two rounds of the keys (57), each in process a Hydra compose of 0.4 s
+N_ARENAS, N_OVERRIDES = scaled(300), scaled(120)
 N_PROCESS_OVERRIDES, N_PROCESS_ARENAS = scaled(5), scaled(1)    # through the real command
 
 

@@ -94,7 +94,7 @@ def test_subsets_equal_every_kth_of_72(n):
 def test_sensor_subset_indices_and_errors():
     assert sensor_subset(24)[:3].tolist() == [0, 3, 6]
     assert sensor_subset(3).tolist() == [0, 24, 48]
-    with pytest.raises(ValueError, match="sensors = 5 must divide 72"):
+    with pytest.raises(ValueError, match="sensors = 5: expected a divisor of 72 "):
         sensor_subset(5)
 
 

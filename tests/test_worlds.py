@@ -3,9 +3,10 @@ genomes to held-out worlds (``evaluate/transfer.py``).
 
 The generator's path check is tested against hand-made corridors, and its worlds against an
 independent check written here (reference.py's distance, an 8-connected 5 cm lattice, a
-breadth-first search in plain Python: no raster or labelling shared with the package).
+best-first search in plain Python: no raster or labelling shared with the package).
 """
 
+import heapq
 import math
 import os
 import re
@@ -13,7 +14,6 @@ import signal
 import subprocess
 import sys
 import time
-from collections import deque
 
 import numpy as np
 import pytest
@@ -31,17 +31,19 @@ START = [[10.9, 2.0, math.pi]]
 
 
 def _independent_path(rects, start, goal_x, radius=reference.RADIUS, step=0.05):
-    """Whether the robot's disc can go from start to x <= goal_x: BFS over a lattice."""
+    """Whether the robot's disc can go from start to x <= goal_x: a search over a lattice,
+    the node of least x first (it heads for the goal line; where no path is, it has seen
+    every reachable node before it says so, as a breadth-first search would)."""
     def free(x, y):
         return all(reference.point_rect(x, y, r) > radius for r in rects)
 
     x0 = min(r[0] for r in rects)
     y0 = min(r[1] for r in rects)
     i0, j0 = round((start[0] - x0) / step), round((start[1] - y0) / step)
-    seen, todo = {(i0, j0)}, deque([(i0, j0)])
+    seen, todo = {(i0, j0)}, [(i0, j0)]
     cache = {}
     while todo:
-        i, j = todo.popleft()
+        i, j = heapq.heappop(todo)
         x, y = x0 + i * step, y0 + j * step
         if x <= goal_x:
             return True
@@ -55,7 +57,7 @@ def _independent_path(rects, start, goal_x, radius=reference.RADIUS, step=0.05):
                 # the edge's midpoint too: a diagonal must not cut a corner
                 if cache[n] and free(x + di * step / 2, y + dj * step / 2):
                     seen.add(n)
-                    todo.append(n)
+                    heapq.heappush(todo, n)
     return False
 
 
