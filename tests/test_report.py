@@ -334,3 +334,21 @@ def test_many_reductions_at_one_dimension_wrap_onto_rows(tmp_path):
     assert fig.get_size_inches()[0] == pytest.approx(3 * 5.2)
     one_row = arena_figure("two_obstacles", find_jobs(root))
     assert {ax.get_subplotspec().rowspan.start for ax in one_row.axes} == {0}
+
+
+def test_the_jobs_a_sweep_asked_for_are_named_with_their_collection(tmp_path):
+    from embedrl.report.collect_runs import expected_jobs
+    (tmp_path / "multirun.yaml").write_text(yaml.safe_dump({
+        "paper_grid": False, "sensors": 72, "dim": 2, "arena": {"name": "two_obstacles"},
+        "collect": {"sensors": 360, "seed": 0},
+        "hydra": {"overrides": {"task": []},
+                  "sweeper": {"params": {"embedding": "isomap,identity",
+                                         "sensors": "72,360"}}}}))
+    assert sorted(m for _, m in expected_jobs(tmp_path)) == [
+        "IBP.360", "IBP.72", "Isomap.360.2", "Isomap.72.2+of360"]
+    (tmp_path / "multirun.yaml").write_text(yaml.safe_dump({
+        "paper_grid": False, "sensors": 72, "dim": 2, "arena": {"name": "two_obstacles"},
+        "hydra": {"overrides": {"task": []},
+                  "sweeper": {"params": {"embedding": "isomap", "collect.seed": "1,2"}}}}))
+    assert sorted(m for _, m in expected_jobs(tmp_path)) == [
+        "Isomap.72.2+collect1", "Isomap.72.2+collect2"]

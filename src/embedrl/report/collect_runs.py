@@ -131,17 +131,21 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
             params[key] = value
     values = {k: str(params.get(k, cfg.get(k) if k in ("sensors", "dim") else None)).split(",")
               for k in ("arena", "embedding", "sensors", "dim")}
+    collect = cfg.get("collect") or {}       # a reduction's name says its collection
+    for key in ("seed", "sensors"):
+        values[f"collect.{key}"] = str(params.get(f"collect.{key}", collect.get(
+            key, 72 if key == "sensors" else 0))).split(",")
     if values["arena"] == ["None"]:
         values["arena"] = [cfg.get("arena", {}).get("name", "?")]
     if values["embedding"] == ["None"]:
         return None
     paper = bool(cfg.get("paper_grid"))
     out = []
-    for arena, emb, s, d in itertools.product(*values.values()):
+    for arena, emb, s, d, seed, full in itertools.product(*values.values()):
         s, d = int(s), int(d)
         if (paper and not in_paper_grid(emb, s, d)) or not is_condition(emb, s, d):
             continue
-        pair = (arena, method_name(emb, s, d))
+        pair = (arena, method_name(emb, s, d, collection=seed, collection_sensors=full))
         if pair not in out:
             out.append(pair)
     return out
