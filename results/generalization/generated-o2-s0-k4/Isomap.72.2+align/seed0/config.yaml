@@ -42,6 +42,8 @@ embedding:
   n_neighbors: 10
   eigen_solver: auto
   path_method: auto
+  method: exact
+  landmarks: 1000
   projection: line
   neighbors: exact
   clip_alpha: false
@@ -68,6 +70,7 @@ collect:
   hold_min: 0.5
   hold_max: 2.0
   seed: 0
+  sensors: 72
 engine:
   kind: auto
   cached: 64
@@ -87,7 +90,7 @@ logger:
 sensors: 72
 dim: 2
 runs: 20
-max_evals: 100
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
