@@ -39,8 +39,8 @@ hydra:
 
       == Main keys (key=value) ==
 
-      sensors    sonars the policy sees: a divisor of 72 (72, 24, 12, 6, 4, 3 in the
-      paper)
+      sensors    sonars the policy sees: a divisor of collect.sensors (72: 72, 24,
+      12, 6, 4, 3 in the paper)
 
       dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
 
@@ -128,11 +128,10 @@ hydra:
     hydra: []
     task:
     - +experiment=generalization
-    - max_evals=250
   job:
     name: embedrl
     chdir: false
-    override_dirname: +experiment=generalization,max_evals=250
+    override_dirname: +experiment=generalization
     id: ???
     num: ???
     config_name: config
@@ -239,6 +238,8 @@ embedding:
   n_neighbors: 10
   eigen_solver: auto
   path_method: auto
+  method: exact
+  landmarks: 1000
   projection: line
   neighbors: exact
   clip_alpha: false
@@ -265,6 +266,7 @@ collect:
   hold_min: 0.5
   hold_max: 2.0
   seed: 0
+  sensors: 72
 engine:
   kind: auto
   cached: 64
@@ -284,10 +286,10 @@ logger:
 sensors: 72
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
-method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma},${oc.select:collect.seed,0}}
+method: ${method:${hydra:runtime.choices.embedding},${sensors},${dim},${policy.kind},${oc.select:policy.k,0},${online.mode},${oc.select:faults.kind,none},${oc.select:faults.p,0},${oc.select:faults.k,null},${oc.select:faults.sigma,0},${oc.select:embedding.projection,line},${oc.select:es.kind,cma},${oc.select:collect.seed,0},${oc.select:collect.sensors,72}}
 paper_grid: false
 sweep_name: generalization
