@@ -25,6 +25,7 @@ from scipy import stats as scipy_stats
 
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job
+from embedrl.report.findings import against
 from embedrl.report.summary import finals_of
 
 COLUMNS = ["arena", "reduction", "sensors", "left", "right", "left_runs", "right_runs",
@@ -57,12 +58,11 @@ def lead_rows(jobs: list[Job], seed: int = 0) -> list[dict]:
     """The table's rows (see the module's docstring), by arena, reduction and sonars."""
     done = {(j.arena, j.label): j for j in jobs if j.metrics}
     groups: dict = {}
-    for (arena, label), job in done.items():
-        raw = done.get((arena, f"IBP.{job.sensors}"))
-        if job.dim is not None and raw is not None:
-            variant = re.sub(r"\+of\d+", "", label).partition("+")[2]   # +align: apart
-            key = (arena, f"{job.family}, {job.dim} dims", variant)
-            groups.setdefault(key, []).append((job.sensors, job, raw))
+    for c in against(jobs, "raw"):            # each reduction beside IBP over its sonars
+        job, raw = done[(c.arena, c.left[0])], done[(c.arena, c.right[0])]
+        variant = re.sub(r"\+of\d+", "", job.label).partition("+")[2]   # +align: apart
+        key = (c.arena, f"{job.family}, {job.dim} dims", variant)
+        groups.setdefault(key, []).append((job.sensors, job, raw))
     rows = []
     for (arena, reduction, _), members in sorted(groups.items()):
         if len(members) < 2:
