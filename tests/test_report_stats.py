@@ -43,6 +43,22 @@ def test_the_bootstrap_is_seeded_and_its_band_is_per_column():
     assert low[1] == pytest.approx(low[0] * 0.5, rel=0.05)
 
 
+def test_the_bootstrap_interval_of_a_gap_against_resampling_by_hand():
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        a, b = _bimodal(rng, int(rng.integers(5, 30))), _bimodal(rng, int(rng.integers(5, 30)))
+        low, high = stats.boot_gap_ci(a, b)
+        # independent: numpy's own resampling of each set, 20,000 times
+        draws = np.random.default_rng(9)
+        gaps = draws.choice(a, (20_000, a.size)).mean(1) - draws.choice(b, (20_000, b.size)).mean(1)
+        spread = a.max() - a.min() + b.max() - b.min()
+        assert low == pytest.approx(np.quantile(gaps, 0.025), abs=0.02 * spread + 1e-9)
+        assert high == pytest.approx(np.quantile(gaps, 0.975), abs=0.02 * spread + 1e-9)
+        assert a.min() - b.max() <= low <= high <= a.max() - b.min()
+    assert stats.boot_gap_ci(np.full(4, 0.5), np.full(3, 0.2)) == pytest.approx((0.3, 0.3))
+    assert stats.boot_gap_ci([0.1, 0.3], [0.0, 0.2]) == stats.boot_gap_ci([0.1, 0.3], [0.0, 0.2])
+
+
 def test_median_and_iqm_hand_worked():
     # 8 runs: a quarter (2) cut from each end, the IQM the mean of 2, 3, 4, 5
     assert stats.iqm(np.arange(8.0)) == pytest.approx(3.5)

@@ -188,6 +188,26 @@ def test_transfer_writes_a_row_per_run_and_world_and_resumes(tmp_path):
         transfer.evaluate_folder(tmp_path, {**options, "worlds.count": "0"})
 
 
+def test_transfer_pairs_each_rule_by_hand():
+    from embedrl.evaluate.transfer import pairs
+    keys = {("two_obstacles", m) for m in ("IBP.72", "IBP.24", "Isomap.72.2", "Isomap.24.2")} \
+        | {("gen", m) for m in ("IBP.72", "Isomap.72.2", "Isomap.72.2+align", "KernelPCA.6.2")}
+    got = {(a, b, rule) for a, b, rule in pairs(keys)}
+    assert got == {(("gen", "Isomap.72.2"), ("gen", "IBP.72"), "against the raw sonars"),
+                   (("gen", "Isomap.72.2+align"), ("gen", "Isomap.72.2"), "against its base"),
+                   (("two_obstacles", "Isomap.24.2"), ("two_obstacles", "IBP.24"),
+                    "against the raw sonars"),
+                   (("two_obstacles", "Isomap.72.2"), ("two_obstacles", "IBP.72"),
+                    "against the raw sonars")}
+    across = set(pairs(keys, "two_obstacles")) - set(pairs(keys))
+    rule = "against training in two_obstacles"
+    assert across == {(("gen", "IBP.72"), ("two_obstacles", "IBP.72"), rule),
+                      (("gen", "Isomap.72.2"), ("two_obstacles", "Isomap.72.2"), rule)}
+    with pytest.raises(UserError, match="against = 'one_obstacle': expected a trained arena "
+                       "of these runs, one of gen, two_obstacles"):
+        pairs(keys, "one_obstacle")
+
+
 DISTRIBUTION = ["arena=generated", "arena.seed=2", "arena.per_generation=2",
                 "embedding=identity", "sensors=6", "runs=2", "sim.max_steps=300",
                 "collect.pool=3000", "collect.n_d=400"]

@@ -12,7 +12,8 @@ With ``faults=none`` (one draw) it gives back each run's recorded best fitness.
 ``python -m embedrl.evaluate FOLDER worlds=generated worlds.count=100 worlds.seed=0``
 evaluates the best genomes instead in generated worlds that no training used, and writes
 ``transfer.csv`` and ``transfer.png`` (``evaluate/transfer.py``; ``worlds.obstacles``: the
-worlds' blocks, default 2).
+worlds' blocks, default 2; ``against=ARENA``: each method trained elsewhere also against
+itself trained in ARENA).
 
 Options (key=value; a comma list sweeps the level): ``faults=none|dead|stuck|noise|
 dropout``, ``faults.p`` (dead, stuck, dropout), ``faults.k`` (dead, stuck: exactly k
@@ -37,7 +38,7 @@ def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
     return parse_folder_options(argv, _KEYS, "python -m embedrl.evaluate FOLDER faults=KIND "
                                 "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]  or  "
                                 "python -m embedrl.evaluate FOLDER worlds=generated "
-                                "[worlds.count=100] [worlds.seed=0]")
+                                "[worlds.count=100] [worlds.seed=0] [against=ARENA]")
 
 
 def main(argv: list[str]) -> None:

@@ -13,9 +13,11 @@ streams draw below 2**30, these lie above).  Writes into FOLDER:
   run's mean fitness over the worlds with its percentile bootstrap 95 % interval (runs are
   the independent units), the median, the shares of episodes reaching the goal, bumping
   and timing out, and the runs' best fitness in the arena they were trained in;
-- ``transfer_contrasts.csv``: each reduction against IBP over the same sonars, in the same
-  trained arena (gap with Welch's interval, rank test with Holm over the file, probability
-  of improvement);
+- ``transfer_contrasts.csv``: each reduction against IBP over the same sonars and each
+  variant (``Isomap.72.2+align``) against its base, in the same trained arena, and with
+  ``against=ARENA`` each method trained elsewhere against itself trained in ARENA (the gap
+  of the means with its percentile bootstrap interval and Welch's, Mann-Whitney's rank test
+  with Holm over the file's rows, the probability of improvement);
 - ``transfer.png``: the means with their intervals, a panel per trained arena;
 - ``transfer.md``: the summary and the contrasts as markdown tables.
 """
@@ -36,10 +38,11 @@ RUN_COLUMNS = ["method", "arena", "run", "worlds_seed", "world", "obstacles", "f
                "bumps", "timeouts", "starts", "trained_fitness"]
 COLUMNS = ["arena", "method", "runs", "worlds", "obstacles", "mean", "boot_low", "boot_high",
            "median", "goal_share", "bump_share", "timeout_share", "trained_mean"]
-CONTRAST_COLUMNS = ["arena", "method", "against", "runs", "against_runs", "gap", "welch_low",
-                    "welch_high", "p_rank", "p_holm", "prob_improvement", "pi_low", "pi_high"]
+CONTRAST_COLUMNS = ["arena", "method", "against", "against_arena", "comparison", "runs",
+                    "against_runs", "gap", "boot_low", "boot_high", "welch_low", "welch_high",
+                    "p_rank", "p_holm", "prob_improvement", "pi_low", "pi_high"]
 P_FORMATS = {"p_rank": ".4g", "p_holm": ".4g"}
-KEYS = {"worlds", "worlds.count", "worlds.seed", "worlds.obstacles"}
+KEYS = {"worlds", "worlds.count", "worlds.seed", "worlds.obstacles", "against"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,7 +121,7 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                                                  r["run"], r["world"])), RUN_COLUMNS)
     these = [r for r in rows if _same_worlds(r, worlds)
              and (r["method"], r["arena"]) in {(j.method, j.arena) for j in jobs}]
-    return [path, *write_reports(these, folder)]
+    return [path, *write_reports(these, folder, against=options.get("against"))]
 
 
 def _same_worlds(row: dict, worlds: Worlds) -> bool:
@@ -184,24 +187,45 @@ def ibp_of(method: str) -> str | None:
     return f"IBP.{parts[1]}"
 
 
-def contrast_rows(rows: list[dict]) -> list[dict]:
+def pairs(keys: set[tuple[str, str]], against: str | None = None
+          ) -> list[tuple[tuple[str, str], tuple[str, str], str]]:
+    """(trained arena, method) pairs to compare, each with its rule: a reduction against
+    IBP over the same sonars and a variant against its base, in its arena; with ``against``
+    an arena, each method trained in another arena against itself trained there."""
+    if against is not None and against not in {a for a, _ in keys}:
+        raise UserError(f"against = {against!r}: expected a trained arena of these runs, "
+                        f"one of {', '.join(sorted({a for a, _ in keys}))}")
+    out = []
+    for arena, method in sorted(keys):
+        for other, rule in ((ibp_of(method), "against the raw sonars"),
+                            (method.split("+", 1)[0] if "+" in method else None,
+                             "against its base")):
+            if other is not None and (arena, other) in keys:
+                out.append(((arena, method), (arena, other), rule))
+    if against is not None:
+        out += [((arena, method), (against, method), f"against training in {against}")
+                for arena, method in sorted(keys)
+                if arena != against and (against, method) in keys]
+    return out
+
+
+def contrast_rows(rows: list[dict], against: str | None = None) -> list[dict]:
     from embedrl.report import stats
     table = per_run(rows)
     out = []
-    for (arena, method), g in sorted(table.items()):
-        base = ibp_of(method)
-        if base is None or (arena, base) not in table:
-            continue
-        ref = table[(arena, base)]["fitness"]
-        out.append({"arena": arena, "method": method, "against": base,
-                    "runs": len(g["fitness"]), "against_runs": len(ref),
-                    **stats.two_sets(g["fitness"], ref)})
+    for (arena, method), (ref_arena, ref_method), rule in pairs(set(table), against):
+        mine, ref = table[(arena, method)]["fitness"], table[(ref_arena, ref_method)]["fitness"]
+        low, high = stats.boot_gap_ci(mine, ref)
+        out.append({"arena": arena, "method": method, "against": ref_method,
+                    "against_arena": ref_arena, "comparison": rule,
+                    "runs": len(mine), "against_runs": len(ref), "boot_low": low,
+                    "boot_high": high, **stats.two_sets(mine, ref)})
     for row, p in zip(out, stats.holm([r["p_rank"] for r in out]), strict=True):
         row["p_holm"] = p
     return out
 
 
-def write_reports(rows: list[dict], folder: Path) -> list[Path]:
+def write_reports(rows: list[dict], folder: Path, against: str | None = None) -> list[Path]:
     from embedrl.report import tables
     from embedrl.report.draw import save
     if not rows:
@@ -209,7 +233,7 @@ def write_reports(rows: list[dict], folder: Path) -> list[Path]:
     written = [folder / "transfer.csv", folder / "transfer.png", folder / "transfer.md"]
     written[0].write_text(tables.write_csv(summary_rows(rows), COLUMNS, P_FORMATS))
     save(transfer_figure(rows), written[1])
-    contrasts = contrast_rows(rows)
+    contrasts = contrast_rows(rows, against)
     written[2].write_text(transfer_markdown(rows, contrasts))
     if contrasts:
         written.append(folder / "transfer_contrasts.csv")
@@ -231,10 +255,11 @@ def transfer_markdown(rows: list[dict], contrasts: list[dict]) -> str:
           tables.num(r["trained_mean"])] for r in summary])
     if contrasts:
         text += "\n" + tables.markdown(
-            ["trained in", "method", "against", "difference (Welch 95%)",
+            ["trained in", "method", "against", "difference (bootstrap 95%)",
              "P(method > against) (95%)", "rank p (Holm)"],
-            [[r["arena"], r["method"], r["against"],
-              tables.interval(r["gap"], r["welch_low"], r["welch_high"], "+.3f"),
+            [[r["arena"], r["method"], r["against"] + (
+                f" trained in {r['against_arena']}" if r["against_arena"] != r["arena"] else ""),
+              tables.interval(r["gap"], r["boot_low"], r["boot_high"], "+.3f"),
               tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
               tables.pvalue(r["p_holm"])] for r in contrasts])
     return text

@@ -85,6 +85,18 @@ def boot_mean_ci(values, seed: int | None = None, level: float = LEVEL) -> tuple
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
+def boot_gap_ci(a, b, seed: int | None = None, level: float = LEVEL) -> tuple[float, float]:
+    """Percentile bootstrap interval of mean(``a``) - mean(``b``) (each [runs], resampled on
+    its own: the runs of two conditions are independent)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if min(a.size, b.size) < 2 or np.ptp(a) == np.ptp(b) == 0:   # every resample the same
+        return float(a.mean() - b.mean()), float(a.mean() - b.mean())
+    res = stats.bootstrap((a, b), lambda x, y, axis=-1: x.mean(axis) - y.mean(axis),
+                          n_resamples=RESAMPLES, confidence_level=level, method="percentile",
+                          random_state=_rng(seed))
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
 def boot_band(ys, seed: int | None = None, level: float = LEVEL) -> tuple[np.ndarray, np.ndarray]:
     """[n] low and high: the percentile bootstrap interval of the mean over runs of each
     column of ``ys`` [runs, n] (the curves' bands), resampling whole runs."""
