@@ -48,6 +48,8 @@ embedding:
   n_neighbors: 10
   eigen_solver: auto
   path_method: auto
+  method: exact
+  landmarks: 1000
   projection: line
   neighbors: exact
   clip_alpha: false
@@ -74,6 +76,7 @@ collect:
   hold_min: 0.5
   hold_max: 2.0
   seed: 0
+  sensors: 72
 engine:
   kind: auto
   cached: 64
@@ -93,7 +96,7 @@ logger:
 sensors: 24
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best

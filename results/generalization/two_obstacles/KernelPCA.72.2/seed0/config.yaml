@@ -50,6 +50,8 @@ embedding:
   degree: 3
   eigen_solver: auto
   random_state: 0
+  method: exact
+  landmarks: 1000
   projection: line
   neighbors: exact
   clip_alpha: false
@@ -76,6 +78,7 @@ collect:
   hold_min: 0.5
   hold_max: 2.0
   seed: 0
+  sensors: 72
 engine:
   kind: auto
   cached: 64
@@ -95,7 +98,7 @@ logger:
 sensors: 72
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
