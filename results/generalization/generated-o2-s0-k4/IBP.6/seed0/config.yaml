@@ -62,6 +62,7 @@ collect:
   hold_min: 0.5
   hold_max: 2.0
   seed: 0
+  sensors: 72
 engine:
   kind: auto
   cached: 64
@@ -81,7 +82,7 @@ logger:
 sensors: 6
 dim: 2
 runs: 20
-max_evals: 250
+max_evals: 500
 seed: 0
 device: cpu
 objective: mean_best
