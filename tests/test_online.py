@@ -43,6 +43,22 @@ def test_refits_repeat_and_resume(tmp_path, mode):
     assert compose(over).method == f"Isomap.12.2+{mode}"
 
 
+def test_a_finished_online_run_without_its_checkpoint_is_finished_not_failed(tmp_path):
+    from embedrl.config import UserError
+    over = ["online=align", *ONLINE]
+    first = evolve(compose(over), tmp_path / "a", show_progress=False)
+    before = (tmp_path / "a" / "best_genomes.csv").read_bytes()
+    (tmp_path / "a" / "checkpoint.pkl").unlink()            # a committed round keeps none
+    again = evolve(compose(over), tmp_path / "a", show_progress=False)
+    assert again.generations_run == 0 and again.evaluations == first.evaluations
+    assert list(again.best_so_far) == list(first.best_so_far)
+    assert (tmp_path / "a" / "best_genomes.csv").read_bytes() == before
+    # to go on it would need the refitted embeddings: a one-line error, not a wrong run
+    longer = [o if not o.startswith("max_evals") else "max_evals=16" for o in over]
+    with pytest.raises(UserError, match="no checkpoint.pkl.*cannot be continued"):
+        evolve(compose(longer), tmp_path / "a", show_progress=False)
+
+
 def test_online_experiment_composes():
     cfg = compose(["+experiment=online"], keep_hydra=True)
     params = cfg.hydra.sweeper.params

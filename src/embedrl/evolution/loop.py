@@ -201,11 +201,13 @@ def replay(optimizer: Optimizer, state: RunState, recorded: np.ndarray, cfg: Dic
     ask each generation's genomes, tell the recorded fitness (no simulation; every optimizer
     here asks a deterministic function of its seed and what it was told).  metrics.csv is cut to the
     replayed generations, so the run continues exactly where the record ends."""
-    if online_mode(cfg) != "off":
-        raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={cfg.online.mode}"
-                        " refits its embeddings from its robots' paths and cannot be replayed "
-                        "from fitness.npy")
     popsize = optimizer.popsize(len(state.best_genome[0]))
+    # A finished online run (a committed round keeps no checkpoint) needs no embedding to
+    # go on with: its record alone gives its best genomes back.
+    if online_mode(cfg) != "off" and len(recorded) * popsize < cfg.max_evals:
+        raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={cfg.online.mode}"
+                        " refits its embeddings from its robots' paths and cannot be continued "
+                        "from fitness.npy")
     if recorded.shape[1:] != (cfg.runs, popsize):
         raise UserError(f"{folder.fitness} records {recorded.shape[1]} runs of population "
                         f"{recorded.shape[2]}, but the config asks for {cfg.runs} of {popsize}")

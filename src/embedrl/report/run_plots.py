@@ -57,6 +57,9 @@ def write_run_pictures(cfg, result) -> None:
     title = f"{cfg.method} in '{cfg.arena.name}'"
     save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
 
+    from embedrl.evolution.online import online_mode
+    if online_mode(cfg) != "off" and not result.run_embeddings:
+        return      # its refitted embeddings are lost with its checkpoint: no true picture
     device = torch.device(cfg.device)
     condition = result.condition
     best_run = int(np.argmax(result.best_so_far))
