@@ -316,6 +316,18 @@ def test_allocation_and_online_variants_get_their_own_lines(tmp_path):
     assert [ax.get_title() for ax in fig.axes] == ["Isomap, 2 dims"]
 
 
+def test_curves_on_four_worlds_a_generation_stay_inside_their_panels():
+    # fitness summed over 4 worlds runs to about 2, four times one arena's ceiling
+    from embedrl.report.curves import arena_figure
+    root = Path(__file__).resolve().parents[1] / "results" / "generalization"
+    for arena, worlds in (("generated-o2-s0-k4", 4), ("two_obstacles", 1)):
+        jobs = [j for j in find_jobs(root) if j.arena == arena]
+        highest = max(c["best_so_far"].max() for j in jobs for c in j.metrics.values())
+        assert 0.4 * worlds < highest
+        for ax in arena_figure(arena, jobs).axes:
+            assert highest < ax.get_ylim()[1] < 0.6 * worlds
+
+
 def test_many_reductions_at_one_dimension_wrap_onto_rows(tmp_path):
     # the embeddings comparison: seven families at 2 dims, four panels a row at most
     from embedrl.report.curves import arena_figure

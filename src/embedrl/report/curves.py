@@ -12,6 +12,7 @@ import numpy as np
 
 from embedrl.report.collect_runs import Job
 from embedrl.report.stats import boot_band
+from embedrl.report.summary import episodes_of
 
 FAMILY_ORDER = {"Isomap": 0, "KernelPCA": 1}
 UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (Alloc)",
@@ -50,6 +51,9 @@ def arena_figure(arena: str, jobs: list[Job], max_columns: int | None = None):
     grid = fig.add_gridspec(nrows, ncols)
     panels = {(fam, None): fig.add_subplot(grid[r, :]) for r, fam in enumerate(unreduced)}
     lowest = min((c["best_so_far"].min() for j in jobs for c in j.metrics.values()), default=0)
+    # a goal is worth about 0.1 an episode: 0.55 holds five starts, k worlds a generation
+    # (arena.per_generation) sum k times as many
+    top = 0.11 * max((episodes_of(j) for j in jobs), default=5)
     for c, fam in enumerate(reduced):
         for r, d in enumerate(dims):
             panels[(fam, d)] = fig.add_subplot(
@@ -74,8 +78,8 @@ def arena_figure(arena: str, jobs: list[Job], max_columns: int | None = None):
         ax.set_xlabel("fitness evaluations", fontsize=8)
         ax.set_ylabel("fitness", fontsize=8)
         ax.tick_params(labelsize=7)
-        ax.set_ylim(min(-0.05, lowest - 0.02), 0.55)
-        for k in range(1, 6):
+        ax.set_ylim(min(-0.05, lowest - 0.02), top)
+        for k in range(1, round(top / 0.11) + 1):
             ax.axhline(0.1 * k, color="0.9", linewidth=0.5, zorder=0)
         if members:
             ax.legend(fontsize=7, loc="lower right", ncol=2)
