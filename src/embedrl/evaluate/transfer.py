@@ -2,9 +2,11 @@
 
 ``python -m embedrl.evaluate FOLDER worlds=generated worlds.count=100 worlds.seed=0``
 evaluates each finished run's best genome below FOLDER, on the loop and engine it evolved
-on, in ``worlds.count`` generated worlds (``sim/generate.py``; ``worlds.obstacles`` blocks,
-default the YAML's 2) whose seeds no training draws (``generate.held_out_seeds``: training
-streams draw below 2**30, these lie above).  Writes into FOLDER:
+on (a run that refitted its embedding online, with the embedding it left: its
+checkpoint's), in ``worlds.count`` generated worlds (``sim/generate.py``;
+``worlds.obstacles`` blocks, default the YAML's 2) whose seeds no training draws
+(``generate.held_out_seeds``: training streams draw below 2**30, these lie above).
+Writes into FOLDER:
 
 - ``transfer_runs.csv``: a row per run and world (fitness summed over the starts, goals,
   bumps and time-outs of the starts), written after each job: a stopped call loses at most
@@ -76,22 +78,31 @@ class Worlds:
 
 def evaluate_job(job, worlds: Worlds, arenas) -> list[dict]:
     """Rows of one job: each run's best genome in each world."""
-    from embedrl.evolution.rebuild import best_genomes, condition_of
-    condition = condition_of(job.path)
+    from embedrl.evolution.rebuild import best_genomes, condition_of, run_embeddings
+    condition = condition_of(job.path, refitted=True)
+    embeddings = run_embeddings(job.path)       # online runs: each run its own
     trained, genomes = best_genomes(job.path)
     batch = torch.as_tensor(genomes, dtype=torch.float32, device=condition.arena.device)
     rows = []
     for w, arena in enumerate(arenas):
-        ev = dataclasses.replace(condition, arena=arena.to(condition.arena.device)) \
-            .evaluate(batch)
+        here = dataclasses.replace(condition, arena=arena.to(condition.arena.device))
+        if embeddings is None:
+            ev = here.evaluate(batch)
+            fitness, reached = ev.fitness, ev.reached.cpu().numpy()
+            bumped = ev.episodes.bumped.cpu().numpy()
+        else:
+            each = [here.with_embedding(emb).evaluate(batch[r:r + 1])
+                    for r, emb in enumerate(embeddings)]
+            fitness = torch.cat([e.fitness for e in each])
+            reached = np.concatenate([e.reached.cpu().numpy() for e in each])
+            bumped = np.concatenate([e.episodes.bumped.cpu().numpy() for e in each])
         S = arena.starts.shape[0]
-        reached = ev.reached.cpu().numpy()
-        bumped = ev.episodes.bumped.cpu().numpy().reshape(-1, S)
+        bumped = bumped.reshape(-1, S)
         for r in range(genomes.shape[0]):
             goals, bumps = int(reached[r].sum()), int(bumped[r].sum())
             rows.append({"method": job.method, "arena": job.arena, "run": r,
                          "worlds_seed": worlds.seed, "world": w, "obstacles": worlds.obstacles,
-                         "fitness": float(ev.fitness[r]), "goals": goals, "bumps": bumps,
+                         "fitness": float(fitness[r]), "goals": goals, "bumps": bumps,
                          "timeouts": S - goals - bumps, "starts": S,
                          "trained_fitness": float(trained[r])})
     return rows

@@ -15,14 +15,34 @@ from embedrl.config import UserError
 from embedrl.evolution.condition import Condition
 
 
-def condition_of(folder: Path) -> Condition:
-    """The condition of the run folder ``folder`` (a UserError if it cannot be rebuilt)."""
+def condition_of(folder: Path, refitted: bool = False) -> Condition:
+    """The condition of the run folder ``folder`` (a UserError if it cannot be rebuilt).
+    ``refitted``: the caller gives each run of an online run its own embedding
+    (``run_embeddings``); otherwise such a run is refused."""
     from embedrl.evolution.legacy import read_config
     config = read_config(Path(folder) / "config.yaml")
-    if config.online.mode != "off":
+    if config.online.mode != "off" and not refitted:
         raise UserError(f"{folder}: its runs refitted their embeddings online, and only its "
                         "checkpoint holds them; evaluate runs with online=off")
     return Condition.from_config(config, device="cpu", source=str(folder))
+
+
+def run_embeddings(folder: Path) -> list | None:
+    """Each run's embedding as the run left it (the last refit's, which its last
+    generations used), where its runs refitted them online: read from ``checkpoint.pkl``
+    without touching the folder.  None where every run used the condition's own."""
+    from embedrl.cache import loads
+    from embedrl.evolution.legacy import CheckpointUnpickler, read_config
+    from embedrl.evolution.online import online_mode
+    folder = Path(folder)
+    if online_mode(read_config(folder / "config.yaml")) == "off":
+        return None
+    path = folder / "checkpoint.pkl"
+    if not path.is_file():
+        raise UserError(f"{folder}: its runs refitted their embeddings online and only "
+                        "checkpoint.pkl holds them (a committed round keeps none): run the job "
+                        "again (it repeats bit for bit) to write it")
+    return loads(path.read_bytes(), CheckpointUnpickler).get("embeddings") or None
 
 
 def best_genomes(folder: Path) -> tuple[np.ndarray, np.ndarray]:
