@@ -328,6 +328,33 @@ def test_curves_on_four_worlds_a_generation_stay_inside_their_panels():
             assert highest < ax.get_ylim()[1] < 0.6 * worlds
 
 
+def test_a_best_policy_on_four_worlds_a_generation_is_drawn_where_it_earned_its_fitness(
+        monkeypatch, tmp_path):
+    import torch
+
+    from embedrl.evolution.rebuild import best_genomes, condition_of
+    from embedrl.report import draw, run_plots
+    from embedrl.report.__main__ import _draw_best_policy
+    drawn = {}
+    monkeypatch.setattr(run_plots, "best_policy_figure",
+                        lambda ev, arena, *a: drawn.update(arena=arena, title=a[-2]))
+    monkeypatch.setattr(draw, "save", lambda fig, path: None)
+    root = Path(__file__).resolve().parents[1] / "results" / "generalization"
+    job = next(j for j in find_jobs(root)
+               if (j.arena, j.method) == ("generated-o2-s0-k4", "IBP.6"))
+    assert _draw_best_policy(job, tmp_path / "x.png")
+    generation = int(drawn["title"].split()[-1])
+    condition = condition_of(job.path)
+    fitness, genomes = best_genomes(job.path)
+    run = int(np.argmax(fitness))
+    worlds = condition.arenas(generation)
+    assert torch.equal(drawn["arena"].rects, worlds[0].rects)
+    # that generation's four worlds give the genome its recorded fitness back
+    genome = torch.as_tensor(genomes[run:run + 1], dtype=torch.float32)
+    total = sum(float(condition.with_arena(w).evaluate(genome).fitness[0]) for w in worlds)
+    assert total == pytest.approx(fitness[run], abs=1e-5)
+
+
 def test_many_reductions_at_one_dimension_wrap_onto_rows(tmp_path):
     # the embeddings comparison: seven families at 2 dims, four panels a row at most
     from embedrl.report.curves import arena_figure

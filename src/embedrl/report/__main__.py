@@ -215,9 +215,18 @@ def _draw_best_policy(job, path: Path) -> bool:
     fitness, genomes = best_genomes(job.path)
     run = int(np.argmax(fitness))
     genome = torch.as_tensor(genomes[run:run + 1], dtype=torch.float32)
+    title = f"{job.method} in '{job.arena}'"
+    worlds = condition.arenas(1)
+    if len(worlds) > 1 or worlds[0] is not condition.arena:
+        # trained on worlds drawn each generation: the best genome earned its fitness in
+        # the worlds of the generation that found it; draw it in the first of them
+        cols = job.metrics[run]
+        found = int(cols["generation"][np.argmax(cols["best_so_far"] >= fitness[run] - 1e-9)])
+        condition = condition.with_arena(condition.arenas(found)[0])
+        title = f"{job.method} in world 1 of {len(worlds)} of generation {found}"
     ev = condition.evaluate(genome, record=True)
     save(best_policy_figure(ev, condition.arena, condition.physics, condition.policy, genome,
-                            f"{job.method} in '{job.arena}'", run), path)
+                            title, run), path)
     return True
 
 
