@@ -182,7 +182,7 @@ def main(argv: list[str]) -> None:
     (args.out / "collections_ranking.csv").write_text(
         tables.write_csv(ranking, RANKING_COLUMNS, {"p_friedman": ".4g"}))
     (args.out / "collections_means.csv").write_text(
-        tables.write_csv(means(found), MEANS_COLUMNS))
+        tables.write_csv(means(found), MEANS_COLUMNS, {"p_kruskal": ".4g", "p_holm": ".4g"}))
     print(f"wrote collections.csv, collections_ranking.csv, collections_means.csv "
           f"in {args.out}")
 

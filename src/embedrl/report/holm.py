@@ -1,0 +1,81 @@
+"""Holm's correction over a page's comparisons: every raw p-value of the CSVs a page quotes,
+adjusted together as one family (each report adjusts only its own file's).
+
+    python -m embedrl.report.holm docs/generalization/transfer_contrasts.csv \\
+        docs/generalization/collections_means.csv:p_kruskal --out docs/generalization/holm.csv
+
+Each argument is ``FILE`` or ``FILE:COLUMN``, the column of raw p-values (default
+``p_rank``, the rank tests of the contrasts); an empty cell is no test.  Writes ``--out``:
+a row per test (file, its row, the row's text cells as its label, the column, the raw
+p-value, the file's own Holm p-value where it has a ``p_holm`` column, and the page's).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+from embedrl.config import UserError, run_cli
+
+COLUMNS = ["file", "row", "label", "column", "p", "p_holm_file", "p_holm_page"]
+
+
+def _number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def tests_of(path: Path, column: str) -> list[dict]:
+    """The tests of one CSV: a row each with a value in ``column``."""
+    if not path.is_file():
+        raise UserError(f"{path}: no such file (give FILE or FILE:COLUMN of a CSV)")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if rows and column not in rows[0]:
+        raise UserError(f"{path}: no column {column!r}; its columns are "
+                        f"{', '.join(rows[0])}")
+    out = []
+    for i, r in enumerate(rows, start=1):
+        if r[column] in ("", None):
+            continue
+        label = " | ".join(v for k, v in r.items() if v and not _number(v) and k != column)
+        out.append({"file": path.as_posix(), "row": i, "label": label, "column": column,
+                    "p": float(r[column]),
+                    "p_holm_file": float(r["p_holm"]) if r.get("p_holm") else None})
+    return out
+
+
+def page_rows(arguments: list[str]) -> list[dict]:
+    """Every test the arguments name, with Holm's adjustment over all of them."""
+    from embedrl.report import stats
+    rows = []
+    for arg in arguments:
+        name, _, column = arg.partition(":")
+        rows += tests_of(Path(name), column or "p_rank")
+    if not rows:
+        raise UserError("no p-value in " + ", ".join(arguments))
+    for row, p in zip(rows, stats.holm([r["p"] for r in rows]), strict=True):
+        row["p_holm_page"] = p
+    return rows
+
+
+def main(argv: list[str]) -> None:
+    from embedrl.report import tables
+    parser = argparse.ArgumentParser(prog="python -m embedrl.report.holm",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("files", nargs="+", help="FILE or FILE:COLUMN of raw p-values")
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    rows = page_rows(args.files)
+    args.out.write_text(tables.write_csv(rows, COLUMNS, {c: ".4g" for c in COLUMNS[4:]}))
+    print(f"wrote {args.out}: {len(rows)} tests, "
+          f"{sum(r['p_holm_page'] < 0.05 for r in rows)} below 0.05 after Holm over all")
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))
