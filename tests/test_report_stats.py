@@ -319,3 +319,49 @@ def test_holm_over_a_page_hand_worked(tmp_path):
     assert [r["p_holm_file"] for r in rows] == [0.02, 0.04, None]
     with pytest.raises(UserError, match="no column 'p_rank'; its columns are method, p_kruskal"):
         page_rows([str(tmp_path / "b.csv")])
+
+
+TRANSFER = [("results/paper", "docs/generalization/transfer.csv",
+             "docs/generalization/transfer_contrasts.csv", 56),
+            ("results/generalization", "docs/generalization/experiment_transfer.csv",
+             "docs/generalization/experiment_contrasts.csv", 13)]
+
+
+@pytest.mark.parametrize(("runs_dir", "summary", "contrasts", "conditions"), TRANSFER)
+def test_the_transfer_tables_recomputed_from_their_runs(runs_dir, summary, contrasts,
+                                                        conditions):
+    # from the committed rows of each run in each held-out world, with the csv module,
+    # numpy and scipy alone
+    from scipy.stats import mannwhitneyu
+    per_run: dict = {}
+    outcomes: dict = {}
+    for r in _csv(ROOT / runs_dir / "transfer_runs.csv"):
+        key = (r["arena"], r["method"])
+        per_run.setdefault(key, {}).setdefault(int(r["run"]), []).append(float(r["fitness"]))
+        got = outcomes.setdefault(key, [0, 0])
+        got[0] += int(r["goals"])
+        got[1] += int(r["starts"])
+    means = {k: np.array([np.mean(v[run]) for run in sorted(v)]) for k, v in per_run.items()}
+    table = _csv(ROOT / summary)
+    assert len(table) == conditions == len(means)
+    for row in table:
+        runs = means[(row["arena"], row["method"])]
+        assert int(row["runs"]) == runs.size == 20 and int(row["worlds"]) == 100
+        assert float(row["mean"]) == pytest.approx(runs.mean(), abs=6e-5)
+        assert round(runs.min(), 4) <= float(row["boot_low"]) <= float(row["mean"]) \
+            <= float(row["boot_high"]) <= round(runs.max(), 4)
+        goals, starts = outcomes[(row["arena"], row["method"])]
+        assert float(row["goal_share"]) == pytest.approx(goals / starts, abs=6e-5)
+    ps = []
+    for row in _csv(ROOT / contrasts):
+        a = means[(row["arena"], row["method"])]
+        b = means[(row["against_arena"], row["against"])]
+        assert float(row["gap"]) == pytest.approx(a.mean() - b.mean(), abs=6e-5)
+        assert float(row["boot_low"]) <= float(row["gap"]) <= float(row["boot_high"])
+        p = mannwhitneyu(a, b, alternative="two-sided").pvalue
+        assert float(row["p_rank"]) == pytest.approx(p, rel=2e-3), row
+        ps.append((float(row["p_rank"]), float(row["p_holm"])))
+    m, running, order = len(ps), 0.0, sorted(range(len(ps)), key=lambda i: ps[i][0])
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * ps[i][0]))
+        assert ps[i][1] == pytest.approx(running, rel=2e-3)

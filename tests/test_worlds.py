@@ -247,6 +247,20 @@ DISTRIBUTION = ["arena=generated", "arena.seed=2", "arena.per_generation=2",
                 "collect.pool=3000", "collect.n_d=400"]
 
 
+def test_transfer_counts_the_worlds_a_trained_fitness_sums(tmp_path):
+    from embedrl.evaluate import transfer
+    from embedrl.evolution.loop import evolve
+    evolve(compose(DISTRIBUTION + ["max_evals=14"]), tmp_path / "generated-o2-s2-k2" / "IBP.6",
+           show_progress=False)
+    transfer.evaluate_folder(tmp_path, {"worlds": "generated", "worlds.count": "1"})
+    summary = np.genfromtxt(tmp_path / "transfer.csv", delimiter=",", names=True,
+                            dtype=None, encoding=None)
+    assert int(summary["trained_worlds"]) == 2      # the held-out mean is of one world
+    # the markdown's trained-in fitness is a world's share of the sum over 2
+    cell = (tmp_path / "transfer.md").read_text().splitlines()[2].split("|")[-2]
+    assert float(cell) == pytest.approx(float(summary["trained_mean"]) / 2, abs=1e-3)
+
+
 def test_a_distribution_of_worlds_sums_each_genome_over_the_generations_worlds(tmp_path):
     from embedrl.evolution.loop import evolve, first_population
     from embedrl.sim.generate import training_seeds

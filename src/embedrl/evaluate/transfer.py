@@ -14,7 +14,8 @@ Writes into FOLDER:
 - ``transfer.csv``: per trained arena and method, the runs, worlds, the mean over runs of a
   run's mean fitness over the worlds with its percentile bootstrap 95 % interval (runs are
   the independent units), the median, the shares of episodes reaching the goal, bumping
-  and timing out, and the runs' best fitness in the arena they were trained in;
+  and timing out, the runs' best fitness in the arena they were trained in and the worlds
+  it sums (``arena.per_generation``, else 1);
 - ``transfer_contrasts.csv``: each reduction against IBP over the same sonars and each
   variant (``Isomap.72.2+align``) against its base, in the same trained arena, and with
   ``against=ARENA`` each method trained elsewhere against itself trained in ARENA (the gap
@@ -39,7 +40,8 @@ from embedrl.config import UserError, integer_option
 RUN_COLUMNS = ["method", "arena", "run", "worlds_seed", "world", "obstacles", "fitness", "goals",
                "bumps", "timeouts", "starts", "trained_fitness"]
 COLUMNS = ["arena", "method", "runs", "worlds", "obstacles", "mean", "boot_low", "boot_high",
-           "median", "goal_share", "bump_share", "timeout_share", "trained_mean"]
+           "median", "goal_share", "bump_share", "timeout_share", "trained_mean",
+           "trained_worlds"]
 CONTRAST_COLUMNS = ["arena", "method", "against", "against_arena", "comparison", "runs",
                     "against_runs", "gap", "boot_low", "boot_high", "welch_low", "welch_high",
                     "p_rank", "p_holm", "prob_improvement", "pi_low", "pi_high"]
@@ -132,7 +134,10 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                                                  r["run"], r["world"])), RUN_COLUMNS)
     these = [r for r in rows if _same_worlds(r, worlds)
              and (r["method"], r["arena"]) in {(j.method, j.arena) for j in jobs}]
-    return [path, *write_reports(these, folder, against=options.get("against"))]
+    trained_worlds = {j.arena: max(1, int((j.config.get("arena") or {}).get("per_generation")
+                                          or 0)) for j in jobs}
+    return [path, *write_reports(these, folder, against=options.get("against"),
+                                 trained_worlds=trained_worlds)]
 
 
 def _same_worlds(row: dict, worlds: Worlds) -> bool:
@@ -175,7 +180,9 @@ def per_run(rows: list[dict]) -> dict[tuple[str, str], dict]:
     return out
 
 
-def summary_rows(rows: list[dict]) -> list[dict]:
+def summary_rows(rows: list[dict], trained_worlds: dict[str, int] | None = None) -> list[dict]:
+    """Per trained arena and method (``trained_worlds``: the worlds a generation a trained
+    arena's fitness sums, default 1)."""
     from embedrl.report import stats
     out = []
     for (arena, method), g in sorted(per_run(rows).items()):
@@ -186,7 +193,8 @@ def summary_rows(rows: list[dict]) -> list[dict]:
                     "median": float(np.median(g["fitness"])),
                     "goal_share": g["goals"] / g["starts"], "bump_share": g["bumps"] / g["starts"],
                     "timeout_share": g["timeouts"] / g["starts"],
-                    "trained_mean": float(g["trained"].mean())})
+                    "trained_mean": float(g["trained"].mean()),
+                    "trained_worlds": (trained_worlds or {}).get(arena, 1)})
     return out
 
 
@@ -236,34 +244,36 @@ def contrast_rows(rows: list[dict], against: str | None = None) -> list[dict]:
     return out
 
 
-def write_reports(rows: list[dict], folder: Path, against: str | None = None) -> list[Path]:
+def write_reports(rows: list[dict], folder: Path, against: str | None = None,
+                  trained_worlds: dict[str, int] | None = None) -> list[Path]:
     from embedrl.report import tables
     from embedrl.report.draw import save
     if not rows:
         raise UserError("no transfer row to report")
     written = [folder / "transfer.csv", folder / "transfer.png", folder / "transfer.md"]
-    written[0].write_text(tables.write_csv(summary_rows(rows), COLUMNS, P_FORMATS))
-    save(transfer_figure(rows), written[1])
+    summary = summary_rows(rows, trained_worlds)
+    written[0].write_text(tables.write_csv(summary, COLUMNS, P_FORMATS))
+    save(transfer_figure(summary), written[1])
     contrasts = contrast_rows(rows, against)
-    written[2].write_text(transfer_markdown(rows, contrasts))
+    written[2].write_text(transfer_markdown(summary, contrasts))
     if contrasts:
         written.append(folder / "transfer_contrasts.csv")
         written[3].write_text(tables.write_csv(contrasts, CONTRAST_COLUMNS, P_FORMATS))
     return written
 
 
-def transfer_markdown(rows: list[dict], contrasts: list[dict]) -> str:
+def transfer_markdown(summary: list[dict], contrasts: list[dict]) -> str:
     """The summary as markdown (by trained arena, best held-out mean first), then the
     reductions against IBP over the same sonars."""
     from embedrl.report import tables
-    summary = sorted(summary_rows(rows), key=lambda r: (r["arena"], -r["mean"]))
+    summary = sorted(summary, key=lambda r: (r["arena"], -r["mean"]))
     text = tables.markdown(
         ["trained in", "method", "runs", "held-out fitness (bootstrap 95%)", "goal",
-         "bump", "time-out", "trained-in fitness"],
+         "bump", "time-out", "trained-in fitness (a world)"],
         [[r["arena"], r["method"], str(r["runs"]),
           tables.interval(r["mean"], r["boot_low"], r["boot_high"]),
           f"{r['goal_share']:.0%}", f"{r['bump_share']:.0%}", f"{r['timeout_share']:.0%}",
-          tables.num(r["trained_mean"])] for r in summary])
+          tables.num(r["trained_mean"] / r["trained_worlds"])] for r in summary])
     if contrasts:
         text += "\n" + tables.markdown(
             ["trained in", "method", "against", "difference (bootstrap 95%)",
@@ -276,11 +286,11 @@ def transfer_markdown(rows: list[dict], contrasts: list[dict]) -> str:
     return text
 
 
-def transfer_figure(rows: list[dict]):
+def transfer_figure(summary: list[dict]):
     """Per trained arena: each method's mean fitness over the held-out worlds (bootstrap 95 %
-    interval over runs, filled) beside its best fitness where it was trained (hollow)."""
+    interval over runs, filled) beside its best fitness where it was trained (hollow; a
+    world's share of it where a generation's fitness summed several)."""
     import matplotlib.pyplot as plt
-    summary = summary_rows(rows)
     arenas = sorted({r["arena"] for r in summary})
     height = max(3.0, 0.28 * max(sum(r["arena"] == a for r in summary) for a in arenas) + 1.2)
     fig, axes = plt.subplots(1, len(arenas), squeeze=False, figsize=(6.2 * len(arenas), height))
@@ -291,8 +301,9 @@ def transfer_figure(rows: list[dict]):
         err = np.array([[r["mean"] - r["boot_low"] for r in mine],
                         [r["boot_high"] - r["mean"] for r in mine]])
         ax.errorbar(mean, y, xerr=err, fmt="o", ms=4, capsize=2, label="held-out worlds")
-        ax.plot([r["trained_mean"] for r in mine], y, "o", mfc="none", ms=5, color="0.4",
-                label=f"trained in {arena}")
+        k = mine[0]["trained_worlds"]
+        ax.plot([r["trained_mean"] / k for r in mine], y, "o", mfc="none", ms=5, color="0.4",
+                label=f"trained in {arena}" + (f" (over {k}, a world's share)" if k > 1 else ""))
         ax.set_yticks(y, [r["method"] for r in mine], fontsize=7)
         ax.set_xlabel("fitness (mean over runs, bootstrap 95 %)")
         ax.set_title(f"trained in {arena}: {mine[0]['worlds']} held-out worlds", fontsize=9)
