@@ -311,13 +311,14 @@ def test_holm_over_a_page_hand_worked(tmp_path):
     from embedrl.report.holm import page_rows
     (tmp_path / "a.csv").write_text("arena,method,p_rank,p_holm\nx,A,0.01,0.02\nx,B,0.04,0.04\n"
                                     "x,C,,\n")
-    (tmp_path / "b.csv").write_text("method,p_kruskal\nD,0.03\n")
-    rows = page_rows([str(tmp_path / "a.csv"), f"{tmp_path / 'b.csv'}:p_kruskal"])
+    (tmp_path / "b.csv").write_text("method,collection,p_kruskal\nD,3,0.03\nE,3,0.03\n")
+    rows = page_rows([str(tmp_path / "a.csv"), f"{tmp_path / 'b.csv'}:p_kruskal:collection"])
     # Holm over 3: 0.01 x 3 = 0.03; 0.03 x 2 = 0.06; 0.04 x 1, raised to the 0.06 before it
-    assert [r["label"] for r in rows] == ["x | A", "x | B", "D"]
+    assert [r["label"] for r in rows] == ["x | A", "x | B", "collection 3"]  # one test
     assert [r["p_holm_page"] for r in rows] == pytest.approx([0.03, 0.06, 0.06])
     assert [r["p_holm_file"] for r in rows] == [0.02, 0.04, None]
-    with pytest.raises(UserError, match="no column 'p_rank'; its columns are method, p_kruskal"):
+    with pytest.raises(UserError, match="no column 'p_rank'; its columns are method, "
+                       "collection, p_kruskal"):
         page_rows([str(tmp_path / "b.csv")])
 
 

@@ -4,8 +4,11 @@ adjusted together as one family (each report adjusts only its own file's).
     python -m embedrl.report.holm docs/generalization/transfer_contrasts.csv \\
         docs/generalization/collections_means.csv:p_kruskal --out docs/generalization/holm.csv
 
-Each argument is ``FILE`` or ``FILE:COLUMN``, the column of raw p-values (default
-``p_rank``, the rank tests of the contrasts); an empty cell is no test.  Writes ``--out``:
+Each argument is ``FILE``, ``FILE:COLUMN`` or ``FILE:COLUMN:KEYS``: the column of raw
+p-values (default ``p_rank``, the rank tests of the contrasts), and the columns that name one
+test (comma-separated; default: each row is a test) where a file repeats a test's p-value
+on several rows (``collections_means.csv:p_kruskal:arena,collection``, one test a
+collection); an empty cell is no test.  Writes ``--out``:
 a row per test (file, its row, the row's text cells as its label, the column, the raw
 p-value, the file's own Holm p-value where it has a ``p_holm`` column, and the page's).
 """
@@ -30,20 +33,29 @@ def _number(text: str) -> bool:
     return True
 
 
-def tests_of(path: Path, column: str) -> list[dict]:
-    """The tests of one CSV: a row each with a value in ``column``."""
+def tests_of(path: Path, column: str, keys: list[str] | None = None) -> list[dict]:
+    """The tests of one CSV: a row each with a value in ``column`` (one per value of
+    ``keys`` where given)."""
     if not path.is_file():
         raise UserError(f"{path}: no such file (give FILE or FILE:COLUMN of a CSV)")
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
-    if rows and column not in rows[0]:
-        raise UserError(f"{path}: no column {column!r}; its columns are "
-                        f"{', '.join(rows[0])}")
-    out = []
+    for name in [column, *(keys or [])]:
+        if rows and name not in rows[0]:
+            raise UserError(f"{path}: no column {name!r}; its columns are "
+                            f"{', '.join(rows[0])}")
+    out, seen = [], set()
     for i, r in enumerate(rows, start=1):
         if r[column] in ("", None):
             continue
-        label = " | ".join(v for k, v in r.items() if v and not _number(v) and k != column)
+        if keys:
+            key = tuple(r[k] for k in keys)
+            if key in seen:
+                continue
+            seen.add(key)
+            label = " | ".join(f"{k} {r[k]}" for k in keys)
+        else:
+            label = " | ".join(v for k, v in r.items() if v and not _number(v) and k != column)
         out.append({"file": path.as_posix(), "row": i, "label": label, "column": column,
                     "p": float(r[column]),
                     "p_holm_file": float(r["p_holm"]) if r.get("p_holm") else None})
@@ -55,8 +67,9 @@ def page_rows(arguments: list[str]) -> list[dict]:
     from embedrl.report import stats
     rows = []
     for arg in arguments:
-        name, _, column = arg.partition(":")
-        rows += tests_of(Path(name), column or "p_rank")
+        name, _, rest = arg.partition(":")
+        column, _, keys = rest.partition(":")
+        rows += tests_of(Path(name), column or "p_rank", keys.split(",") if keys else None)
     if not rows:
         raise UserError("no p-value in " + ", ".join(arguments))
     for row, p in zip(rows, stats.holm([r["p"] for r in rows]), strict=True):
