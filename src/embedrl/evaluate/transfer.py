@@ -292,8 +292,9 @@ def transfer_figure(summary: list[dict]):
     world's share of it where a generation's fitness summed several)."""
     import matplotlib.pyplot as plt
     arenas = sorted({r["arena"] for r in summary})
-    height = max(3.0, 0.28 * max(sum(r["arena"] == a for r in summary) for a in arenas) + 1.2)
-    fig, axes = plt.subplots(1, len(arenas), squeeze=False, figsize=(6.2 * len(arenas), height))
+    height = max(3.0, 0.28 * max(sum(r["arena"] == a for r in summary) for a in arenas) + 1.6)
+    fig, axes = plt.subplots(1, len(arenas), squeeze=False, sharex=True,
+                             figsize=(6.2 * len(arenas), height))
     for ax, arena in zip(axes[0], arenas, strict=True):
         mine = sorted((r for r in summary if r["arena"] == arena), key=lambda r: r["mean"])
         y = np.arange(len(mine))
@@ -308,6 +309,6 @@ def transfer_figure(summary: list[dict]):
         ax.set_xlabel("fitness (mean over runs, bootstrap 95 %)")
         ax.set_title(f"trained in {arena}: {mine[0]['worlds']} held-out worlds", fontsize=9)
         ax.grid(alpha=0.3, axis="x")
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     fig.tight_layout()
     return fig
