@@ -87,7 +87,7 @@ def evaluate_job(job, worlds: Worlds, arenas) -> list[dict]:
     batch = torch.as_tensor(genomes, dtype=torch.float32, device=condition.arena.device)
     rows = []
     for w, arena in enumerate(arenas):
-        here = dataclasses.replace(condition, arena=arena.to(condition.arena.device))
+        here = condition.with_arena(arena)
         if embeddings is None:
             ev = here.evaluate(batch)
             fitness, reached = ev.fitness, ev.reached.cpu().numpy()
@@ -134,8 +134,8 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                                                  r["run"], r["world"])), RUN_COLUMNS)
     these = [r for r in rows if _same_worlds(r, worlds)
              and (r["method"], r["arena"]) in {(j.method, j.arena) for j in jobs}]
-    trained_worlds = {j.arena: max(1, int((j.config.get("arena") or {}).get("per_generation")
-                                          or 0)) for j in jobs}
+    from embedrl.report.summary import worlds_of
+    trained_worlds = {j.arena: worlds_of(j) for j in jobs}
     return [path, *write_reports(these, folder, against=options.get("against"),
                                  trained_worlds=trained_worlds)]
 

@@ -47,12 +47,16 @@ def full_successes(cols: dict, episodes: int = 5) -> np.ndarray:
     return np.flatnonzero(cols["successes"] >= episodes)
 
 
+def worlds_of(job: Job) -> int:
+    """Worlds a generation's fitness sums: ``arena.per_generation`` where the job trains on
+    a distribution of them, else 1."""
+    return max(1, int((job.config.get("arena") or {}).get("per_generation") or 0))
+
+
 def episodes_of(job: Job) -> int:
-    """Examinations a fitness sums: the arena's starts, times the worlds a generation where
-    it trains on a distribution of them (``arena.per_generation``)."""
-    arena = job.config.get("arena") or {}
-    starts = len(arena.get("starts") or [None] * 5)
-    return starts * max(1, int(arena.get("per_generation") or 0))
+    """Examinations a fitness sums: the arena's starts, times the worlds a generation."""
+    starts = len((job.config.get("arena") or {}).get("starts") or [None] * 5)
+    return starts * worlds_of(job)
 
 
 def finals_of(job: Job) -> np.ndarray:
