@@ -188,34 +188,50 @@ def test_transfer_writes_a_row_per_run_and_world_and_resumes(tmp_path):
         transfer.evaluate_folder(tmp_path, {**options, "worlds.count": "0"})
 
 
-def test_transfer_gives_each_run_of_an_online_run_its_own_embedding(tmp_path):
+def test_transfer_reads_each_best_genome_of_an_online_run_through_its_own_embedding(tmp_path):
     import dataclasses
 
     import torch
 
+    from embedrl.cache import dumps, loads
     from embedrl.evaluate import transfer
     from embedrl.evolution.loop import evolve
     from embedrl.evolution.rebuild import best_genomes, condition_of, run_embeddings
-    args = ["arena=one_obstacle", "embedding=isomap", "sensors=12", "dim=2", "runs=2",
-            "es.popsize=4", "max_evals=12", "sim.max_steps=300", "collect.pool=3000",
+    args = ["arena=one_obstacle", "embedding=isomap", "sensors=12", "dim=2", "runs=3",
+            "es.popsize=4", "max_evals=20", "sim.max_steps=300", "collect.pool=3000",
             "collect.n_d=300", "online=align", "online.every=1", "online.fresh=60"]
     folder = tmp_path / "one_obstacle" / "Isomap.12.2+align"
-    evolve(compose(args), folder, show_progress=False)
+    result = evolve(compose(args), folder, show_progress=False)
     options = {"worlds": "generated", "worlds.count": "2", "worlds.seed": "1"}
     transfer.evaluate_folder(tmp_path, options)
     rows = transfer.read_rows(tmp_path / "transfer_runs.csv")
-    assert len(rows) == 2 * 2
-    # each run's rows are its genome with its own refitted embedding, not the fitted one
-    embeddings, (_, genomes) = run_embeddings(folder), best_genomes(folder)
-    assert len(embeddings) == 2
+    assert len(rows) == 3 * 2
+    kept, (trained, genomes) = run_embeddings(folder), best_genomes(folder)
+    assert len(kept) == 3
     condition = condition_of(folder, refitted=True)
+
+    def through(here, emb, r):
+        genome = torch.as_tensor(genomes[r:r + 1], dtype=torch.float32)
+        return float((here if emb is None else here.with_embedding(emb)).evaluate(
+            genome).fitness[0])
+
+    # the invariant: a best genome read through the embedding it scored under earns its
+    # recorded best again, by simulation; through the last refit (which no generation used)
+    # it does not, for some run
+    assert [through(condition, kept[r], r) for r in range(3)] == list(trained)
+    assert any(through(condition, result.run_embeddings[r], r) != trained[r] for r in range(3))
     world = transfer.Worlds(count=2, seed=1).arenas()[1]
     here = dataclasses.replace(condition, arena=world)
-    genome = torch.as_tensor(genomes[1:2], dtype=torch.float32)
-    own = float(here.with_embedding(embeddings[1]).evaluate(genome).fitness[0])
-    fitted = float(here.evaluate(genome).fitness[0])
-    row = next(r for r in rows if (r["run"], r["world"]) == (1, 1))
-    assert row["fitness"] == own != fitted
+    for r in range(3):
+        row = next(x for x in rows if (x["run"], x["world"]) == (r, 1))
+        assert row["fitness"] == through(here, kept[r], r)
+    # a checkpoint written before it kept them is refused, not read through the last refit
+    saved = loads((folder / "checkpoint.pkl").read_bytes())
+    del saved["best_embeddings"]
+    (folder / "checkpoint.pkl").write_bytes(dumps(saved))
+    with pytest.raises(UserError, match="before checkpoints kept the embedding each best "
+                       "genome scored under: run the job again"):
+        run_embeddings(folder)
     (folder / "checkpoint.pkl").unlink()                     # as a committed round
     (tmp_path / "transfer_runs.csv").unlink()
     with pytest.raises(UserError, match="only checkpoint.pkl holds them.*run the job again"):

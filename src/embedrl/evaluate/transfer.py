@@ -82,7 +82,7 @@ def evaluate_job(job, worlds: Worlds, arenas) -> list[dict]:
     """Rows of one job: each run's best genome in each world."""
     from embedrl.evolution.rebuild import best_genomes, condition_of, run_embeddings
     condition = condition_of(job.path, refitted=True)
-    embeddings = run_embeddings(job.path)       # online runs: each run its own
+    embeddings = run_embeddings(job.path)       # online runs: each best genome its own
     trained, genomes = best_genomes(job.path)
     batch = torch.as_tensor(genomes, dtype=torch.float32, device=condition.arena.device)
     rows = []
@@ -93,8 +93,8 @@ def evaluate_job(job, worlds: Worlds, arenas) -> list[dict]:
             fitness, reached = ev.fitness, ev.reached.cpu().numpy()
             bumped = ev.episodes.bumped.cpu().numpy()
         else:
-            each = [here.with_embedding(emb).evaluate(batch[r:r + 1])
-                    for r, emb in enumerate(embeddings)]
+            each = [(here if emb is None else here.with_embedding(emb)).evaluate(
+                        batch[r:r + 1]) for r, emb in enumerate(embeddings)]
             fitness = torch.cat([e.fitness for e in each])
             reached = np.concatenate([e.reached.cpu().numpy() for e in each])
             bumped = np.concatenate([e.episodes.bumped.cpu().numpy() for e in each])

@@ -18,7 +18,7 @@ from pathlib import Path
 import yaml
 
 from embedrl.config import off_as_string
-from embedrl.evolution.state import RunState
+from embedrl.evolution.state import UNRECORDED, RunState
 
 # ``conf/online/off.yaml`` and ``conf/faults/none.yaml``: what every run did before the
 # online and faults groups existed
@@ -69,12 +69,16 @@ def upgrade_state(saved: dict, read_provenance) -> RunState:
     """A checkpoint's payload as a ``RunState``: checkpoints written before fitness.npy
     existed have no fitness (None: it is not recorded for them), before provenance.csv
     their provenance is read from the folder (``read_provenance(generations)``), before
-    online refits every run shares the fitted embedding."""
+    online refits every run shares the fitted embedding, and before ``best_embeddings`` a
+    refitted run's best genome scored under an embedding no longer known (``UNRECORDED``)."""
     saved = {k: v for k, v in saved.items() if k != "version"}
     saved.setdefault("fitness", None)
     if "provenance" not in saved:
         saved["provenance"] = read_provenance(saved["generation"])
     saved.setdefault("embeddings", None)
+    if "best_embeddings" not in saved:   # which embedding each best genome scored under
+        saved["best_embeddings"] = None if saved["embeddings"] is None \
+            else [UNRECORDED] * len(saved["best_so_far"])
     saved.setdefault("online_rows", [])
     return RunState(**saved)
 

@@ -67,6 +67,7 @@ class Result:
     evaluations: int
     condition: Condition                 # what the runs were evaluated in
     run_embeddings: list | None = None   # each run's last embedding, after online refits
+    best_embeddings: list | None = None  # each run's embedding when its best genome scored
     generations_run: int = 0             # of them, evaluated by this call (0: it was done)
 
 
@@ -137,7 +138,10 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
             cfg.runs, popsize) for world in results])
 
         rows = []
+        before = list(state.best_so_far)
         sigmas = tell(optimizer, state, genomes, fitness)
+        if online != "off":
+            keep_best_embeddings(state, before)
         for r in range(cfg.runs):
             best = int(np.argmax(fitness[r]))
             rows.append({"run": r, "generation": state.generation,
@@ -162,8 +166,19 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
     return Result(folder=folder, best_so_far=state.best_so_far,
                   best_genome=state.best_genome, generations=state.generation,
                   evaluations=state.evaluations, condition=condition,
-                  run_embeddings=state.embeddings,
+                  run_embeddings=state.embeddings, best_embeddings=state.best_embeddings,
                   generations_run=state.generation - started_at)
+
+
+def keep_best_embeddings(state: RunState, before: list[float]) -> None:
+    """Each run whose best genome is new this generation keeps the embedding it scored
+    under (None: the fitted one), before this generation's refit replaces it: its policy is
+    that genome read through that embedding, not through a later refit."""
+    kept = list(state.best_embeddings or [None] * len(before))
+    for r, old in enumerate(before):
+        if state.best_so_far[r] != old:
+            kept[r] = None if state.embeddings is None else state.embeddings[r]
+    state.best_embeddings = kept
 
 
 def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:

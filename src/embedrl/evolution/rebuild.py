@@ -28,12 +28,14 @@ def condition_of(folder: Path, refitted: bool = False) -> Condition:
 
 
 def run_embeddings(folder: Path) -> list | None:
-    """Each run's embedding as the run left it (the last refit's, which its last
-    generations used), where its runs refitted them online: read from ``checkpoint.pkl``
-    without touching the folder.  None where every run used the condition's own."""
+    """Each run's embedding when its best genome scored (an entry None: the condition's
+    fitted one), where its runs refitted them online: read from ``checkpoint.pkl`` without
+    touching the folder.  A best genome is read through that embedding, not a later refit:
+    its fitness was earned through it.  None where every run used the condition's own."""
     from embedrl.cache import loads
-    from embedrl.evolution.legacy import CheckpointUnpickler, read_config
+    from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_state
     from embedrl.evolution.online import online_mode
+    from embedrl.evolution.state import UNRECORDED
     folder = Path(folder)
     if online_mode(read_config(folder / "config.yaml")) == "off":
         return None
@@ -42,7 +44,12 @@ def run_embeddings(folder: Path) -> list | None:
         raise UserError(f"{folder}: its runs refitted their embeddings online and only "
                         "checkpoint.pkl holds them (a committed round keeps none): run the job "
                         "again (it repeats bit for bit) to write it")
-    return loads(path.read_bytes(), CheckpointUnpickler).get("embeddings") or None
+    state = upgrade_state(loads(path.read_bytes(), CheckpointUnpickler), lambda _: [])
+    kept = state.best_embeddings
+    if kept is not None and UNRECORDED in [e for e in kept if isinstance(e, str)]:
+        raise UserError(f"{path} was written before checkpoints kept the embedding each best "
+                        "genome scored under: run the job again (it repeats bit for bit)")
+    return kept
 
 
 def best_genomes(folder: Path) -> tuple[np.ndarray, np.ndarray]:

@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+UNRECORDED = "unrecorded"     # a best genome's embedding, in a checkpoint that kept none
+
 
 @dataclass
 class RunState:
@@ -26,6 +28,8 @@ class RunState:
     best_so_far, best_genome : each run's best fitness and its genome [n]
     provenance : rows of provenance.csv (which code evaluated which generations)
     embeddings : each run's embedding after online refits (None: all share the fitted one)
+    best_embeddings : with online refits, each run's embedding when its best genome scored
+        (an entry None: the fitted one; ``UNRECORDED``: a checkpoint older than this field)
     online_rows : rows of online.csv (how far each refit moved the images)
     """
 
@@ -38,6 +42,7 @@ class RunState:
     best_genome: list[np.ndarray]
     provenance: list[dict] = field(default_factory=list)
     embeddings: list | None = None
+    best_embeddings: list | None = None
     online_rows: list[dict] = field(default_factory=list)
 
     @classmethod

@@ -58,15 +58,17 @@ def write_run_pictures(cfg, result) -> None:
     save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
 
     from embedrl.evolution.online import online_mode
-    if online_mode(cfg) != "off" and not result.run_embeddings:
-        return      # its refitted embeddings are lost with its checkpoint: no true picture
+    kept = result.best_embeddings       # an entry a str: unrecorded (an older checkpoint)
+    if online_mode(cfg) != "off" and (kept is None or any(isinstance(e, str) for e in kept)):
+        return      # the embedding its best genome scored under is lost: no true picture
     device = torch.device(cfg.device)
     condition = result.condition
     best_run = int(np.argmax(result.best_so_far))
     genome = torch.as_tensor(np.asarray(result.best_genome[best_run])[None], dtype=torch.float32,
                              device=device)
-    if result.run_embeddings:                                   # refitted online
-        condition = condition.with_embedding(result.run_embeddings[best_run])
+    if kept and kept[best_run] is not None:
+        # the embedding its best genome scored under, not a later refit's
+        condition = condition.with_embedding(kept[best_run])
     ev = condition.evaluate(genome, record=True)   # with its engine: the fitness it shows
     save(best_policy_figure(ev, condition.arena, condition.physics, condition.policy, genome,
                             title, best_run),
