@@ -72,6 +72,25 @@ def test_an_sb3_run_writes_evolution_style_rows_and_is_named_apart(tmp_path):
     assert "SB3PPO.IBP.6" in r.stdout + r.stderr
 
 
+def test_an_sb3_update_and_a_resumed_one_leave_no_folder_in_the_temporary_folder(
+        tmp_path, monkeypatch):
+    import tempfile
+
+    from omegaconf import OmegaConf
+
+    from embedrl.paths import conf_dir
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where SB3 would make SB3-<time>
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
+    settings = OmegaConf.load(conf_dir() / "rl" / "default.yaml")
+    settings.envs, settings.frames_per_batch, settings.minibatch = 4, 64, 64
+    trainer = SB3Trainer(SB3VecEnv(SonarVectorEnv(num_envs=4, arena="empty", sensors=6)),
+                         settings, seed=0)
+    trainer.update()
+    trainer.load_state_dict(trainer.state_dict())
+    trainer.update()
+    assert trainer.frames == 128 and list(tmp_path.iterdir()) == []
+
+
 def test_sb3s_ppo_learns_a_few_thousand_steps_on_embedded_inputs():
     """As a user would: make_vec with a fitted embedding, SB3's PPO for 4,096 steps, then its
     deterministic policy measured as CMA-ES's fitness is."""

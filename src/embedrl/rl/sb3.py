@@ -112,6 +112,7 @@ class SB3Trainer:
             gae_lambda=float(rl.lmbda), clip_range=float(rl.clip), ent_coef=float(rl.entropy),
             vf_coef=1.0, max_grad_norm=float(rl.max_grad_norm), seed=seed, device="cpu",
             policy_kwargs={"net_arch": [int(rl.hidden)] * 2, "activation_fn": torch.nn.Tanh})
+        _quiet(self.model)
         self.agent = SB3Agent(self.model)
         self.updates = 0
 
@@ -146,6 +147,15 @@ class SB3Trainer:
     def load_state_dict(self, state: dict) -> None:
         """Back to ``state_dict()``'s state (the episodes in flight then are not kept)."""
         self.model = PPO.load(io.BytesIO(state["model"]), env=self.env, device="cpu")
+        _quiet(self.model)                  # SB3 saves no logger: set it again
         self.agent = SB3Agent(self.model)
         self.updates, self.env.episodes = state["updates"], state["episodes"]
         torch.set_rng_state(state["torch_rng"])
+
+
+def _quiet(model) -> None:
+    """A logger that writes nowhere: without one, each ``learn`` call (one an update here)
+    makes SB3 configure its own, which creates an empty SB3-<time> folder in the system's
+    temporary folder (thousands in a run). The run's numbers go to its metrics.csv."""
+    from stable_baselines3.common.logger import Logger
+    model.set_logger(Logger(folder=None, output_formats=[]))
