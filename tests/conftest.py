@@ -1,5 +1,7 @@
+import atexit
 import collections
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -20,8 +22,9 @@ from hypothesis import HealthCheck, settings  # noqa: E402
 sys.path.insert(0, str(Path(__file__).parent))  # tests/reference.py
 
 # Tests never touch the repository's cache (or a user's): one fresh cache per session,
-# inherited by the subprocesses that tests start.
+# inherited by the subprocesses that tests start, and removed when the session's process ends.
 os.environ["EMBEDRL_CACHE"] = tempfile.mkdtemp(prefix="embedrl-test-cache-")
+atexit.register(shutil.rmtree, os.environ["EMBEDRL_CACHE"], ignore_errors=True)
 os.environ.pop("EMBEDRL_PLUGIN_PATH", None)
 
 # Generated cases are the same on every run (derandomized, no example database), bounded
