@@ -96,6 +96,7 @@ def test_sb3s_ppo_learns_a_few_thousand_steps_on_embedded_inputs():
     deterministic policy measured as CMA-ES's fitness is."""
     import gymnasium
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
 
     from embedrl.envs import EmbedReadings
     from embedrl.rl.ppo import fitness_of
@@ -108,7 +109,9 @@ def test_sb3s_ppo_learns_a_few_thousand_steps_on_embedded_inputs():
     assert envs.single_observation_space.shape == (2,)
     vec = SB3VecEnv(envs.unwrapped)
     model = PPO("MlpPolicy", vec, n_steps=128, batch_size=256, n_epochs=2, seed=0,
-                device="cpu").learn(4096)
+                device="cpu")
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<time> folder in /tmp
+    model.learn(4096)
     assert model.num_timesteps == 4096 and vec.episodes >= 8    # 200-step episodes ended
     fitness, goals, steps = fitness_of(SB3Agent(model), Arena.load("one_obstacle"), 6,
                                        Physics(max_steps=200), embedding)
