@@ -35,7 +35,7 @@ def run_embeddings(folder: Path) -> list | None:
     from embedrl.cache import loads
     from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_state
     from embedrl.evolution.online import online_mode
-    from embedrl.evolution.state import UNRECORDED
+    from embedrl.evolution.state import any_unrecorded
     folder = Path(folder)
     if online_mode(read_config(folder / "config.yaml")) == "off":
         return None
@@ -46,7 +46,7 @@ def run_embeddings(folder: Path) -> list | None:
                         "again (it repeats bit for bit) to write it")
     state = upgrade_state(loads(path.read_bytes(), CheckpointUnpickler), lambda _: [])
     kept = state.best_embeddings
-    if kept is not None and UNRECORDED in [e for e in kept if isinstance(e, str)]:
+    if any_unrecorded(kept):
         raise UserError(f"{path} was written before checkpoints kept the embedding each best "
                         "genome scored under: run the job again (it repeats bit for bit)")
     return kept

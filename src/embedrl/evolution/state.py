@@ -16,6 +16,12 @@ import numpy as np
 UNRECORDED = "unrecorded"     # a best genome's embedding, in a checkpoint that kept none
 
 
+def any_unrecorded(best_embeddings: list | None) -> bool:
+    """Whether some run's best genome scored under an embedding its checkpoint did not keep."""
+    return best_embeddings is not None and any(
+        isinstance(e, str) and e == UNRECORDED for e in best_embeddings)
+
+
 @dataclass
 class RunState:
     """Every run's progress (``runs`` runs of one condition in lockstep).

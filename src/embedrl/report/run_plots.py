@@ -58,8 +58,9 @@ def write_run_pictures(cfg, result) -> None:
     save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
 
     from embedrl.evolution.online import online_mode
-    kept = result.best_embeddings       # an entry a str: unrecorded (an older checkpoint)
-    if online_mode(cfg) != "off" and (kept is None or any(isinstance(e, str) for e in kept)):
+    from embedrl.evolution.state import any_unrecorded
+    kept = result.best_embeddings
+    if online_mode(cfg) != "off" and (kept is None or any_unrecorded(kept)):
         return      # the embedding its best genome scored under is lost: no true picture
     device = torch.device(cfg.device)
     condition = result.condition
