@@ -325,7 +325,7 @@ def test_holm_over_a_page_hand_worked(tmp_path):
 TRANSFER = [("results/paper", "docs/generalization/transfer.csv",
              "docs/generalization/transfer_contrasts.csv", 56),
             ("results/generalization", "docs/generalization/experiment_transfer.csv",
-             "docs/generalization/experiment_contrasts.csv", 12)]
+             "docs/generalization/experiment_contrasts.csv", 13)]
 
 
 @pytest.mark.parametrize(("runs_dir", "summary", "contrasts", "conditions"), TRANSFER)
