@@ -123,6 +123,8 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
     progress = Progress(total_generations, state.generation, show_progress)
     started_at = state.generation
     online = online_mode(cfg)
+    if online != "off" and state.best_embeddings is None:
+        state.best_embeddings = [None] * cfg.runs   # every best so far: the fitted embedding
 
     while state.evaluations < cfg.max_evals:
         t0 = time.perf_counter()
@@ -138,10 +140,7 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
             cfg.runs, popsize) for world in results])
 
         rows = []
-        before = list(state.best_so_far)
         sigmas = tell(optimizer, state, genomes, fitness)
-        if online != "off":
-            keep_best_embeddings(state, before)
         for r in range(cfg.runs):
             best = int(np.argmax(fitness[r]))
             rows.append({"run": r, "generation": state.generation,
@@ -170,17 +169,6 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
                   generations_run=state.generation - started_at)
 
 
-def keep_best_embeddings(state: RunState, before: list[float]) -> None:
-    """Each run whose best genome is new this generation keeps the embedding it scored
-    under (None: the fitted one), before this generation's refit replaces it: its policy is
-    that genome read through that embedding, not through a later refit."""
-    kept = list(state.best_embeddings or [None] * len(before))
-    for r, old in enumerate(before):
-        if state.best_so_far[r] != old:
-            kept[r] = None if state.embeddings is None else state.embeddings[r]
-    state.best_embeddings = kept
-
-
 def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
     """Generation ``generation`` was evaluated by ``made_by`` (commit, laps): extends the
     last row of ``rows`` when it is the same code, else starts a row."""
@@ -207,6 +195,12 @@ def tell(optimizer: Optimizer, state: RunState, genomes: np.ndarray, fitness: np
         if fitness[r, best] > state.best_so_far[r]:
             state.best_so_far[r] = float(fitness[r, best])
             state.best_genome[r] = genomes[r, best].copy()
+            if state.best_embeddings is not None:
+                # with online refits: the embedding it scored under (None: the fitted one),
+                # kept before this generation's refit replaces it; its policy is the genome
+                # read through that, not through a later refit
+                state.best_embeddings[r] = None if state.embeddings is None \
+                    else state.embeddings[r]
     return optimizer.sigma(state.strategies)
 
 
