@@ -18,6 +18,7 @@ runs: 3              # independent runs of the optimizer es (each (seed, run) ha
 max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
+portable: true       # the same bytes on any x86-64 CPU with AVX2 (docs/reproducibility.md); set at the process start
 objective: mean_best # what a run returns to an optimizing sweeper: mean_best, median_best, mean_last_best
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k;

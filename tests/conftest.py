@@ -15,6 +15,9 @@ if XDIST:
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ[var] = "1"
 
+# embedrl first: it sets the pins of portable mode (the default) before numpy, torch and
+# numba load, so that the suite's own process runs as a default run does
+import embedrl  # noqa: E402, F401, I001
 import pytest  # noqa: E402  (after the thread settings above)
 import torch  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402
@@ -48,7 +51,6 @@ def _import_every_local_module() -> None:
     import importlib
     import pkgutil
 
-    import embedrl
     from embedrl.embedding.plugins import activate
     for module in pkgutil.walk_packages(embedrl.__path__, "embedrl."):
         if not module.name.endswith("__main__"):

@@ -112,7 +112,8 @@ def _domains():
         "dim": (["0", "-1", "2.5", "73", *numbers], []),
         "runs": (count, []), "max_evals": (count, []), "seed": (["-1", "2.5", *numbers], []),
         "device": (["tpu", "gpu", "42"], []), "objective": (["best", "42"], []),
-        "paper_grid": (["maybe", "2", "[1]"], []), "+experiment": (["nope", "42"], []),
+        "paper_grid": (["maybe", "2", "[1]"], []), "portable": (["maybe", "2", "[1]"], []),
+        "+experiment": (["nope", "42"], []),
         # the groups' options
         "arena": (["mars", "nowhere.yaml"], []), "embedding": (["umap2", "42"], []),
         "policy": (["alloc"], []), "es": (["pso"], []), "sim": (["fast"], []),

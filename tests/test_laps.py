@@ -196,7 +196,13 @@ def test_the_committed_records_bit_for_bit_with_laps_off_and_skipping_keeps_them
         arena, method, generation):
     """The grid's fitness records were written before lap skipping: ``laps=off`` gives a
     late generation of them bit for bit; ``skip`` gives every outcome of that generation
-    and its fitness (within 1e-6: the contract; in fact equal), skipping some of it."""
+    and its fitness (within 1e-6: the contract; in fact equal), skipping some of it.
+
+    The records were made on other machines: exact is a cross-machine claim here, and it
+    holds because the fitness is float32 scalar code in numba whose only reassociated sums
+    (the search's distances) choose a pair that the exact certificate then checks; seen equal
+    on an AVX-512 machine both pinned and unpinned, and the suite runs pinned (portable,
+    its default), whose machine code is the same on every x86-64 CPU with AVX2."""
     condition, flat, record = late_generation(arena, method, generation)
     off = condition.evaluate(flat, engine=condition.engine.replace(laps="off"))
     skip = condition.evaluate(flat, engine=condition.engine.replace(laps="skip"))

@@ -9,7 +9,8 @@ import ast
 from pathlib import Path
 
 SRC = Path(__file__).parents[1] / "src" / "embedrl"
-LAYERS = {"paths": 0, "config": 0, "cache": 0, "sim": 1, "names": 1, "embedding": 2, "policy": 2,
+LAYERS = {"paths": 0, "config": 0, "cache": 0, "portable": 0, "kernel_cache": 0, "sim": 1,
+          "names": 1, "embedding": 2, "policy": 2,
           "evolution": 3, "evaluate": 4, "envs": 4, "gym": 4, "rl": 4, "bench": 4, "render": 4,
           "report": 4, "app": 5, "__init__": 6, "__main__": 6}
 

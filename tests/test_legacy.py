@@ -2,11 +2,17 @@
 
 - A committed folder of each family under results/ replays from its fitness record to the
   best fitness its best_genomes.csv holds, digit for digit, and to its best genomes (the
-  optimizer asks what it asked then, told what it was told: no simulation).  Exactly for
-  most; the paper's grid within 3e-9 (its rounds were continued on other machines, and
-  pycma's asks there differ in the last bits: the same on 3445063); the robustness runs
-  (made before ``es.kind`` existed, by 3687ee6) not at all: 18 of their 20 runs' genomes
-  differ, on 3445063 too, so only their fitness is held.
+  optimizer asks what it asked then, told what it was told: no simulation).  The folders
+  were made on other machines, unpinned, and the optimizer's asks go through numpy's SIMD
+  loops and OpenBLAS, whose code path is the CPU's: on an AVX-512 machine (numpy dispatching
+  AVX512_ICL) Alloc.3's genomes replay 6.4e-13 and IBP.24+sep_cma's 6.7e-16 from the ones
+  committed (docs/reproducibility.md).  So the genomes are held within ``CROSS_MACHINE``
+  (1e-9, 1,500 times the largest seen, on genomes of order 1), and exactly where the suite
+  runs portable (its default) and the folder's bytes were measured equal under the pins: the
+  pinned path is the same on every x86-64 CPU with AVX2, and it is the one that made them.
+  The paper's grid within 1e-8 (its rounds were continued on other machines: 3e-9 seen); the
+  robustness runs (made before ``es.kind`` existed, by 3687ee6) not at all: 18 of their 20
+  runs' genomes differ, on 3445063 too, so only their fitness is held.
 - A checkpoint of the oldest layout (no fitness, provenance, embeddings, online rows)
   becomes a ``RunState`` with their values for such a run.
 - A pickle that names ``embedrl.evolution.loop.SeededNormal`` (checkpoints from before the
@@ -23,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from embedrl import portable
 from embedrl.evolution.checkpoint import RunFolder
 from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_config, upgrade_state
 from embedrl.evolution.loop import replay
@@ -36,8 +43,11 @@ RESULTS = Path(__file__).parents[1] / "results"
 # one folder of each family whose policy needs no fitted embedding (a replay fits nothing,
 # but the genome's length is the policy's), and how close its replayed genomes must be
 # (None: not compared; the module's docstring says why)
-FOLDERS = {"paper/two_obstacles/IBP.6": 1e-8, "allocation/one_obstacle/Alloc.3": 0.0,
-           "optimizers/one_obstacle/IBP.6+pgpe": 0.0, "optimizers/one_obstacle/IBP.24+sep_cma": 0.0,
+CROSS_MACHINE = 1e-9
+PINNED = 0.0 if portable.active() else CROSS_MACHINE
+FOLDERS = {"paper/two_obstacles/IBP.6": 1e-8, "allocation/one_obstacle/Alloc.3": PINNED,
+           "optimizers/one_obstacle/IBP.6+pgpe": PINNED,
+           "optimizers/one_obstacle/IBP.24+sep_cma": PINNED,
            "robustness/one_obstacle/IBP.6+noise0.05": None}
 
 
@@ -86,7 +96,7 @@ def test_the_oldest_checkpoint_becomes_a_run_state():
              "strategies": ["s"], "best_so_far": [0.1], "best_genome": [np.zeros(2)]}
     state = upgrade_state(saved, lambda g: asked.append(g) or [{"first_generation": 1}])
     assert state.fitness is None and state.embeddings is None and state.online_rows == []
-    assert asked == [3] and state.provenance == [{"first_generation": 1}]
+    assert asked == [3] and state.provenance == [{"portable": "false", "first_generation": 1}]
     assert (state.generation, state.evaluations, state.csv_bytes) == (3, 36, 99)
 
 

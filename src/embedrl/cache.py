@@ -25,13 +25,17 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from embedrl import portable
 from embedrl.paths import cache_dir
 
 _MAGIC = b"EMBEDRL-CACHE-1\n"
 
 
 def key_of(parts: dict) -> str:
-    """A short stable hash of a JSON-able dict."""
+    """A short stable hash of a JSON-able dict; a portable process's entries (its readings
+    and fits, the same bytes on any machine) are keyed apart from an unpinned one's."""
+    if portable.active():
+        parts = {**parts, "portable": portable.PIN_SET}
     blob = json.dumps(parts, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:20]
 

@@ -41,6 +41,20 @@ def _register_cache_resolver() -> None:
     from omegaconf import OmegaConf
     OmegaConf.register_new_resolver("cache_dir", lambda: str(cache_dir().resolve()),
                                     replace=True)
+    OmegaConf.register_new_resolver("worker_env", worker_env, replace=True)
+
+
+def worker_env() -> dict:
+    """``${worker_env:}``: what hydra/launcher=ray sets in every worker's environment: the
+    cache as an absolute path, the driver's mode and, when portable, its pins (Ray starts a
+    worker with the raylet's environment, not the driver's, and the worker loads numpy
+    before a job could pin it)."""
+    from embedrl import portable
+    env = {"EMBEDRL_CACHE": str(cache_dir().resolve()),
+           "EMBEDRL_PORTABLE": "1" if portable.active() else "0"}
+    if portable.active():
+        env.update(portable.PINS)
+    return env
 
 
 _register_cache_resolver()

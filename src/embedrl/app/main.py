@@ -16,6 +16,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from embedrl import portable
 from embedrl.app.objective import check_objective, objective
 from embedrl.config import UserError, compose, run_cli
 from embedrl.embedding.stage import embedding_name
@@ -156,6 +157,10 @@ def check_command_line(argv: list[str]) -> list[str]:
                 values = [str(interval.start), str(interval.end)]
             else:
                 values = list(o.sweep_string_iterator())
+            if o.get_key_element().lstrip("+") == "portable":
+                raise UserError(f"{text}: a process is pinned when it starts, so portable is "
+                                "not swept; run one sweep with portable=true and one with "
+                                "portable=false")
             sweeps.append((o.get_key_element(), values))
             base.append(f"{o.get_key_element()}={values[0]}")
         else:
@@ -176,6 +181,9 @@ def check_command_line(argv: list[str]) -> list[str]:
         if _skip_reason(cfg, name, sweeping):  # the job would end at once: nothing to check
             continue
         validate(cfg, name)
+        refused = portable.check(bool(cfg.get("portable", False)))
+        if refused:
+            raise UserError(refused)
         check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
         if sweeping and not optimizing:     # an optimizer's trials each have a folder

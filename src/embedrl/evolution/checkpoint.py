@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from embedrl import portable
 from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads
 from embedrl.config import UserError
 from embedrl.evolution.legacy import CheckpointUnpickler, upgrade_config, upgrade_state
@@ -35,11 +36,12 @@ from embedrl.evolution.state import RunState
 
 COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so_far", "sigma",
            "successes"]
-PROVENANCE_COLUMNS = ["first_generation", "last_generation", "commit", "laps"]
+PROVENANCE_COLUMNS = ["first_generation", "last_generation", "commit", "laps", "portable"]
 CHECKPOINT_VERSION = 1
 # keys that may change between a run and its resumption (a larger budget continues it)
 # objective (what the run returns) and logger (where its numbers also go): not what it is
-RESUMABLE_CHANGES = {"max_evals", "objective", "logger"}
+# portable: checked on its own (RunFolder.check_portable: a portable run stays portable)
+RESUMABLE_CHANGES = {"max_evals", "objective", "logger", "portable"}
 # engine keys that change how fast a generation is evaluated, not which run it is: lap
 # skipping keeps every outcome and recorded generations replay as they were (laps.py), so a
 # run may continue with it on or off (provenance.csv says which generations had which)
@@ -169,8 +171,34 @@ class RunFolder:
         covered = rows[-1]["last_generation"] if rows else 0
         if covered < generations:
             rows.append({"first_generation": covered + 1, "last_generation": generations,
-                         "commit": "unrecorded", "laps": "unrecorded"})
-        return rows
+                         "commit": "unrecorded", "laps": "unrecorded",
+                         "portable": "unrecorded"})
+        return [{"portable": "false", **row} for row in rows]  # before portable mode: not
+
+    def check_portable(self, generations: int, wanted: bool) -> str | None:
+        """Refuse a portable run continued unpinned (its bytes would hold on one machine
+        only); a run continued portable says from where on it is.  Returns a note to log."""
+        if not generations:
+            return None
+        made = self.read_provenance(generations)
+        if made[-1]["portable"] == "true" and not wanted:
+            raise UserError(f"{self.path} was run with portable=true (provenance.csv); continue "
+                            "it with portable=true, or copy it to continue unpinned elsewhere")
+        if wanted and made[-1]["portable"] != "true":
+            return (f"{self.path}: generations 1 to {generations} were computed unpinned "
+                    f"(portable={made[-1]['portable']}); they continue portable from "
+                    f"generation {generations + 1}, which depends on the machine that made "
+                    "them (provenance.csv, machines.jsonl)")
+        return None
+
+    def note_machine(self, from_generation: int) -> None:
+        """One line of machines.jsonl: the process about to compute from ``from_generation``
+        (its mode, pins, CPU, the code path of each library, their versions)."""
+        import json
+        line = json.dumps({"from_generation": from_generation, **portable.machine()},
+                          sort_keys=True)
+        with open(self.path / "machines.jsonl", "a") as f:
+            f.write(line + "\n")
 
     def cut_metrics(self, rows: int) -> int:
         """Keep the header and the first ``rows`` rows of metrics.csv; returns its length."""

@@ -37,6 +37,7 @@ import numba
 import numpy as np
 import torch
 
+from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
 from embedrl.embedding.projection import ExactSearch
 
 _U32 = 2.0 ** -24          # float32 unit roundoff
@@ -233,7 +234,8 @@ def smallest(scores, threshold, m, cand_v, cand_i):
 
 
 @numba.njit(cache=True)
-def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q):
+def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q, cand_v,
+           cand_i):
     """After a full scan from q: keep the K best-scored readings; returns (i1, i2, r,
     n_kept, brute): the exact pair, the bound r on every reading not kept (from q), and
     brute: even the fresh kept set could not certify the pair, so ``brute_nearest_two``
@@ -242,7 +244,9 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q
     scores [n] float32 ``|Xc_j|^2 - 2 qc.Xc_j`` of the centred readings (one row of the
     scan's GEMM, ``CentredScores``); q_centred_norm = |qc|; x_norm_max = max_j |Xc_j|;
     threshold: only scores <= threshold can be kept (``inf``, or what ``scan_threshold``
-    knows from the readings kept before).  Fills kept_idx (in no order) and kept_q.
+    knows from the readings kept before).  Fills kept_idx (in no order) and kept_q; cand_v [n]
+float32 and cand_i [n] int64 are the caller's scratch (it allocates nothing: the scan kernel
+that inlines it compiles without numba's runtime).
 
     Every bound here is the score plus |qc|^2, widened by the rounding of the float32 scores
     and of the centring, eps = 8 (D + 2) u (|qc| + max|Xc|)^2 (about twice the textbook
@@ -251,7 +255,6 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q
     n, D = X.shape
     K = min(kept_idx.shape[0], n)
     m = K + 1 if K < n else K
-    cand_v, cand_i = np.empty(n, np.float32), np.empty(n, np.int64)
     found = smallest(scores, np.float32(threshold), m, cand_v, cand_i)
     n_kept = min(K, found)
     qq = q_centred_norm * q_centred_norm
@@ -361,11 +364,12 @@ def centre(q, mean, aug_row):
 
 
 @numba.njit(parallel=True, cache=True)
-def _fill_anchors(start, scores, norms, x_norm_max, X, idx, r, n, q_scratch):
+def _fill_anchors(start, scores, norms, x_norm_max, X, idx, r, n, q_scratch, cand_v, cand_i):
     for m in numba.prange(scores.shape[0]):
         a = start + m
         _, _, r[a], n[a], _ = refill(X[a], scores[m], norms[m], x_norm_max, X,
-                                     np.float32(np.inf), idx[a], q_scratch[m])
+                                     np.float32(np.inf), idx[a], q_scratch[m], cand_v[m],
+                                     cand_i[m])
 
 
 class AnchorSets:
@@ -381,7 +385,8 @@ class AnchorSets:
         self.r = np.zeros(n)
         self.n = np.zeros(n, np.int64)
         q_scratch = np.empty((rows, D), np.float32)
+        cand_v, cand_i = np.empty((rows, n), np.float32), np.empty((rows, n), np.int64)
         for start in range(0, n, rows):
             s, norms = scores.scores(np.ascontiguousarray(X[start:start + rows]))
             _fill_anchors(start, s, norms, scores.x_norm_max, X, self.idx, self.r,
-                          self.n, q_scratch)
+                          self.n, q_scratch, cand_v, cand_i)

@@ -21,6 +21,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
 from embedrl.evolution import laps
 from embedrl.evolution.incremental import to_pair
 from embedrl.evolution.robot import (
@@ -227,12 +228,12 @@ def _still_running(running, robots, search):
 
 
 @numba.njit(cache=True, error_model="numpy", _nrt=False)
-def scan_block(pending, lo, hi, scores, robots, policy, search):
-    """``scan_and_act`` for the robots pending[lo:hi]."""
+def scan_block(pending, lo, hi, scores, robots, policy, search, c):
+    """``scan_and_act`` for the robots pending[lo:hi], its part c."""
     s = search
     for m in range(lo, hi):
         b = pending[m]
-        i1, i2, brute = rescan(robots.readings[b], scores[m], s, b, m)
+        i1, i2, brute = rescan(robots.readings[b], scores[m], s, b, m, c)
         robots.counts[b, BRUTE] += brute
         translate(robots.readings[b], s.X, s.Y, i1, i2, s.clip, robots.y_buf[b])
         robots.action[b] = ibp_action(policy.genomes[policy.owner[b]], robots.y_buf[b],
@@ -247,7 +248,7 @@ def scan_and_act(pending, scores, robots, policy, search, parts):
     n = pending.shape[0]
     for c in numba.prange(parts):
         scan_block(pending, c * n // parts, (c + 1) * n // parts, scores, robots, policy,
-                   search)
+                   search, c)
 
 
 @numba.njit(cache=True)

@@ -48,6 +48,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
 from embedrl.evolution.robot import REWOUND, SKIPPED, move_and_test
 
 TOLERANCE = 1e-5          # m and rad: a pose "back" after a lap

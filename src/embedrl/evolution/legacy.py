@@ -34,7 +34,7 @@ def upgrade_config(config: dict) -> dict:
     fitted the embedding once, before ``faults`` their sonars never failed, and before the
     optimizer was a group they ran pycma's CMA-ES, before ``collect.sensors``
     their collection robot had 72 sonars, before ``embedding.method`` Isomap and Kernel PCA
-    were fitted exactly.  (Engine keys it lacks take today's
+    were fitted exactly, before ``portable`` they ran unpinned.  (Engine keys it lacks take today's
     defaults: ``engine.Engine.from_config``.)"""
     policy = config.get("policy")
     if isinstance(policy, dict) and "kind" not in policy:
@@ -56,6 +56,8 @@ def upgrade_config(config: dict) -> dict:
     collect = config.get("collect")
     if isinstance(collect, dict) and "sensors" not in collect:   # a 72-sonar collection
         config = {**config, "collect": {**collect, "sensors": 72}}
+    if "policy" in config and "portable" not in config:         # before portable mode
+        config = {**config, "portable": False}
     return config
 
 
@@ -70,11 +72,14 @@ def upgrade_state(saved: dict, read_provenance) -> RunState:
     existed have no fitness (None: it is not recorded for them), before provenance.csv
     their provenance is read from the folder (``read_provenance(generations)``), before
     online refits every run shares the fitted embedding, and before ``best_embeddings`` a
-    refitted run's best genome scored under an embedding no longer known (``UNRECORDED``)."""
+    refitted run's best genome scored under an embedding no longer known (``UNRECORDED``),
+    and before portable mode no generation was computed portable."""
     saved = {k: v for k, v in saved.items() if k != "version"}
     saved.setdefault("fitness", None)
     if "provenance" not in saved:
         saved["provenance"] = read_provenance(saved["generation"])
+    # generations made before portable mode existed were not portable
+    saved["provenance"] = [{"portable": "false", **row} for row in saved["provenance"]]
     saved.setdefault("embeddings", None)
     if "best_embeddings" not in saved:   # which embedding each best genome scored under
         saved["best_embeddings"] = None if saved["embeddings"] is None \

@@ -22,6 +22,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
+from embedrl import portable
 from embedrl.config import UserError
 from embedrl.embedding.stage import embedding_name
 from embedrl.evolution.checkpoint import RunFolder, fmt
@@ -94,6 +95,9 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
     Result
     """
     validate(cfg, embedding_name(cfg))
+    refused = portable.check(bool(cfg.get("portable", False)))
+    if refused:
+        raise UserError(refused)
     condition = Condition.from_config(cfg)     # stage 1 and 2, shared through the cache
     folder = RunFolder(out_dir)
     with folder.locked():
@@ -116,7 +120,12 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
                                x0=cfg.es.x0)
         if recorded is not None:
             replay(optimizer, state, recorded, cfg, folder)
-    made_by = {"commit": code_version(), "laps": condition.engine.laps}
+    wanted = bool(cfg.get("portable", False))
+    made_by = {"commit": code_version(), "laps": condition.engine.laps,
+               "portable": "true" if wanted else "false"}
+    note = folder.check_portable(state.generation, wanted)
+    if note and state.evaluations < cfg.max_evals:
+        log.warning(note)
     logger = make_logger(cfg, folder.path) if state.evaluations < cfg.max_evals else None
     popsize = optimizer.popsize(policy.n_params)
     total_generations = math.ceil(cfg.max_evals / popsize)
@@ -125,6 +134,8 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
     online = online_mode(cfg)
     if online != "off" and state.best_embeddings is None:
         state.best_embeddings = [None] * cfg.runs   # every best so far: the fitted embedding
+    if state.evaluations < cfg.max_evals:
+        folder.note_machine(state.generation + 1)   # which machine computes from here on
 
     while state.evaluations < cfg.max_evals:
         t0 = time.perf_counter()
@@ -173,7 +184,7 @@ def note_provenance(rows: list[dict], generation: int, made_by: dict) -> None:
     """Generation ``generation`` was evaluated by ``made_by`` (commit, laps): extends the
     last row of ``rows`` when it is the same code, else starts a row."""
     last = rows[-1] if rows else None
-    if last is not None and all(last[k] == v for k, v in made_by.items()) \
+    if last is not None and all(last.get(k) == v for k, v in made_by.items()) \
             and last["last_generation"] == generation - 1:
         last["last_generation"] = generation
     else:

@@ -17,6 +17,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
+from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
 from embedrl.sim.faults import fault_nb
 
 F32 = np.float32

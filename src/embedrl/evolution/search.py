@@ -17,6 +17,7 @@ import numba
 import numpy as np
 import torch
 
+from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
 from embedrl.evolution.incremental import (
     AnchorSets,
     CentredScores,
@@ -31,14 +32,16 @@ from embedrl.evolution.incremental import (
 
 Search = namedtuple("Search", "X Y XS first second clip anchor_idx anchor_r anchor_n "
                               "use_anchors mean x_norm_max kept_idx kept_q kept_r n_kept d32 "
-                              "aug q_norms")
+                              "aug q_norms cand_v cand_i")
 Search.__doc__ = """The search's operands and per-robot state: X [n, D] / Y [n, dim] f32 the
 training readings and their images (the translation's), XS [u, D] their distinct rows
 (``DistinctReadings``: first, second), clip (alpha clipped), the anchor sets (``AnchorSets``;
 use_anchors False: a failed check goes straight to a scan), the scan's centring (mean,
 x_norm_max); per robot b its kept neighbours (kept_idx [B, K], kept_q [B, D], kept_r [B],
 n_kept [B]) and its last check's float32 distances d32 [B, K]; per queued scan m its GEMM
-row aug [B, D + 1] and |qc| q_norms [B]."""
+row aug [B, D + 1] and |qc| q_norms [B]; per part c of a parallel scan its scratch for the
+scan's candidates, cand_v [P, u] f32 and cand_i [P, u] (P: numba's most threads), so that
+the kernels allocate nothing."""
 
 
 class _NoAnchors:
@@ -54,6 +57,10 @@ def make_search(*, X: np.ndarray, Y: np.ndarray, distinct: DistinctReadings,
     None: no search runs (the identity embedding; one-row placeholders); ``anchors`` None:
     no adoption."""
     D = distinct.X.shape[1]
+    # a scan's scratch, one row per part (numba's thread count can only fall below this);
+    # one placeholder row where no search runs
+    parts, u = (numba.config.NUMBA_NUM_THREADS, distinct.X.shape[0]) if scores is not None \
+        else (1, 1)
     A = _NoAnchors if anchors is None else anchors
     return Search(X=X, Y=Y, XS=distinct.X, first=distinct.first, second=distinct.second,
                   clip=bool(clip), anchor_idx=A.idx, anchor_r=A.r, anchor_n=A.n,
@@ -63,7 +70,8 @@ def make_search(*, X: np.ndarray, Y: np.ndarray, distinct: DistinctReadings,
                   kept_idx=np.zeros((robots, kept), np.int64),
                   kept_q=np.zeros((robots, D), np.float32), kept_r=np.zeros(robots),
                   n_kept=np.zeros(robots, np.int64), d32=np.zeros((robots, kept), np.float32),
-                  aug=np.zeros((robots, D + 1), np.float32), q_norms=np.zeros(robots))
+                  aug=np.zeros((robots, D + 1), np.float32), q_norms=np.zeros(robots),
+                  cand_v=np.zeros((parts, u), np.float32), cand_i=np.zeros((parts, u), np.int64))
 
 
 @numba.njit(cache=True, inline="always")
@@ -90,14 +98,16 @@ def queue_scan(q, s, m):
 
 
 @numba.njit(cache=True, inline="always")
-def rescan(q, scores, s, b, m):
-    """Robot b's scan, queued as row m, from its row of scores [u] (``aug[m] @ aug_t``):
+def rescan(q, scores, s, b, m, c):
+    """Robot b's scan, queued as row m, from its row of scores [u] (``aug[m] @ aug_t``), in
+    part c of the parallel scan (its scratch rows):
     refill its kept set within the bound its failed check gives.  Returns (i1, i2, brute):
     the pair as indices into the training readings, and whether brute force answered."""
     K, D = s.kept_idx.shape[1], s.XS.shape[1]
     threshold = scan_threshold(s.d32[b], s.n_kept[b], K, s.q_norms[m], s.x_norm_max, D)
     u1, u2, s.kept_r[b], s.n_kept[b], brute = refill(
-        q, scores, s.q_norms[m], s.x_norm_max, s.XS, threshold, s.kept_idx[b], s.kept_q[b])
+        q, scores, s.q_norms[m], s.x_norm_max, s.XS, threshold, s.kept_idx[b], s.kept_q[b],
+        s.cand_v[c], s.cand_i[c])
     i1, i2 = to_pair(u1, u2, s.first, s.second)
     return i1, i2, brute
 
@@ -126,7 +136,7 @@ def _rescan_all(robots, x, scores, s, pairs, waiting):
     brute = 0
     for row in range(waiting.shape[0]):
         m = waiting[row]
-        pairs[m, 0], pairs[m, 1], fell_back = rescan(x[m], scores[row], s, robots[m], row)
+        pairs[m, 0], pairs[m, 1], fell_back = rescan(x[m], scores[row], s, robots[m], row, 0)
         brute += fell_back
     return brute
 

@@ -27,8 +27,9 @@ def validate(cfg: DictConfig, embedding: str | None = None) -> None:
             check_integer(key, cfg.get(key))
     if "seed" in cfg:
         check_integer("seed", cfg.get("seed"), low=0)
-    if not isinstance(cfg.get("paper_grid", False), bool):
-        raise UserError(f"paper_grid = {cfg.get('paper_grid')!r}: expected true or false")
+    for key in ("paper_grid", "portable"):
+        if not isinstance(cfg.get(key, False), bool):
+            raise UserError(f"{key} = {cfg.get(key)!r}: expected true or false")
     _check_device(str(cfg.get("device", "cpu")))
     _check_groups(cfg, sensors)
 

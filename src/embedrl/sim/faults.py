@@ -29,6 +29,7 @@ import numpy as np
 import torch
 from numba.extending import register_jitable
 
+from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
 from embedrl.config import UserError
 
 KINDS = ("none", "dead", "stuck", "noise", "dropout")
