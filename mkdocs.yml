@@ -62,6 +62,7 @@ nav:
       - Reports: api/report.md
   - Guides:
       - Run folders: run_folders.md
+      - Reproducibility: reproducibility.md
       - Reports: reports.md
       - Cluster: cluster.md
       - Embedding plugins: plugins.md

@@ -18,7 +18,9 @@ runs: 3              # independent runs of the optimizer es (each (seed, run) ha
 max_evals: 72        # fitness evaluations per run (each = 5 examinations); the paper: ~10^3
 seed: 0
 device: cpu          # or cuda
-portable: true       # the same bytes on any x86-64 CPU with AVX2 (docs/reproducibility.md); set at the process start
+# the same bytes on any x86-64 CPU with AVX2 (docs/reproducibility.md): the mode this process
+# started in (true unless started with portable=false or EMBEDRL_PORTABLE=0)
+portable: ${portable_mode:}
 objective: mean_best # what a run returns to an optimizing sweeper: mean_best, median_best, mean_last_best
 
 # Paper-style name of the condition: IBP.72, Isomap.24.2, KernelPCA.12.5, <plugin>.S.D, Alloc.k;
@@ -64,6 +66,7 @@ hydra:
       dim        embedding dimension (2, 5, 10 in the paper; identity ignores it)
       runs       independent optimizer runs       max_evals  fitness evaluations per run
       seed       run r: SeedSequence(seed) child r  device     cpu or cuda
+      portable   true: the same bytes on any x86-64 CPU with AVX2 (libraries pinned); false: this CPU's own code
       Any key of the composed config can be set too: es.sigma0=0.3, sim.max_steps=5000,
       embedding.n_neighbors=12, collect.n_d=2000, engine.kind=reference, ...
 

@@ -16,7 +16,13 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
+# the environment as it came, before importing embedrl pins this process (and would pass
+# its pins on to the runs)
+ORIGINAL = dict(os.environ)
+
+import numpy as np  # noqa: E402
+
+from embedrl.cache import loads  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 HASWELL = ("+64bit,+avx,+avx2,+bmi,+bmi2,+cmov,+cx16,+f16c,+fma,+fsgsbase,+fxsr,+lzcnt,+mmx,"
@@ -44,8 +50,7 @@ CONDITIONS = {
 
 def run(variant: dict, overrides: list[str], folder: Path) -> dict:
     cache = Path(tempfile.mkdtemp(prefix="variant-cache-"))
-    env = {**os.environ, "EMBEDRL_CACHE": str(cache), "EMBEDRL_PORTABLE": "0", **variant}
-    env.pop("EMBEDRL_PINNED", None)
+    env = {**ORIGINAL, "EMBEDRL_CACHE": str(cache), "EMBEDRL_PORTABLE": "0", **variant}
     subprocess.run([sys.executable, "-m", "embedrl", *overrides, "portable=false",
                     f"hydra.run.dir={folder}"], env=env, check=True, capture_output=True,
                    cwd=ROOT)
@@ -53,16 +58,14 @@ def run(variant: dict, overrides: list[str], folder: Path) -> dict:
            "genomes": np.loadtxt(folder / "best_genomes.csv", delimiter=",", skiprows=1),
            "sigma": np.array([float(r["sigma"]) for r in csv.DictReader(
                open(folder / "metrics.csv"))])}
-    for path in sorted(cache.rglob("*.pkl")):      # the readings and the fit
-        kind = path.parent.name
-        payload = path.read_bytes()
-        out[kind] = payload
+    for path in sorted(cache.rglob("*.pkl")):      # the readings and the fit's images
+        value = loads(path.read_bytes())
+        out[path.parent.name] = np.asarray(value if path.parent.name == "readings"
+                                           else value.Y_, dtype=np.float64)
     return out
 
 
 def largest(a, b) -> str:
-    if isinstance(a, bytes):
-        return "equal" if a == b else "differ"
     if a.shape != b.shape:
         return "shape"
     d = float(np.abs(a - b).max())
@@ -72,14 +75,14 @@ def largest(a, b) -> str:
 def main(out: str) -> None:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for cname, overrides in CONDITIONS.items():
-            base = run({}, overrides, Path(tmp) / cname / "host")
-            for vname, variant in VARIANTS.items():
+        for ci, (cname, overrides) in enumerate(CONDITIONS.items()):
+            base = run({}, overrides, Path(tmp) / f"c{ci}" / "host")
+            for vi, (vname, variant) in enumerate(VARIANTS.items()):
                 got = base if vname == "host" else run(variant, overrides,
-                                                       Path(tmp) / cname / vname)
+                                                       Path(tmp) / f"c{ci}" / f"v{vi}")
                 row = {"condition": cname, "variant": vname}
                 for key in sorted(base):
-                    row[key] = largest(base[key], got.get(key, b""))
+                    row[key] = largest(base[key], got[key]) if key in got else "missing"
                 rows.append(row)
                 print(row, flush=True)
     columns = list(dict.fromkeys(k for r in rows for k in r))

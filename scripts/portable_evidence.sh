@@ -19,7 +19,7 @@ run() {  # run FOLDER ARGS...
   local folder=$1 cache; shift
   cache=$(mktemp -d)
   EMBEDRL_CACHE=$cache $PY -m embedrl "$@" portable=true hydra.run.dir="$folder"
-  (cd "$cache" && find . -type f -name '*.pkl' | sort | xargs -r sha256sum) > "$folder.cache.sha256"
+  $PY scripts/compare_folders.py --digest "$cache" > "$folder.cache.sha256"
   rm -rf "$cache"
 }
 for i in "${!CONDITIONS[@]}"; do

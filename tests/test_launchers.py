@@ -3,6 +3,7 @@ started the usual way (``ray start --head``), and submitit's local executor (Slu
 run here). A file of its own: these are the suite's heaviest single tests, and another worker
 can run test_app.py beside them."""
 
+import json
 import os
 import shutil
 import signal
@@ -15,6 +16,8 @@ from pathlib import Path
 
 import pytest
 from test_app import TINY
+
+from embedrl.portable import PINS, active
 
 SWEEP = [*TINY, "sensors=3,4", "hydra.sweep.dir=multirun/r"]
 
@@ -64,10 +67,12 @@ def free_port() -> int:
 def ray_head():
     """`ray start --head --block` in a process group of its own, stopped by its id (never `ray
     stop`, which would stop every Ray instance on the machine, another test's too). Its
-    environment has no EMBEDRL_CACHE: the sweep's cache must reach the workers by the launcher."""
+    environment has no EMBEDRL_CACHE and none of portable mode's pins: the sweep's cache and
+    mode must reach the workers by the launcher."""
     pytest.importorskip("hydra_plugins.hydra_ray_launcher")
     temp, port = ray_temp_dir(), free_port()
-    env = {k: v for k, v in os.environ.items() if k not in ("RAY_ADDRESS", "EMBEDRL_CACHE")}
+    unset = {"RAY_ADDRESS", "EMBEDRL_CACHE", "EMBEDRL_PORTABLE", "EMBEDRL_PINNED", *PINS}
+    env = {k: v for k, v in os.environ.items() if k not in unset}
     log = Path(temp) / "head.log"
     head = subprocess.Popen(
         [str(Path(sys.executable).parent / "ray"), "start", "--head", f"--port={port}",
@@ -97,6 +102,12 @@ def test_ray_sweep_joins_a_running_head(tmp_path, ray_head):
     assert_both_jobs(tmp_path, r)
     assert "object_store_memory" not in r.stderr
     assert any((cache / "readings").iterdir()), "the workers did not use the sweep's cache"
+    for method in ("IBP.3", "IBP.4"):       # the workers ran pinned, as the driver
+        job = tmp_path / f"multirun/r/one_obstacle/{method}/seed0"
+        machine = json.loads((job / "machines.jsonl").read_text().splitlines()[0])
+        assert machine["portable"] is active() and machine["pins"].keys() >= \
+            (PINS.keys() if active() else set())
+        assert machine["isa"]["torch"] == "AVX2" or not active()
 
 
 @pytest.mark.slow

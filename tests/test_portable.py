@@ -38,8 +38,13 @@ def _machine(*args, **env) -> dict:
     return json.loads(out.stdout)
 
 
-def test_the_default_is_the_config_s():
-    assert OmegaConf.load(conf_dir() / "config.yaml").portable is portable.DEFAULT
+def test_the_config_s_default_is_the_mode_the_process_started_in(monkeypatch):
+    from embedrl.config import compose
+    assert compose([]).portable is portable.active()
+    for env, mode in (("0", False), ("1", True)):
+        monkeypatch.setenv("EMBEDRL_PORTABLE", env)
+        assert compose([]).portable is mode
+    assert compose(["portable=false"]).portable is False
 
 
 @pytest.mark.parametrize("args, env, mode", [

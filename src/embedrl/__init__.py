@@ -14,7 +14,11 @@ import sys as _sys  # noqa: E402
 
 from embedrl import portable as _portable  # noqa: E402
 
-_portable.configure(_sys.argv[1:] if _sys.argv[:1] == ["-m"] else ())
+if _sys.argv[:1] == ["-m"]:
+    _portable.configure(_sys.argv[1:])
+    _sys.argv[1:] = _portable.command_argv(_sys.argv[1:])
+else:
+    _portable.configure()
 
 # the resolvers the configs name (${method:...}: a run folder's name), wherever a config is
 # composed or loaded

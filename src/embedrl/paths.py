@@ -42,6 +42,14 @@ def _register_cache_resolver() -> None:
     OmegaConf.register_new_resolver("cache_dir", lambda: str(cache_dir().resolve()),
                                     replace=True)
     OmegaConf.register_new_resolver("worker_env", worker_env, replace=True)
+    OmegaConf.register_new_resolver("portable_mode", _portable_mode, replace=True)
+
+
+def _portable_mode() -> bool:
+    """``${portable_mode:}``: the mode this process started in (``embedrl.portable``), the
+    config's default for ``portable``: a process is pinned, or not, before a config exists."""
+    from embedrl import portable
+    return portable.active()
 
 
 def worker_env() -> dict:

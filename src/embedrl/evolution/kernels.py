@@ -118,9 +118,13 @@ def translate(q, X, Y, i1, i2, clip, y):
 # array from a bundle, and every array handed to an inlined helper, is otherwise an atomic
 # increment and decrement, a few dozen of them per robot-step (a step 6 % slower without
 # lap skipping, 17 to 25 % with it; docs/performance.md).  They allocate nothing (numba
-# refuses to compile an allocation there: ``incremental.adopt`` copies by loops) and
-# borrow every array from ``fast.py``, which holds it for the whole loop.  Each inlined
-# helper has one exit, too (several cost some 10 %).
+# refuses to compile an allocation there: ``incremental.adopt`` copies by loops, and a
+# scan's candidates go to ``search.Search``'s scratch, a row per part) and borrow every
+# array from ``fast.py``, which holds it for the whole loop.  Around them, with numba's
+# runtime: ``step`` returns the robots still running as a new [running] array each step
+# (``_still_running``), and ``sim.faults.chosen_nb`` draws an episode's sensors into an
+# [N] array of its own, once an episode.  Each inlined helper has one exit, too (several
+# cost some 10 %).
 
 @numba.njit(cache=True, inline="always")
 def move(b, ts, world, robots):

@@ -39,7 +39,7 @@ PINS = {
 }
 # what the pins stand for, in cache keys and folders: a change of the pins is another mode
 PIN_SET = "x86-64-v3/1"
-DEFAULT = True                          # conf/config.yaml's portable: (a test holds them equal)
+DEFAULT = True                          # a process's mode when nothing says otherwise
 _MODE = "EMBEDRL_PORTABLE"
 _SET_BY_US = "EMBEDRL_PINNED"           # the pins this module set (unset again for portable=false)
 _LIBRARIES = ("numpy", "torch", "numba")
@@ -83,6 +83,20 @@ def configure(argv=()) -> bool:
     os.environ[_SET_BY_US] = ",".join(sorted(set(ours)))
     os.environ[_MODE] = "1" if mode else "0"
     return mode
+
+
+# the commands whose config has the key (Hydra composes it); the others never see it
+_HYDRA_APPS = {"embedrl", "embedrl.rl"}
+
+
+def command_argv(argv: list[str]) -> list[str]:
+    """A ``python -m embedrl.X`` command's arguments less ``portable=``, which only the
+    Hydra apps take as a config key (the mode is read from it before, by ``configure``)."""
+    orig = getattr(sys, "orig_argv", [])
+    module = orig[orig.index("-m") + 1] if "-m" in orig[:-1] else "embedrl"
+    if module in _HYDRA_APPS:
+        return argv
+    return [a for a in argv if _from_argv([a]) is None]
 
 
 def active() -> bool:
