@@ -200,3 +200,43 @@ def test_subclass_signature_is_sklearn_like():
         sig = inspect.signature(cls.__init__)
         assert all(p.default is not p.empty or p.kind in (p.VAR_KEYWORD, p.VAR_POSITIONAL)
                    for n, p in sig.parameters.items() if n != "self")
+
+
+def _arrays(obj, path="", seen=None, depth=0):
+    """Every array a fitted object holds (its attributes, its estimator's, ...), by path."""
+    seen = set() if seen is None else seen
+    if id(obj) in seen or depth > 6:
+        return {}
+    seen.add(id(obj))
+    if isinstance(obj, np.ndarray | torch.Tensor):
+        return {path: np.asarray(obj)}
+    out = {}
+    if isinstance(obj, dict):
+        items = obj.items()
+    elif isinstance(obj, list | tuple):
+        items = enumerate(obj)
+    elif hasattr(obj, "__dict__") and not isinstance(obj, type) and not callable(obj):
+        items = vars(obj).items()
+    else:
+        return {}
+    for key, value in items:
+        out.update(_arrays(value, f"{path}.{key}", seen, depth + 1))
+    return out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_fit_is_the_same_bytes_whatever_numpy_s_global_generator_holds(name, readings):
+    """A fit may draw only from its own seeds: two fits, after numpy's global generator was
+    seeded differently, hold the same arrays bit for bit (scikit-learn's Isomap draws its
+    ARPACK start from the global generator: each process's fit used to differ), and the
+    global generator is left as it was."""
+    fits = []
+    for seed in (1, 2):
+        np.random.seed(seed)
+        fits.append(_arrays(build(name).fit(readings)))
+        assert np.random.get_state()[1][0] == np.random.RandomState(seed).get_state()[1][0]
+    first, second = fits
+    assert first.keys() == second.keys() and first
+    for path in first:
+        if not path.endswith("fit_seconds_"):
+            assert first[path].tobytes() == second[path].tobytes(), path

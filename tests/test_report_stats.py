@@ -1,6 +1,11 @@
 """The reports' statistics (report/stats.py) against hand-worked cases and invariants, the
 verdicts of the findings, and the committed tables of docs/paper recomputed from
-results/paper by independent code (numpy and the definitions, not the report's)."""
+results/paper by independent code (numpy and the definitions, not the report's).
+
+The committed tables were written on other machines: they are held to the digits they print
+(6e-5 on a table's four decimals, 2e-3 relative on a p-value's four significant digits), some
+ten orders above what another CPU's summation order moves in a mean or a rank statistic of
+these sizes (1e-16 relative), so the recomputation passes on any machine."""
 
 import csv
 import math

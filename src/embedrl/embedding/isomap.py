@@ -3,6 +3,8 @@ Isomap (embedding/landmark.py) for more readings than a dense geodesic matrix fi
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 from sklearn.manifold import Isomap as SkIsomap
 
@@ -10,6 +12,21 @@ from embedrl.config import UserError, check_integer
 from embedrl.embedding.base import Embedding, without_exact_fit
 
 METHODS = ("exact", "landmark")
+
+
+@contextlib.contextmanager
+def _global_seed(seed: int):
+    """numpy's global generator seeded for the block, and as it was after it.  scikit-learn's
+    Isomap takes no ``random_state``, and its eigensolver (ARPACK, for 3,000 readings) starts
+    from a vector drawn from the global generator: each process's fit then differed in its
+    last bits (the float32 images mostly did not).  Seeded, a fit is the same bytes in every
+    process, and, pinned, on every machine."""
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
 
 
 class Isomap(Embedding):
@@ -66,7 +83,8 @@ class Isomap(Embedding):
             from embedrl.embedding.landmark import landmark_isomap
             return landmark_isomap(X, self.dim, self.n_neighbors, self.landmarks)
         self.estimator_ = self._estimator()
-        return self.estimator_.fit_transform(X)
+        with _global_seed(0):
+            return self.estimator_.fit_transform(X)
 
     def _native(self, X: np.ndarray) -> np.ndarray:
         return self.estimator_.transform(X)
