@@ -6,7 +6,8 @@ metrics.csv, fitness.npy, best_genomes.csv, online.csv, the cache digests (``*.c
 the readings and fitted embeddings), and checkpoint.pkl's contents: its state, value by
 value (arrays and floats bit for bit), less what says when and by what it ran,
 not what it computed: the commit of provenance (the checking machine may run a later
-commit), and the clocks: pycma's timers (``ElapsedWCTime``) and a fit's ``fit_seconds_``.  What
+commit), the clocks (pycma's timers, ``ElapsedWCTime``, and a fit's ``fit_seconds_``) and
+the folder it ran in (pycma's logger's ``name_prefix``).  What
 says which machine and process made a folder (machines.jsonl, embedrl.log, .hydra/,
 config.yaml's paths, the pictures) is not compared.  Exit 1 naming every file that differs.
 """
@@ -22,8 +23,9 @@ from pathlib import Path
 import numpy as np
 
 EXACT = {"metrics.csv", "fitness.npy", "best_genomes.csv", "online.csv"}
-# when and how long it ran, not what it computed: pycma's timers, a fit's seconds
-WALL_CLOCK = {"ElapsedWCTime", "fit_seconds_"}
+# when, how long and where it ran, not what it computed: pycma's timers, a fit's seconds,
+# and the folder pycma's (unused) logger would write to (an absolute path)
+WALL_CLOCK = {"ElapsedWCTime", "fit_seconds_", "name_prefix"}
 
 
 def _same_float(a: float, b: float) -> bool:

@@ -5,7 +5,7 @@
 # (docs/reproducibility.md). From the repository root: bash scripts/emulated_suite.sh
 set -u
 PY=${PY:-.venv/bin/python}
-FILES="tests/test_legacy.py tests/test_laps.py tests/test_report_stats.py tests/test_optimizers.py"
+FILES="tests/test_legacy.py tests/test_laps.py tests/test_report_stats.py tests/test_optimizers.py tests/test_portable_evidence.py"
 HASWELL="+64bit,+avx,+avx2,+bmi,+bmi2,+cmov,+cx16,+f16c,+fma,+fsgsbase,+fxsr,+lzcnt,+mmx,+movbe,+pclmul,+popcnt,+rdrnd,+sahf,+sse,+sse2,+sse3,+sse4.1,+sse4.2,+ssse3,+x87,+xsave,+xsaveopt"
 run() {  # run NAME ENV...
   local name=$1; shift
