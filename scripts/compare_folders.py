@@ -4,7 +4,8 @@
 The files of the byte promise (docs/reproducibility.md) must be equal byte for byte:
 metrics.csv, fitness.npy, best_genomes.csv, online.csv, the cache digests (``*.cache.sha256``:
 the readings and fitted embeddings), and checkpoint.pkl's contents: its state, value by
-value (arrays and floats bit for bit), less what says when and by what it ran,
+value (arrays and floats bit for bit; its provenance generation by generation), less what
+says when and by what it ran,
 not what it computed: the commit of provenance (the checking machine may run a later
 commit), the clocks (pycma's timers, ``ElapsedWCTime``, and a fit's ``fit_seconds_``) and
 the folder it ran in (pycma's logger's ``name_prefix``).  What
@@ -125,8 +126,13 @@ def _checkpoint(path: Path):
     from embedrl.cache import loads
     from embedrl.evolution.legacy import CheckpointUnpickler
     state = loads(path.read_bytes(), CheckpointUnpickler)
-    state["provenance"] = [{k: v for k, v in row.items() if k != "commit"}
-                           for row in state.get("provenance", [])]
+    # generation by generation, less the commit: a later commit continuing a folder starts
+    # a row of its own
+    state["provenance"] = [{k: v for k, v in row.items()
+                            if k not in ("commit", "first_generation", "last_generation")}
+                           for row in state.get("provenance", [])
+                           for _ in range(int(row["first_generation"]),
+                                          int(row["last_generation"]) + 1)]
     return state
 
 

@@ -9,7 +9,7 @@ FILES="tests/test_legacy.py tests/test_laps.py tests/test_report_stats.py tests/
 HASWELL="+64bit,+avx,+avx2,+bmi,+bmi2,+cmov,+cx16,+f16c,+fma,+fsgsbase,+fxsr,+lzcnt,+mmx,+movbe,+pclmul,+popcnt,+rdrnd,+sahf,+sse,+sse2,+sse3,+sse4.1,+sse4.2,+ssse3,+x87,+xsave,+xsaveopt"
 run() {  # run NAME ENV...
   local name=$1; shift
-  line=$(env "$@" $PY -m pytest -q -p no:cacheprovider -n 2 $FILES 2>&1 | grep -E "[0-9]+ (passed|failed)" | tail -1)
+  line=$(env "$@" $PY -m pytest -p no:cacheprovider -n 2 $FILES 2>&1 | grep -E "[0-9]+ (passed|failed)" | tail -1)
   echo "$name | $line"
 }
 run "host, unpinned" EMBEDRL_PORTABLE=0
