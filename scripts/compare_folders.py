@@ -2,15 +2,15 @@
 (``--digest CACHE``: the digests of a cache's entries, for ``*.cache.sha256``).
 
 The files of the byte promise (docs/reproducibility.md) must be equal byte for byte:
-metrics.csv, fitness.npy, best_genomes.csv, online.csv, the cache digests (``*.cache.sha256``:
-the readings and fitted embeddings), and checkpoint.pkl's contents: its state, value by
-value (arrays and floats bit for bit; its provenance generation by generation), less what
-says when and by what it ran,
-not what it computed: the commit of provenance (the checking machine may run a later
-commit), the clocks (pycma's timers, ``ElapsedWCTime``, and a fit's ``fit_seconds_``) and
-the folder it ran in (pycma's logger's ``name_prefix``).  What
-says which machine and process made a folder (machines.jsonl, embedrl.log, .hydra/,
-config.yaml's paths, the pictures) is not compared.  Exit 1 naming every file that differs.
+metrics.csv, fitness.npy, best_genomes.csv, online.csv and the cache digests
+(``*.cache.sha256``: the readings and fitted embeddings).  checkpoint.pkl is compared by its
+contents, value by value (arrays and floats bit for bit; its provenance generation by
+generation), less what says when, where and by which commit it ran, not what it computed:
+the provenance's commit (the checking machine may run a later one), the clocks (pycma's
+timers, ``ElapsedWCTime``, and a fit's ``fit_seconds_``) and the folder it ran in (pycma's
+logger's ``name_prefix``).  What says which machine and process made a folder
+(machines.jsonl, embedrl.log, .hydra/, config.yaml's paths, the pictures) is not compared.
+Exit 1 naming every file that differs.
 """
 
 from __future__ import annotations

@@ -6,10 +6,11 @@
   were made on other machines, unpinned, and the optimizer's asks go through numpy's SIMD
   loops and OpenBLAS, whose code path is the CPU's: on an AVX-512 machine (numpy dispatching
   AVX512_ICL) Alloc.3's genomes replay 6.4e-13 and IBP.24+sep_cma's 6.7e-16 from the ones
-  committed (docs/reproducibility.md).  So the genomes are held within ``CROSS_MACHINE``
-  (1e-9, 1,500 times the largest seen, on genomes of order 1), and exactly where the suite
-  runs portable (its default) and the folder's bytes were measured equal under the pins: the
-  pinned path is the same on every x86-64 CPU with AVX2, and it is the one that made them.
+  committed, and with OpenBLAS's SkylakeX kernels Alloc.3's 4.7e-10 (docs/reproducibility.md,
+  scripts/replay_drift.py).  So unpinned the genomes are held within ``CROSS_MACHINE`` (1e-8,
+  20 times the largest seen, on genomes of order 1), and exactly where the suite runs
+  portable (its default): the pinned path is the same on every x86-64 CPU with AVX2, and it
+  replays these folders exactly.
   The paper's grid within 1e-8 (its rounds were continued on other machines: 3e-9 seen); the
   robustness runs (made before ``es.kind`` existed, by 3687ee6) not at all: 18 of their 20
   runs' genomes differ, on 3445063 too, so only their fitness is held.
@@ -43,7 +44,7 @@ RESULTS = Path(__file__).parents[1] / "results"
 # one folder of each family whose policy needs no fitted embedding (a replay fits nothing,
 # but the genome's length is the policy's), and how close its replayed genomes must be
 # (None: not compared; the module's docstring says why)
-CROSS_MACHINE = 1e-9
+CROSS_MACHINE = 1e-8
 PINNED = 0.0 if portable.active() else CROSS_MACHINE
 FOLDERS = {"paper/two_obstacles/IBP.6": 1e-8, "allocation/one_obstacle/Alloc.3": PINNED,
            "optimizers/one_obstacle/IBP.6+pgpe": PINNED,
