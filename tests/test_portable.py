@@ -151,3 +151,12 @@ def test_cache_entries_of_a_portable_process_are_its_own(monkeypatch):
     pinned = key_of({"a": 1})
     monkeypatch.setenv("EMBEDRL_PORTABLE", "0")
     assert key_of({"a": 1}) != pinned
+
+
+def test_a_cpu_without_avx2_is_refused_in_one_line(monkeypatch):
+    if not portable.active():
+        pytest.skip("the suite runs unpinned")
+    monkeypatch.setattr(portable, "_cpu", lambda: ("an old CPU", {"sse4_2", "avx"}))
+    assert portable.check(True) == ("portable=true needs an x86-64 CPU with AVX2, FMA and "
+                                    "BMI2; this one has not")
+    assert portable.check(False).startswith("portable=false, but this process started pinned")
