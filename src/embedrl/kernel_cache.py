@@ -10,8 +10,8 @@ of them recompiles every kernel of the package (one or two minutes, once).
 
 Every module that defines a kernel imports this one before its first ``@numba.njit``: the
 locators below go first in numba's list, and serve only the package's own files (anything
-else, umap-learn's kernels say, is cached as numba does it).  ``KERNEL_SOURCES``: the files
-of the digest, each module that compiles a kernel and the package's modules it imports.
+else, umap-learn's kernels say, is cached as numba does it).  ``kernel_sources()``: the
+files of the digest, each module that compiles a kernel and the package's modules it imports.
 (numba's locator list is not public API: where a numba release moves it, ``register``
 warns that an edited helper needs ``__pycache__`` deleted, as before.)
 """

@@ -16,7 +16,6 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from embedrl import portable
 from embedrl.app.objective import check_objective, objective
 from embedrl.config import UserError, compose, run_cli
 from embedrl.embedding.stage import embedding_name
@@ -181,9 +180,6 @@ def check_command_line(argv: list[str]) -> list[str]:
         if _skip_reason(cfg, name, sweeping):  # the job would end at once: nothing to check
             continue
         validate(cfg, name)
-        refused = portable.check(bool(cfg.get("portable", False)))
-        if refused:
-            raise UserError(refused)
         check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
         if sweeping and not optimizing:     # an optimizer's trials each have a folder

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import os
 from pathlib import Path
 
@@ -31,7 +32,12 @@ from omegaconf import DictConfig, OmegaConf
 from embedrl import portable
 from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads
 from embedrl.config import UserError
-from embedrl.evolution.legacy import CheckpointUnpickler, upgrade_config, upgrade_state
+from embedrl.evolution.legacy import (
+    CheckpointUnpickler,
+    upgrade_config,
+    upgrade_provenance,
+    upgrade_state,
+)
 from embedrl.evolution.state import RunState
 
 COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so_far", "sigma",
@@ -173,14 +179,15 @@ class RunFolder:
             rows.append({"first_generation": covered + 1, "last_generation": generations,
                          "commit": "unrecorded", "laps": "unrecorded",
                          "portable": "unrecorded"})
-        return [{"portable": "false", **row} for row in rows]  # before portable mode: not
+        return upgrade_provenance(rows)
 
-    def check_portable(self, generations: int, wanted: bool) -> str | None:
+    def check_portable(self, made: list[dict], wanted: bool) -> str | None:
         """Refuse a portable run continued unpinned (its bytes would hold on one machine
-        only); a run continued portable says from where on it is.  Returns a note to log."""
-        if not generations:
+        only); a run continued portable says from where on it is.  ``made``: the run's
+        provenance rows so far.  Returns a note to log."""
+        if not made:
             return None
-        made = self.read_provenance(generations)
+        generations = made[-1]["last_generation"]
         if made[-1]["portable"] == "true" and not wanted:
             raise UserError(f"{self.path} was run with portable=true (provenance.csv); continue "
                             "it with portable=true, or copy it to continue unpinned elsewhere")
@@ -194,7 +201,6 @@ class RunFolder:
     def note_machine(self, from_generation: int) -> None:
         """One line of machines.jsonl: the process about to compute from ``from_generation``
         (its mode, pins, CPU, the code path of each library, their versions)."""
-        import json
         line = json.dumps({"from_generation": from_generation, **portable.machine()},
                           sort_keys=True)
         with open(self.path / "machines.jsonl", "a") as f:

@@ -244,9 +244,9 @@ def refill(q, scores, q_centred_norm, x_norm_max, X, threshold, kept_idx, kept_q
     scores [n] float32 ``|Xc_j|^2 - 2 qc.Xc_j`` of the centred readings (one row of the
     scan's GEMM, ``CentredScores``); q_centred_norm = |qc|; x_norm_max = max_j |Xc_j|;
     threshold: only scores <= threshold can be kept (``inf``, or what ``scan_threshold``
-    knows from the readings kept before).  Fills kept_idx (in no order) and kept_q; cand_v [n]
-float32 and cand_i [n] int64 are the caller's scratch (it allocates nothing: the scan kernel
-that inlines it compiles without numba's runtime).
+    knows from the readings kept before).  Fills kept_idx (in no order) and kept_q; cand_v
+    [n] float32 and cand_i [n] int64 are the caller's scratch (it allocates nothing: the scan
+    kernel that calls it compiles without numba's runtime).
 
     Every bound here is the score plus |qc|^2, widened by the rounding of the float32 scores
     and of the centring, eps = 8 (D + 2) u (|qc| + max|Xc|)^2 (about twice the textbook

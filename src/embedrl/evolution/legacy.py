@@ -67,6 +67,12 @@ def read_config(path: Path):
     return OmegaConf.create(upgrade_config(yaml.safe_load(Path(path).read_text())))
 
 
+def upgrade_provenance(rows: list[dict]) -> list[dict]:
+    """provenance rows (of provenance.csv or a checkpoint) with the columns added since:
+    generations made before portable mode were not computed portable."""
+    return [{"portable": "false", **row} for row in rows]
+
+
 def upgrade_state(saved: dict, read_provenance) -> RunState:
     """A checkpoint's payload as a ``RunState``: checkpoints written before fitness.npy
     existed have no fitness (None: it is not recorded for them), before provenance.csv
@@ -78,8 +84,7 @@ def upgrade_state(saved: dict, read_provenance) -> RunState:
     saved.setdefault("fitness", None)
     if "provenance" not in saved:
         saved["provenance"] = read_provenance(saved["generation"])
-    # generations made before portable mode existed were not portable
-    saved["provenance"] = [{"portable": "false", **row} for row in saved["provenance"]]
+    saved["provenance"] = upgrade_provenance(saved["provenance"])
     saved.setdefault("embeddings", None)
     if "best_embeddings" not in saved:   # which embedding each best genome scored under
         saved["best_embeddings"] = None if saved["embeddings"] is None \

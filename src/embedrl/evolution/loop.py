@@ -22,7 +22,6 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from embedrl import portable
 from embedrl.config import UserError
 from embedrl.embedding.stage import embedding_name
 from embedrl.evolution.checkpoint import RunFolder, fmt
@@ -95,9 +94,6 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
     Result
     """
     validate(cfg, embedding_name(cfg))
-    refused = portable.check(bool(cfg.get("portable", False)))
-    if refused:
-        raise UserError(refused)
     condition = Condition.from_config(cfg)     # stage 1 and 2, shared through the cache
     folder = RunFolder(out_dir)
     with folder.locked():
@@ -123,7 +119,7 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
     wanted = bool(cfg.get("portable", False))
     made_by = {"commit": code_version(), "laps": condition.engine.laps,
                "portable": "true" if wanted else "false"}
-    note = folder.check_portable(state.generation, wanted)
+    note = folder.check_portable(state.provenance, wanted)
     if note and state.evaluations < cfg.max_evals:
         log.warning(note)
     logger = make_logger(cfg, folder.path) if state.evaluations < cfg.max_evals else None

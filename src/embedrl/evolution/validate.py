@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from omegaconf import DictConfig, OmegaConf
 
+from embedrl import portable
 from embedrl.config import UserError, check_integer
 
 
@@ -30,6 +31,9 @@ def validate(cfg: DictConfig, embedding: str | None = None) -> None:
     for key in ("paper_grid", "portable"):
         if not isinstance(cfg.get(key, False), bool):
             raise UserError(f"{key} = {cfg.get(key)!r}: expected true or false")
+    refused = portable.check(cfg.get("portable", False))   # this process's mode, not the key's
+    if refused:
+        raise UserError(refused)
     _check_device(str(cfg.get("device", "cpu")))
     _check_groups(cfg, sensors)
 

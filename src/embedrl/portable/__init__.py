@@ -18,6 +18,7 @@ records of the process (``machines.jsonl``).  ``python -m embedrl.portable`` pri
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
 import sys
@@ -104,7 +105,8 @@ def active() -> bool:
     return bool(_from_env())
 
 
-def _cpu() -> tuple[str, set[str]]:
+@functools.lru_cache(maxsize=1)
+def _cpu() -> tuple[str, frozenset[str]]:
     name, flags = platform.processor() or platform.machine(), set()
     try:
         with open("/proc/cpuinfo") as f:
@@ -117,7 +119,7 @@ def _cpu() -> tuple[str, set[str]]:
                     break
     except OSError:
         pass
-    return name, flags
+    return name, frozenset(flags)
 
 
 def _numpy_targets() -> list[str]:
@@ -125,8 +127,9 @@ def _numpy_targets() -> list[str]:
     return [t for t in core.__cpu_dispatch__ if core.__cpu_features__.get(t)]
 
 
-def library_isa() -> dict:
-    """The code path each loaded library took (a library not loaded: what its pin says)."""
+def library_isa(blas: bool = True) -> dict:
+    """The code path each loaded library took (OpenBLAS's too, with ``blas``: threadpoolctl
+    inspects every loaded library, so only a folder's record asks it)."""
     isa = {}
     if "numba" in sys.modules:
         from numba.core import config
@@ -138,6 +141,7 @@ def library_isa() -> dict:
         isa["torch"] = torch.backends.cpu.get_cpu_capability()
     if "numpy" in sys.modules:
         isa["numpy"] = " ".join(_numpy_targets())
+    if blas and "numpy" in sys.modules:
         try:
             from threadpoolctl import threadpool_info
             isa["blas"] = sorted({f"{i.get('internal_api')}:{i.get('architecture', '?')}"
@@ -149,14 +153,13 @@ def library_isa() -> dict:
 
 def check(wanted: bool) -> str | None:
     """Why this process cannot run with ``portable=wanted`` (one line), or None."""
-    started = active()
-    loaded_first = [n for n in _LIBRARIES if n in sys.modules] if started != wanted else []
-    if started != wanted:
+    if active() != wanted:
         if wanted:
+            loaded = [n for n in _LIBRARIES if n in sys.modules]
             return ("portable=true, but this process started unpinned: start it with "
                     "portable=true on its command line or EMBEDRL_PORTABLE=1, and import "
                     "embedrl before numpy, torch and numba (loaded here: "
-                    f"{', '.join(loaded_first) or 'none'})")
+                    f"{', '.join(loaded) or 'none'})")
         return ("portable=false, but this process started pinned (EMBEDRL_PORTABLE=1): "
                 "start it with portable=false on its command line or EMBEDRL_PORTABLE=0")
     if not wanted:
@@ -165,7 +168,7 @@ def check(wanted: bool) -> str | None:
     if flags and not {"avx2", "fma", "bmi2"} <= flags:
         return "portable=true needs an x86-64 CPU with AVX2, FMA and BMI2; this one has not"
     unset = [n for n, v in PINS.items() if os.environ.get(n) != v]
-    isa = library_isa()
+    isa = library_isa(blas=False)
     if isa.get("numba", "haswell") != "haswell" or isa.get("numba_features") == "host":
         unset.append("numba (loaded before its pin)")
     if isa.get("torch", "AVX2") not in ("AVX2",):
