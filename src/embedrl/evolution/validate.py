@@ -31,7 +31,8 @@ def validate(cfg: DictConfig, embedding: str | None = None) -> None:
     for key in ("paper_grid", "portable"):
         if not isinstance(cfg.get(key, False), bool):
             raise UserError(f"{key} = {cfg.get(key)!r}: expected true or false")
-    refused = portable.check(cfg.get("portable", False))   # this process's mode, not the key's
+    # a config that has the key (the app's; rl's has none) asks for this process's mode
+    refused = portable.check(cfg.portable) if "portable" in cfg else None
     if refused:
         raise UserError(refused)
     _check_device(str(cfg.get("device", "cpu")))
