@@ -26,18 +26,19 @@ run: $(STAMP)
 # sat idle while tests waited on the processes they start; files in conftest.py's order
 # (the longest first), not xdist's (those of most tests first, which left the soak last)
 test: $(STAMP)
-	$(PY) -m ruff check src tests plugins
+	$(PY) -m ruff check src tests plugins docs/tutorials
 	$(PY) -m pytest -n 3 --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)
 	$(PY) -m embedrl.bench sim
 
-# the API reference site into site/ (mkdocs.yml; offline: nothing fetched)
+# the API reference site into site/ (mkdocs.yml; offline: nothing fetched), the tutorials run
+# by the build (a few minutes) in the kernel of this environment
 docs: $(STAMP)
-	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
+	NO_MKDOCS_2_WARNING=1 JUPYTER_PREFER_ENV_PATH=1 $(PY) -m mkdocs build --strict
 
 lint: $(STAMP)
-	$(PY) -m ruff check src tests plugins
+	$(PY) -m ruff check src tests plugins docs/tutorials
 
 clean:
 	rm -rf $(VENV) .cache outputs multirun site

@@ -35,6 +35,17 @@ hooks:
 
 plugins:
   - search
+  # the tutorials (docs/tutorials/*.py, jupytext's percent format), executed by the build so
+  # that their figures are made from the code beside them (none is committed);
+  # EMBEDRL_DOCS_EXECUTE=false renders them without outputs (the suite's build: the suite runs
+  # them itself, tests/test_tutorials.py)
+  - mkdocs-jupyter:
+      include: ["tutorials/*.py"]
+      execute: !ENV [EMBEDRL_DOCS_EXECUTE, true]
+      allow_errors: false
+      kernel_name: python3
+      include_source: true   # the .py beside the page, to download
+      cache: false           # a cached page would show the outputs of older code
   - mkdocstrings:
       default_handler: python
       handlers:
@@ -53,6 +64,10 @@ plugins:
 
 nav:
   - Home: index.md
+  - Tutorials:
+      - Your first robot: tutorials/first_robot.py
+      - Your own embedding: tutorials/your_own_embedding.py
+      - A sweep and its report: tutorials/sweep_and_report.py
   - API reference:
       - api/index.md
       - Embeddings: api/embeddings.md

@@ -1,8 +1,14 @@
-"""A hook of the docs site (mkdocs.yml): the pages link to the repository's own files
-(``../conf/...``, ``../../results/...``, ``../src/...``), which the site does not hold. Each such
-link is checked against the checkout, so that a link to a file that is gone fails the strict
-build as a broken page link does; then it points at the file in the repository where
-mkdocs.yml names one (``repo_url``), and is otherwise written as the file's path."""
+"""Hooks of the docs site (mkdocs.yml).
+
+The pages link to the repository's own files (``../conf/...``, ``../../results/...``,
+``../src/...``), which the site does not hold. Each such link is checked against the
+checkout, so that a link to a file that is gone fails the strict build as a broken page link
+does; then it points at the file in the repository where mkdocs.yml names one
+(``repo_url``), and is otherwise written as the file's path.
+
+The tutorials (docs/tutorials/*.py) are rendered to HTML by mkdocs-jupyter, past mkdocs's
+own link checks: their links to other pages (``../reproducibility.md``, right for a reader
+of the file) are checked here and pointed at those pages in the site."""
 
 from __future__ import annotations
 
@@ -12,6 +18,7 @@ from pathlib import Path
 
 log = logging.getLogger("mkdocs.plugins.embedrl")
 LINK = re.compile(r"\[([^\]]*)\]\(([^)\s#]+)(#[^)\s]*)?\)")
+HREF = re.compile(r'href="([^":#]+\.(?:md|py))(#[^"]*)?"')
 
 
 def on_page_markdown(markdown: str, page, config, files) -> str:
@@ -37,3 +44,34 @@ def on_page_markdown(markdown: str, page, config, files) -> str:
         return f"{match.group(1)} (`{where}` in the repository)"
 
     return LINK.sub(outside, markdown)
+
+
+def on_page_content(html: str, page, config, files) -> str:
+    if not page.file.src_uri.startswith("tutorials/"):
+        return html
+    base = Path(page.file.src_uri).parent
+
+    def to_page(match: re.Match) -> str:
+        target = Path(*(base / match.group(1)).parts)
+        uri = _normalized(target)
+        linked = files.get_file_from_path(uri) if uri else None
+        if linked is None or linked.page is None:
+            log.warning("%s links to %s, which is not a page of the site", page.file.src_uri,
+                        match.group(1))
+            return match.group(0)
+        return f'href="{linked.url_relative_to(page.file)}{match.group(2) or ""}"'
+
+    return HREF.sub(to_page, html)
+
+
+def _normalized(path: Path) -> str | None:
+    """``tutorials/../cluster.md`` -> ``cluster.md``; None where it leaves docs/."""
+    parts: list[str] = []
+    for part in path.parts:
+        if part == "..":
+            if not parts:
+                return None
+            parts.pop()
+        elif part != ".":
+            parts.append(part)
+    return "/".join(parts)

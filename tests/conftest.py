@@ -111,8 +111,8 @@ def pytest_configure(config):
 
 
 # The longest files first, so that on two workers they run beside the rest, not after it.
-FIRST = ("test_soak.py", "test_launchers.py", "test_app.py", "test_embeddings.py",
-         "test_faults.py", "test_bad_input.py")
+FIRST = ("test_soak.py", "test_tutorials.py", "test_launchers.py", "test_app.py",
+         "test_embeddings.py", "test_faults.py", "test_bad_input.py")
 
 
 def pytest_collection_modifyitems(items):

@@ -34,13 +34,21 @@ def documented() -> list[str]:
 def test_the_site_builds_strict_with_a_page_for_each_public_object(tmp_path):
     r = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir",
                         str(tmp_path / "site")], cwd=ROOT, capture_output=True, text=True,
-                       timeout=300, env={"NO_MKDOCS_2_WARNING": "1", "PATH": "/usr/bin:/bin"})
+                       timeout=300, env={"NO_MKDOCS_2_WARNING": "1", "PATH": "/usr/bin:/bin",
+                                         # the tutorials as pages, not run (test_tutorials
+                                         # runs them)
+                                         "EMBEDRL_DOCS_EXECUTE": "false"})
     assert r.returncode == 0, r.stderr[-3000:]
     for page, objects in PUBLIC.items():
         html = (tmp_path / "site" / "api" / page / "index.html").read_text()
         for name in objects:
             assert f'id="{name}"' in html, f"{name} is not on api/{page}"
     assert (tmp_path / "site" / "paper" / "report" / "index.html").is_file()
+    for name in ("first_robot", "your_own_embedding", "sweep_and_report"):
+        html = (tmp_path / "site" / "tutorials" / name / "index.html").read_text()
+        assert "jp-Notebook" in html or "jupyter-wrapper" in html, f"{name} is not a notebook"
+        # a tutorial's links to pages (../run_folders.md) point at them in the site
+        assert not re.search(r'href="[^":]+\.(md|py)"', html), f"{name}: a link not rewritten"
 
 
 def test_every_documented_object_and_its_public_methods_have_docstrings():

@@ -110,6 +110,23 @@ def test_probability_of_improvement_is_the_share_of_pairs():
         assert stats.pairwise_improvement(a, b) == pytest.approx(pairs)
 
 
+def test_the_share_above_each_level_is_rlables_score_distributions_exactly():
+    """The profiles' fast share against rliable's own (``np.vectorize`` of its
+    ``run_score_deviation``), on many shapes, with scores on the levels (ties) and between."""
+    from rliable import library
+
+    from embedrl.report.distributions import share_above
+    rng = np.random.default_rng(5)
+    for case in range(200):
+        shape = [(int(rng.integers(1, 30)), 1), (int(rng.integers(1, 30)), 3),
+                 (int(rng.integers(1, 30)),)][case % 3]
+        taus = np.linspace(-0.05, 0.52, int(rng.integers(2, 130)))
+        scores = rng.choice(np.concatenate([taus, rng.uniform(-0.1, 0.6, 20)]), size=shape)
+        assert np.array_equal(share_above(scores, taus), library.score_distributions(scores, taus))
+    assert share_above(np.array([[0.0], [0.1], [0.2]]), np.array([0.0, 0.1])).tolist() == \
+        [2 / 3, 1 / 3]
+
+
 def test_rank_test_hand_worked():
     # 3 against 3, no ties, every a below every b: U = 0, exact two-sided p = 2 / C(6, 3)
     assert stats.rank_test([1, 2, 3], [4, 5, 6]) == pytest.approx(2 / 20)

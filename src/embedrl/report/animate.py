@@ -153,7 +153,8 @@ def write_animation(condition, genome: torch.Tensor, path: Path, title: str, fps
     writer = (animation.PillowWriter(fps=fps) if fmt == "gif"
               else animation.FFMpegWriter(fps=fps))
     path.parent.mkdir(parents=True, exist_ok=True)
-    with tqdm(total=len(frames.steps), desc=f"drawing {path.name}", unit="frame") as bar:
+    with tqdm(total=len(frames.steps), desc=f"drawing {path.name}", unit="frame",
+              disable=None) as bar:      # a terminal only: not a log file or a notebook
         movie.save(path, writer=writer, dpi=dpi,
                    progress_callback=lambda i, n: bar.update(1))
     plt.close(fig)

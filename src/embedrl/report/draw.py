@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import math
+import os
 
 import matplotlib
 
-matplotlib.use("Agg")  # headless: every picture is written to a file
+# headless, every picture written to a file; unless a backend was chosen (a notebook's
+# kernel sets MPLBACKEND to its inline one, and the tutorials' figures show in their cells)
+if not os.environ.get("MPLBACKEND"):
+    matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import torch  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
