@@ -27,6 +27,18 @@ def test_help_and_cfg(tmp_path):
     assert "sensors: 24" in r.stdout
 
 
+@pytest.mark.parametrize("command, usage", [
+    ("embedrl.report", "usage: python -m embedrl.report"),
+    ("embedrl.evaluate", "python -m embedrl.evaluate FOLDER faults=dead"),
+    ("embedrl.render", "python -m embedrl.render arena=collect"),
+    ("embedrl.rl", "== Configuration groups"),
+])
+def test_every_command_answers_help_with_its_usage(command, usage, tmp_path):
+    r = subprocess.run([sys.executable, "-m", command, "--help"], capture_output=True,
+                       text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 0 and usage in r.stdout, (r.returncode, r.stdout[:300], r.stderr)
+
+
 @pytest.mark.parametrize("args, message", [
     (["sensors=5"], "sensors = 5: expected a divisor of 72"),
     (["sensors=abc"], "sensors = 'abc': expected a divisor of 72"),

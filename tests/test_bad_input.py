@@ -216,10 +216,44 @@ def test_generated_bad_overrides_are_one_line_errors(tmp_path, monkeypatch, caps
         tally["bad input: overrides (in process)"] += 1
 
 
+# Combinations that scikit-learn (or scipy, or umap-learn) refuses only deep in a fit: the
+# readings kept (collect.n_d) against what an embedding's parameters ask for.  Each template
+# is (overrides, the most readings its fit refuses), found by fitting each embedding on
+# 2, 3, ... readings; each case draws n_d at or below it.
+FEW_READINGS = [
+    (["embedding=isomap"], 10),                                   # n_neighbors 10
+    (["embedding=isomap", "embedding.n_neighbors=4"], 4),
+    (["embedding=isomap", "embedding.method=landmark", "embedding.n_neighbors=6"], 6),
+    (["embedding=isomap", "sensors=24", "dim=5", "embedding.n_neighbors=2"], 5),   # dim 5
+    (["embedding=kpca", "sensors=24", "dim=5"], 4),
+    (["embedding=lle"], 12),                                      # n_neighbors 12
+    (["embedding=laplacian", "embedding.n_neighbors=2", "sensors=24", "dim=4"], 5),
+    (["embedding=pca", "sensors=24", "dim=5"], 4),
+    (["embedding=umap"], 2),
+]
+
+
+def test_generated_combinations_of_readings_and_parameters_are_one_line_errors(
+        tmp_path, monkeypatch, capsys, tally):
+    rng = random.Random(52)
+    for _ in range(scaled(12)):
+        template, most = rng.choice(FEW_READINGS)
+        n_d = rng.randint(2, most)
+        args = [*template, f"collect.n_d={n_d}"]
+        status, err = _check_cli(args, monkeypatch, capsys, tmp_path)
+        assert status == 2 and _one_line(err), (args, err)
+        assert err.startswith(f"error: collect.n_d = {n_d}: ") and "needs at least" in err, \
+            (args, err)
+        assert not (tmp_path / "outputs").exists()
+        tally["bad input: readings against an embedding's parameters (in process)"] += 1
+
+
 def test_bad_input_through_the_real_command(tmp_path, tally):
     """A few dozen of the same kind, as a user types them: a process each (two at once)."""
     rng = random.Random(126)
     cases = _bad_overrides(N_PROCESS_OVERRIDES, 126)
+    # as a new user typed it: a 56-line traceback from scikit-learn before it was checked
+    cases.append((["embedding=isomap", "collect.n_d=2"], "collect.n_d", "2"))
     for i in range(N_PROCESS_ARENAS):        # and some broken arena files
         doc, _ = _mutate(rng, ARENAS["one_obstacle"])
         path = tmp_path / f"arena{i}.yaml"

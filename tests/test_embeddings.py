@@ -41,6 +41,55 @@ def test_builtins_and_example_plugins_are_registered():
             "laplacian"} <= set(NAMES)
 
 
+# the parameters that ask for more readings, each drawn where the embedding has it
+FEW_READINGS = {"n_neighbors": (1, 2, 3, 5, 9), "landmarks": (2, 3, 5),
+                "method": ("landmark", "nystroem")}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_too_few_readings_are_refused_in_one_line_and_enough_fit(name, readings, tally):
+    """Drawn (parameters, readings count) of every registered embedding: either its
+    ``check_readings`` refuses the count in one line naming it (``fit`` and the config's
+    check run it), or a fit on that many readings gives its images; never the backend's
+    own error from deep in the fit (scikit-learn's 'Expected n_neighbors < n_samples_fit',
+    scipy's 'k >= N')."""
+    from embedrl.config import UserError
+    rng = np.random.default_rng(sum(map(ord, name)))
+    params = build(name).get_params()
+    drawn = 0
+    for _ in range(12):
+        kw = {k: rng.choice(v).item() for k, v in FEW_READINGS.items() if k in params}
+        if kw.get("method") not in (None, *_methods(name)):
+            kw.pop("method")
+        dim = None if name == "identity" else int(rng.integers(1, 5))
+        n = int(rng.integers(2, 12))
+        try:
+            emb = build(name, dim=dim, **kw)
+            emb._check_params(24)
+        except UserError:
+            continue                           # a parameter refused alone: not this test's
+        X = readings[torch.from_numpy(rng.choice(len(readings), n, replace=False))]
+        need, why = emb.min_readings()
+        try:
+            emb.fit(X)
+        except UserError as error:    # too few, or what only these readings tell (one line)
+            assert "\n" not in str(error), (name, kw, n, str(error))
+            if n < need:
+                assert str(error) == f"training readings = {n}: {type(emb).__name__} with " \
+                                     f"{why} needs at least {need} training readings"
+        else:
+            assert n >= need and emb.Y_.shape == (n, emb.dim), (name, kw, n)
+        drawn += 1
+    assert drawn >= 3
+    tally["bad input: embeddings fitted on too few readings (or enough)"] += drawn
+
+
+def _methods(name: str) -> tuple[str, ...]:
+    from embedrl.embedding.isomap import METHODS as ISOMAP
+    from embedrl.embedding.kpca import METHODS as KPCA
+    return {"isomap": ISOMAP, "kpca": KPCA}.get(name, ())
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_every_registered_embedding_passes_check_embedding(name, readings, tally):
     """The plugin authors' conformance check (``check_embedding``), on every registered

@@ -13,6 +13,11 @@ class LLEEmbedding(Embedding):
         self.method = method
         self.reg = reg
 
+    def min_readings(self):
+        # each reading is rebuilt from n_neighbors others; the eigenvectors need dim + 1
+        need = max(self.n_neighbors + 1, self.dim + 1)
+        return need, f"n_neighbors = {self.n_neighbors}, dim = {self.dim}"
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
         # dense: arpack's iterations vary with the platform's BLAS; dense repeats exactly
         self.estimator_ = LocallyLinearEmbedding(

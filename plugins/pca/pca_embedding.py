@@ -11,6 +11,9 @@ class PCAEmbedding(Embedding):
         super().__init__(dim=dim, **kwargs)
         self.whiten = whiten
 
+    def min_readings(self):
+        return max(2, self.dim), f"dim = {self.dim}"   # PCA: dim <= min(readings, sensors)
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
         self.estimator_ = SkPCA(n_components=self.dim, whiten=self.whiten, random_state=0)
         return self.estimator_.fit_transform(X)

@@ -121,6 +121,9 @@ class Autoencoder(Embedding):
         decoder[-1] = nn.Sigmoid()           # readings lie in [0, 1]
         return nn.Sequential(*encoder), nn.Sequential(*decoder)
 
+    def min_readings(self) -> tuple[int, str]:
+        return 2, "the translation's nearest two"     # minibatches of any count train
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
         from tqdm import tqdm
 

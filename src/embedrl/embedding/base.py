@@ -109,6 +109,22 @@ class Embedding(ABC):
             except ValueError as exc:
                 raise UserError(str(exc).strip().splitlines()[0]) from None
 
+    def min_readings(self) -> tuple[int, str]:
+        """The fewest training readings a fit of these parameters takes, and the parameter
+        that asks for them (``"n_neighbors = 10"``).  ``fit`` refuses fewer, and so does the
+        check of a config before any work (``collect.n_d``), each in one line; without it
+        the backend's own error came from deep in a fit.  Default: ``dim + 1`` (and 2, the
+        translation's nearest two); a subclass adds what its backend needs."""
+        return max(2, self.dim + 1), f"dim = {self.dim}"
+
+    def check_readings(self, n: int, what: str = "training readings") -> None:
+        """A ``UserError`` naming ``what`` (``collect.n_d``) where ``n`` readings are fewer
+        than ``min_readings`` asks for."""
+        need, why = self.min_readings()
+        if n < need:
+            raise UserError(f"{what} = {n}: {type(self).__name__} with {why} needs at least "
+                            f"{need} training readings")
+
     def fit(self, readings) -> Embedding:
         """Fit on training readings [n, D] scaled to [0, 1]; returns ``self``."""
         X = _as_numpy(readings)
@@ -119,6 +135,7 @@ class Embedding(ABC):
             raise ValueError(f"fit expects finite readings; row {row} is {X[row].tolist()[:6]}"
                              "... (readings are distances / range, in [0, 1])")
         self._check_params(X.shape[1])
+        self.check_readings(X.shape[0])
         started = time.perf_counter()
         raw = np.asarray(self._embed(X), dtype=np.float64)
         self.fit_seconds_ = time.perf_counter() - started
@@ -192,6 +209,11 @@ class Embedding(ABC):
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
         return f"{type(self).__name__}({args})"
+
+
+def most_readings(*needs: tuple[int, str]) -> tuple[int, str]:
+    """The largest of several ``(readings, why)`` needs (``min_readings``'s parts)."""
+    return max(needs, key=lambda need: need[0])
 
 
 def without_exact_fit(params: dict) -> dict:

@@ -26,6 +26,9 @@ class Identity(Embedding):
                              f"sensors = {n_features}")
         super()._check_params(n_features)
 
+    def min_readings(self) -> tuple[int, str]:
+        return 2, "the translation's nearest two"
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
         return X
 

@@ -74,6 +74,10 @@ class KernelPCA(Embedding):
             raise UserError(f"method = {self.method!r}: expected one of {', '.join(METHODS)}")
         check_integer("landmarks", self.landmarks, low=self.dim)
 
+    def min_readings(self) -> tuple[int, str]:
+        # the kernel matrix of n readings (or Nystroem's n landmarks) has dim components
+        return max(2, self.dim), f"dim = {self.dim}"
+
     def _embed(self, X: np.ndarray) -> np.ndarray:
         if self.method == "nystroem":
             features = Nystroem(kernel=self.kernel, gamma=self.gamma, degree=self.degree,

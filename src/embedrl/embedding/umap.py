@@ -55,6 +55,10 @@ class UMAP(Embedding):
             raise UserError(f"metric = {self.metric!r}: expected one of umap-learn's "
                              f"{', '.join(names[:8])}, ...")
 
+    def min_readings(self) -> tuple[int, str]:
+        # umap-learn takes n_neighbors down to the readings there are, but not below 3
+        return 3, "its neighbour graph"
+
     def _estimator(self):
         return None        # no scikit-learn constraints to validate (see _check_params)
 

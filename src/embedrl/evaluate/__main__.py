@@ -42,6 +42,9 @@ def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
 
 
 def main(argv: list[str]) -> None:
+    if any(a in ("-h", "--help") for a in argv):
+        print(__doc__)
+        return
     folder, options = parse(argv)
     if any(k.startswith("worlds") for k in options):
         faults = sorted(k for k in options if k.startswith(("faults", "draws")))

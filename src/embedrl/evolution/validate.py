@@ -76,6 +76,8 @@ def _check_groups(cfg: DictConfig, sensors: int) -> None:
         from embedrl.embedding.stage import build_embedding
         emb = build_embedding(cfg)          # no fit: checks the parameters only
         emb._check_params(sensors)
+        if "collect" in cfg:                # and against the readings it will be fitted on
+            emb.check_readings(int(cfg.collect.n_d), "collect.n_d")
     if "online" in cfg:
         from embedrl.evolution.online import check_online
         check_online(cfg, emb)
