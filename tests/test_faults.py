@@ -258,3 +258,20 @@ def test_half_level_interpolates_between_measured_levels():
     assert half_level([0, 0.1, 0.2], [0.5, 0.3, 0.2]) == pytest.approx(0.15)
     assert half_level([0, 0.1, 0.2], [0.5, 0.2, 0.1]) == pytest.approx(0.1 * 0.25 / 0.3)
     assert half_level([0, 0.1], [0.5, 0.4]) is None            # never falls to half
+
+
+def test_a_bug_in_building_faults_is_not_turned_into_a_user_error(monkeypatch):
+    """faults_of passes on the UserError of a bad value, and nothing else: a ValueError of
+    a bug keeps its traceback (it was once caught and shown as a user's mistake)."""
+    from embedrl.config import UserError, compose
+    from embedrl.sim import faults as faults_module
+    cfg = compose(["faults=dead", "faults.p=1.5"])
+    with pytest.raises(UserError, match="faults.p = 1.5"):
+        faults_module.faults_of(cfg)
+
+    def broken(*args, **kwargs):
+        raise ValueError("a bug, not a bad value")
+    monkeypatch.setattr(faults_module, "Faults", broken)
+    with pytest.raises(ValueError, match="a bug") as raised:
+        faults_module.faults_of(compose(["faults=dead"]))
+    assert not isinstance(raised.value, UserError)

@@ -55,10 +55,7 @@ def main(argv: list[str]) -> None:
         from embedrl.report.embedding_plot import render_embedding
         path = render_embedding(cfg, out)
     else:
-        try:
-            arena = Arena.from_config(cfg.arena)
-        except ValueError as exc:
-            raise UserError(str(exc)) from None
+        arena = Arena.from_config(cfg.arena)      # a bad arena: its ArenaError, a UserError
         path = out or Path("outputs/render") / f"arena_{arena.name}.png"
         save(arena_figure(arena, sensors=int(cfg.sensors)), path)
     print(f"wrote {path}")

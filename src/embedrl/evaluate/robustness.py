@@ -34,10 +34,7 @@ def levels_of(options: dict[str, str]) -> tuple[str, list[Faults]]:
     except ValueError:
         raise UserError(f"{key} = {options[key]!r}: expected a comma list of numbers") from None
     field = key.split(".")[1]
-    try:
-        return kind, [Faults(kind, **{field: v}) for v in values]
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
+    return kind, [Faults(kind, **{field: v}) for v in values]   # a bad level: its UserError
 
 
 def level_of(faults: Faults) -> float:
@@ -106,7 +103,7 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                 else int(job.config["sensors"])
             try:
                 faults.check_sensors(sensors)
-            except ValueError as exc:
+            except UserError as exc:          # which job's sonars it is too many for
                 raise UserError(f"{job.method}: {exc}") from None
     from tqdm import tqdm
     rows = []

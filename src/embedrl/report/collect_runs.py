@@ -9,6 +9,7 @@ from pathlib import Path
 
 import yaml
 
+from embedrl.evolution.legacy import upgrade_config
 from embedrl.report.run_plots import read_metrics
 
 
@@ -63,7 +64,8 @@ def find_jobs(folder: Path) -> list[Job]:
         if cfg_path.parent.name == ".hydra":
             continue
         try:
-            config = yaml.safe_load(cfg_path.read_text())
+            # with the keys added since it was written, at the values its run had
+            config = upgrade_config(yaml.safe_load(cfg_path.read_text()))
             method = config["method"]
             family, sensors, dim = parse_method(method)
             job = Job(cfg_path.parent, config["arena"]["name"], method, family, sensors, dim,

@@ -199,12 +199,7 @@ def fault_nb(kind, p, sigma, key, index, sensor, chosen, reading, max_range):
 def faults_of(cfg):
     """A config's ``faults`` group as ``Faults`` (none where the config has none); a bad
     value is a UserError naming it."""
-    from embedrl.config import UserError
     if "faults" not in cfg:
         return Faults()
     f = cfg.faults
-    try:
-        return Faults(str(f.get("kind", "none")), f.get("p", 0.0), f.get("k"),
-                      f.get("sigma", 0.0))
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
+    return Faults(str(f.get("kind", "none")), f.get("p", 0.0), f.get("k"), f.get("sigma", 0.0))
