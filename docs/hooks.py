@@ -13,6 +13,7 @@ of the file) are checked here and pointed at those pages in the site."""
 from __future__ import annotations
 
 import logging
+import posixpath
 import re
 from pathlib import Path
 
@@ -49,12 +50,11 @@ def on_page_markdown(markdown: str, page, config, files) -> str:
 def on_page_content(html: str, page, config, files) -> str:
     if not page.file.src_uri.startswith("tutorials/"):
         return html
-    base = Path(page.file.src_uri).parent
+    base = posixpath.dirname(page.file.src_uri)
 
     def to_page(match: re.Match) -> str:
-        target = Path(*(base / match.group(1)).parts)
-        uri = _normalized(target)
-        linked = files.get_file_from_path(uri) if uri else None
+        uri = posixpath.normpath(posixpath.join(base, match.group(1)))   # tutorials/../x.md
+        linked = None if uri.startswith("..") else files.get_file_from_path(uri)
         if linked is None or linked.page is None:
             log.warning("%s links to %s, which is not a page of the site", page.file.src_uri,
                         match.group(1))
@@ -62,16 +62,3 @@ def on_page_content(html: str, page, config, files) -> str:
         return f'href="{linked.url_relative_to(page.file)}{match.group(2) or ""}"'
 
     return HREF.sub(to_page, html)
-
-
-def _normalized(path: Path) -> str | None:
-    """``tutorials/../cluster.md`` -> ``cluster.md``; None where it leaves docs/."""
-    parts: list[str] = []
-    for part in path.parts:
-        if part == "..":
-            if not parts:
-                return None
-            parts.pop()
-        elif part != ".":
-            parts.append(part)
-    return "/".join(parts)

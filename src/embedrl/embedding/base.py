@@ -211,11 +211,6 @@ class Embedding(ABC):
         return f"{type(self).__name__}({args})"
 
 
-def most_readings(*needs: tuple[int, str]) -> tuple[int, str]:
-    """The largest of several ``(readings, why)`` needs (``min_readings``'s parts)."""
-    return max(needs, key=lambda need: need[0])
-
-
 def without_exact_fit(params: dict) -> dict:
     """Cache-key parameters of an embedding with an approximate ``method``: at
     ``method=exact`` neither it nor ``landmarks`` (which then does nothing) are in the key,

@@ -9,7 +9,7 @@ import numpy as np
 from sklearn.manifold import Isomap as SkIsomap
 
 from embedrl.config import UserError, check_integer
-from embedrl.embedding.base import Embedding, most_readings, without_exact_fit
+from embedrl.embedding.base import Embedding, without_exact_fit
 
 METHODS = ("exact", "landmark")
 
@@ -80,8 +80,8 @@ class Isomap(Embedding):
 
     def min_readings(self) -> tuple[int, str]:
         # scikit-learn's neighbour graph takes each reading's n_neighbors others
-        return most_readings(super().min_readings(),
-                             (self.n_neighbors + 1, f"n_neighbors = {self.n_neighbors}"))
+        return max(super().min_readings(),
+                   (self.n_neighbors + 1, f"n_neighbors = {self.n_neighbors}"))
 
     def _embed(self, X: np.ndarray) -> np.ndarray:
         if self.method == "landmark":
