@@ -14,10 +14,10 @@ pytest.importorskip("mkdocstrings")
 
 # the objects the site must document (issue: the public API), and the page of each
 PUBLIC = {
-    "embeddings": ["embedrl.embedding.Embedding", "embedrl.embedding.check_embedding",
-                   "embedrl.embedding.make_embedding"],
-    "simulator": ["embedrl.sim.Arena", "embedrl.sim.cast_sonar", "embedrl.sim.env.SonarEnv",
-                  "embedrl.envs.EmbedReadings"],
+    "embeddings": ["embedrl.embedding.base.Embedding", "embedrl.embedding.check.check_embedding",
+                   "embedrl.embedding.registry.make_embedding"],
+    "simulator": ["embedrl.sim.arena.Arena", "embedrl.sim.sonar.cast_sonar",
+                  "embedrl.sim.env.SonarEnv", "embedrl.envs.EmbedReadings"],
     "evolution": ["embedrl.evolution.loop.evolve", "embedrl.evolution.optimizers.Optimizer"],
     "report": ["embedrl.report.__main__.main", "embedrl.report.stats"],
 }

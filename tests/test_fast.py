@@ -24,10 +24,10 @@ from embedrl.config import compose
 from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate
-from embedrl.evolution.fast import run_episodes_fast, supports
-from embedrl.evolution.incremental import brute_nearest_two
 from embedrl.evolution.loop import first_population
-from embedrl.evolution.search import IncrementalNearestTwo
+from embedrl.evolution.numba_backend.episodes import run_episodes_fast, supports
+from embedrl.evolution.numba_backend.incremental import brute_nearest_two
+from embedrl.evolution.numba_backend.search import IncrementalNearestTwo
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 

@@ -16,7 +16,7 @@ from embedrl.evolution.evaluate import evaluate, fault_keys
 from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
-from embedrl.sim import faults as F
+from embedrl.sim import fault_draws as F
 from embedrl.sim.faults import Faults
 
 SMALL = ["collect.pool=3000", "collect.n_d=400"]
@@ -90,7 +90,7 @@ def test_faulty_readings_follow_the_rules(faults):
     readings = torch.rand(B, n, generator=torch.Generator().manual_seed(1)) * RANGE
     readings[:, ::5] = RANGE                      # some sonars see nothing
     for index in (0, 7):
-        out = faults.apply(readings, keys, index, RANGE)
+        out = F.apply_faults(faults, readings, keys, index, RANGE)
         for b in range(0, B, 7):
             for s in range(n):
                 want = ref_reading(faults.kind, faults.p, faults.k, faults.sigma, int(keys[b]),
@@ -98,7 +98,7 @@ def test_faulty_readings_follow_the_rules(faults):
                 assert float(out[b, s]) == pytest.approx(float(want), abs=2e-7), (b, s)
         if faults.k is not None:                  # exactly k sonars, the same every step
             assert ((out != readings).sum(dim=1) <= faults.k).all()
-            assert (faults.chosen(keys, n).sum(dim=1) == faults.k).all()
+            assert (F.chosen(faults, keys, n).sum(dim=1) == faults.k).all()
 
 
 def test_fault_rates_and_persistence():
@@ -106,16 +106,16 @@ def test_fault_rates_and_persistence():
     keys = F.episode_key(0, 0, 1, torch.arange(B), 0)
     readings = torch.full((B, n), 0.75)
     dead = Faults("dead", p=0.1)
-    a, b = dead.apply(readings, keys, 0, RANGE), dead.apply(readings, keys, 500, RANGE)
+    a, b = (F.apply_faults(dead, readings, keys, i, RANGE) for i in (0, 500))
     assert torch.equal(a, b)                      # dead for the whole episode
     assert abs(float((a == RANGE).float().mean()) - 0.1) < 0.01
     drop = Faults("dropout", p=0.1)
-    a, b = drop.apply(readings, keys, 0, RANGE), drop.apply(readings, keys, 1, RANGE)
+    a, b = (F.apply_faults(drop, readings, keys, i, RANGE) for i in (0, 1))
     assert abs(float((a == RANGE).float().mean()) - 0.1) < 0.01
     assert not torch.equal(a, b)                  # drawn again every step
-    noisy = Faults("noise", sigma=0.05).apply(readings, keys, 3, RANGE) - 0.75
+    noisy = F.apply_faults(Faults("noise", sigma=0.05), readings, keys, 3, RANGE) - 0.75
     assert abs(float(noisy.mean())) < 0.002 and abs(float(noisy.std()) - 0.05) < 0.002
-    stuck = Faults("stuck", p=1.0).apply(readings, keys, 3, RANGE)
+    stuck = F.apply_faults(Faults("stuck", p=1.0), readings, keys, 3, RANGE)
     assert abs(float(stuck.mean()) - 0.75) < 0.01 and float(stuck.min()) >= 0
 
 
@@ -253,7 +253,7 @@ def test_evaluate_refuses_bad_values_and_writes_nothing(tmp_path, capsys, args, 
 
 
 def test_half_level_interpolates_between_measured_levels():
-    from embedrl.evaluate.robustness import half_level
+    from embedrl.report.robustness import half_level
     # 0.5 -> 0.3 -> 0.2: half (0.25) is crossed between 0.1 and 0.2, halfway along
     assert half_level([0, 0.1, 0.2], [0.5, 0.3, 0.2]) == pytest.approx(0.15)
     assert half_level([0, 0.1, 0.2], [0.5, 0.2, 0.1]) == pytest.approx(0.1 * 0.25 / 0.3)

@@ -19,7 +19,7 @@ from budget import scaled
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from embedrl.evolution.fast import run_episodes_fast
+from embedrl.evolution.numba_backend.episodes import run_episodes_fast
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics, cast_sonar, random_free_poses, run_episodes
 

@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 from embedrl import kernel_cache  # noqa: F401
-from embedrl.evolution.robot import rect_distances
+from embedrl.evolution.numba_backend.robot import rect_distances
 
 
 @numba.njit(cache=True)
@@ -62,7 +62,7 @@ def _run(root: Path) -> tuple[float, int]:
 
 
 def _edit_helper(root: Path) -> None:
-    robot = root / "embedrl/evolution/robot.py"
+    robot = root / "embedrl/evolution/numba_backend/robot.py"
     text = robot.read_text()
     edited = text.replace("out[r] = F32(math.hypot(dx, dy))",
                           "out[r] = F32(math.hypot(dx, dy)) + F32(1)")
@@ -86,8 +86,10 @@ def test_editing_a_helper_recompiles_the_kernels_that_inline_it(tmp_path, keyed)
 def test_the_digest_covers_every_file_a_kernel_compiles_from():
     names = {str(p.relative_to(PACKAGE)) for p in kernel_sources()}
     # the kernels, the helpers they inline, and what those import (constants they freeze)
-    assert {"evolution/kernels.py", "evolution/robot.py", "evolution/laps.py",
-            "evolution/search.py", "evolution/incremental.py", "sim/faults.py"} <= names
+    assert {"evolution/numba_backend/kernels.py", "evolution/numba_backend/robot.py",
+            "evolution/numba_backend/laps.py", "evolution/numba_backend/search.py",
+            "evolution/numba_backend/incremental.py", "evolution/numba_backend/faults.py",
+            "sim/fault_draws.py"} <= names
     for path in PACKAGE.rglob("*.py"):
         if re.search(r"^\s*@numba\.n?jit", path.read_text(), re.MULTILINE):
             assert str(path.relative_to(PACKAGE)) in names, path

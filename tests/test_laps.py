@@ -17,11 +17,11 @@ import pytest
 import reference
 import torch
 
-from embedrl.evolution import laps
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate
-from embedrl.evolution.fast import run_episodes_fast
-from embedrl.evolution.robot import make_robots
+from embedrl.evolution.numba_backend import laps
+from embedrl.evolution.numba_backend.episodes import run_episodes_fast
+from embedrl.evolution.numba_backend.robot import make_robots
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 from embedrl.sim.faults import Faults

@@ -333,16 +333,15 @@ def test_a_best_policy_on_four_worlds_a_generation_is_drawn_where_it_earned_its_
     import torch
 
     from embedrl.evolution.rebuild import best_genomes, condition_of
-    from embedrl.report import draw, run_plots
-    from embedrl.report.__main__ import _draw_best_policy
+    from embedrl.report import folder
     drawn = {}
-    monkeypatch.setattr(run_plots, "best_policy_figure",
+    monkeypatch.setattr(folder, "best_policy_figure",
                         lambda ev, arena, *a: drawn.update(arena=arena, title=a[-2]))
-    monkeypatch.setattr(draw, "save", lambda fig, path: None)
+    monkeypatch.setattr(folder, "save", lambda fig, path: None)
     root = Path(__file__).resolve().parents[1] / "results" / "generalization"
     job = next(j for j in find_jobs(root)
                if (j.arena, j.method) == ("generated-o2-s0-k4", "IBP.6"))
-    assert _draw_best_policy(job, tmp_path / "x.png")
+    assert folder._draw_best_policy(job, tmp_path / "x.png")
     generation = int(drawn["title"].split()[-1])
     condition = condition_of(job.path)
     fitness, genomes = best_genomes(job.path)

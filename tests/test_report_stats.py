@@ -237,8 +237,8 @@ def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
 
 
 def test_fault_tables_from_rows_hand_worked(tmp_path):
-    from embedrl.evaluate.robustness import _write, contrast_rows, summary_rows
-    from embedrl.report.robustness import main
+    from embedrl.evaluate.robustness import _write
+    from embedrl.report.robustness import contrast_rows, main, summary_rows
     fit = {("A", 0.0): [0.4, 0.5, 0.6], ("A", 0.1): [0.2, 0.2, 0.3],
            ("A+noise0.05", 0.0): [0.1, 0.1, 0.1], ("A+noise0.05", 0.1): [0.3, 0.3, 0.3]}
     rows = [{"method": m, "arena": "one_obstacle", "run": r, "kind": "dead", "level": lv,

@@ -74,7 +74,7 @@ def train_here(overrides, folder):
     from omegaconf import open_dict
 
     from embedrl.paths import conf_dir
-    from embedrl.rl.__main__ import train
+    from embedrl.rl.run import train
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         cfg = compose(config_name="ppo", overrides=list(overrides), return_hydra_config=True)
     HydraConfig.instance().set_config(cfg)
@@ -134,11 +134,10 @@ def test_bad_rl_values_are_refused(override, message):
 
     from hydra import compose, initialize_config_dir
 
-    from embedrl.config import UserError
-    from embedrl.embedding.stage import embedding_name
+    from embedrl.config import UserError, embedding_name
     from embedrl.evolution.validate import validate
     from embedrl.paths import conf_dir
-    from embedrl.rl.__main__ import validate_rl
+    from embedrl.rl.validate import validate_rl
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         cfg = compose(config_name="ppo", overrides=[*QUICK, *override.split()])
     with pytest.raises(UserError, match=re.escape(message)):

@@ -127,3 +127,11 @@ def run_cli(main, argv: Sequence[str] | None = None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     return 0
+
+
+def embedding_name(cfg: DictConfig) -> str:
+    """The option chosen in the ``embedding`` group (``isomap``, a plugin's name, ...)."""
+    from hydra.core.hydra_config import HydraConfig
+    if HydraConfig.initialized():
+        return HydraConfig.get().runtime.choices.get("embedding", "embedding")
+    return str(cfg.get("embedding_name", "embedding"))

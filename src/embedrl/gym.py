@@ -36,7 +36,7 @@ from embedrl.config import UserError
 from embedrl.embedding.base import Embedding
 from embedrl.envs import embedding_is_bounded
 from embedrl.sim.env import SonarEnv
-from embedrl.sim.world import Physics
+from embedrl.sim.physics import Physics
 
 ID = "embedrl/Sonar-v0"
 REWARDS = ("paper", "progress")

@@ -3,10 +3,10 @@
 ``cache=True`` alone reuses a function's machine code until *its own* file changes (numba
 issue 1833; numba's docs list it among the cache's limits), but ``kernels.step_block`` and
 ``scan_block`` inline helpers from ``robot.py``, ``laps.py``, ``search.py``,
-``incremental.py`` and ``sim/faults.py``, and numba freezes the module constants they read:
-an edit there would run the old code, silently, until ``__pycache__`` was deleted.  Here the
-stamp a cached kernel is checked against is a digest of all those files, so an edit to any
-of them recompiles every kernel of the package (one or two minutes, once).
+``incremental.py``, ``faults.py`` and ``sim/fault_draws.py``, and numba freezes the module
+constants they read: an edit there would run the old code, silently, until ``__pycache__``
+was deleted.  Here the stamp a cached kernel is checked against is a digest of all those
+files, so an edit to any of them recompiles every kernel of the package (one or two minutes, once).
 
 Every module that defines a kernel imports this one before its first ``@numba.njit``: the
 locators below go first in numba's list, and serve only the package's own files (anything

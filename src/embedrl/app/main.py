@@ -12,14 +12,13 @@ import sys
 from pathlib import Path
 
 import hydra
-import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from embedrl.app.help import print_help
 from embedrl.app.objective import check_objective, objective
-from embedrl.config import UserError, compose, run_cli
-from embedrl.embedding.stage import embedding_name
-from embedrl.evolution.validate import validate
+from embedrl.config import UserError, compose, embedding_name, run_cli
+from embedrl.evolution.validate import check_embedding, check_without_torch
 from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
 
@@ -100,6 +99,7 @@ def app(cfg: DictConfig):
     multirun = _in_sweep()
     failed = Path(HydraConfig.get().runtime.output_dir) / "FAILED"
     try:
+        import torch  # here, not above: --help, --cfg and a bad value's line come without it
         torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
         result = run_experiment(cfg)
         failed.unlink(missing_ok=True)  # an earlier attempt's marker: this one got through
@@ -168,7 +168,7 @@ def check_command_line(argv: list[str]) -> list[str]:
     variants = [(base, None)] + [
         ([f"{key}={v}" if b.split("=")[0] == key else b for b in base], (key, v, values[0]))
         for key, values in sweeps for v in values[1:]]
-    base_job, optimizing = None, False
+    base_job, optimizing, checked = None, False, []
     for overrides_, change in variants:
         cfg = compose(overrides_, keep_hydra=True)
         # an experiment may sweep without -m (hydra.mode: MULTIRUN, the sweeper's own params)
@@ -179,7 +179,8 @@ def check_command_line(argv: list[str]) -> list[str]:
         name = cfg.hydra.runtime.choices.get("embedding")
         if _skip_reason(cfg, name, sweeping):  # the job would end at once: nothing to check
             continue
-        validate(cfg, name)
+        check_without_torch(cfg, name)
+        checked.append(cfg)
         check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
         if sweeping and not optimizing:     # an optimizer's trials each have a folder
@@ -188,6 +189,8 @@ def check_command_line(argv: list[str]) -> list[str]:
                 base_job = job
             elif base_job is not None:
                 _check_not_shared(base_job, job, *change)
+    for cfg_ in checked:        # then what loads the embeddings' classes (and torch)
+        check_embedding(cfg_)
     own_subdir = any(o.get_key_element() == "hydra.sweep.subdir" for o in parsed)
     if optimizing and not own_subdir and "job.num" not in _unresolved_subdir(cfg):
         return [f"hydra.sweep.subdir='{TRIAL_SUBDIR}'"]
@@ -241,6 +244,9 @@ def _check_writable(folder: Path) -> None:
 
 def cli(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv and all(a in ("--help", "-h") for a in argv):
+        print_help("config")
+        return 0
     if not _INFO_FLAGS.intersection(a.split("=")[0] for a in argv):
         added: list[str] = []
         status = run_cli(lambda a: added.extend(check_command_line(a)), argv)

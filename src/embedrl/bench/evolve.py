@@ -157,8 +157,8 @@ def sonar_alone(episodes, arena, n_sensors, physics) -> float:
     robot at every step it ran), one thread, as in the step kernel."""
     import numba
 
-    from embedrl.evolution import kernels
-    from embedrl.evolution.fast import no_faults, world_of
+    from embedrl.evolution.numba_backend import kernels
+    from embedrl.evolution.numba_backend.episodes import no_faults, world_of
     from embedrl.sim.sonar import sensor_offsets
     traj = np.ascontiguousarray(episodes.trajectory.numpy())
     offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()[None, :]

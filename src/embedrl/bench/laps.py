@@ -7,8 +7,9 @@ them; the fast loop evaluates it with ``engine.laps=off`` and ``skip`` on the sa
 Printed per generation: episodes, time-outs, the share of robot-steps skipped, the episodes
 skipped and rewound (their last lap disagreed), how many outcomes (goal, bump, time-out and
 the step) moved, how many fitness values moved and by how much at most, and the seconds of
-each loop.  What the contract allows (``evolution/laps.py``): no outcome moves, a skipped
-episode's fitness within 1e-6, every other episode bit for bit.  ``--quick``: two jobs.
+each loop.  What the contract allows (``evolution/numba_backend/laps.py``): no outcome
+moves, a skipped episode's fitness within 1e-6, every other episode bit for bit.
+``--quick``: two jobs.
 """
 
 from __future__ import annotations

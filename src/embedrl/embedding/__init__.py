@@ -5,11 +5,28 @@
     y = emb.transform(new_readings)                      # [B, D] -> [B, 2]
 """
 
-from embedrl.embedding.base import Embedding
-from embedrl.embedding.check import EmbeddingCheckError, check_embedding
-from embedrl.embedding.plugins import PluginError
-from embedrl.embedding.projection import line_projection
-from embedrl.embedding.registry import available, make_embedding, register
+# The names below load on first use (PEP 562), not with the package: composing a config reads
+# the plugins' search path (``embedding.plugins``), and the command line is checked before
+# torch loads, which ``base.Embedding`` needs.
+_EXPORTS = {
+    "Embedding": "embedrl.embedding.base",
+    "EmbeddingCheckError": "embedrl.embedding.check",
+    "check_embedding": "embedrl.embedding.check",
+    "PluginError": "embedrl.embedding.plugins",
+    "line_projection": "embedrl.embedding.projection",
+    "available": "embedrl.embedding.registry",
+    "make_embedding": "embedrl.embedding.registry",
+    "register": "embedrl.embedding.registry",
+}
+__all__ = sorted(_EXPORTS)
 
-__all__ = ["Embedding", "EmbeddingCheckError", "PluginError", "available", "check_embedding",
-           "line_projection", "make_embedding", "register"]
+
+def __getattr__(name):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'embedrl.embedding' has no attribute {name!r}")
+    import importlib
+    return getattr(importlib.import_module(_EXPORTS[name]), name)
+
+
+def __dir__():
+    return __all__

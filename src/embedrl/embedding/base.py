@@ -184,6 +184,8 @@ class Embedding(ABC):
         return x
 
     def fit_transform(self, readings) -> torch.Tensor:
+        """``fit(readings)``, then the training images ``Y_`` [n, dim] (scikit-learn's
+        convention)."""
         return self.fit(readings).Y_
 
     def _fitted_on(self, device: torch.device):

@@ -16,7 +16,8 @@ from omegaconf import DictConfig, OmegaConf
 from embedrl.cache import cached
 from embedrl.config import UserError
 from embedrl.sim import Arena, Physics, bumped, cast_sonar, move, random_free_poses
-from embedrl.sim.sonar import N_SENSORS_FULL, sensor_subset
+from embedrl.sim.physics import N_SENSORS_FULL
+from embedrl.sim.sonar import sensor_subset
 
 DATA_VERSION = 1  # bump when the collection rule changes: old cache entries stop matching
 
@@ -83,22 +84,3 @@ def readings_for(readings: torch.Tensor, sensors: int) -> torch.Tensor:
     """The same readings [n, full] seen by ``sensors`` sonars (every full/sensors-th, the
     front one kept)."""
     return readings[:, sensor_subset(sensors, readings.shape[1])].contiguous()
-
-
-def check_collect(c) -> None:
-    """The ``collect`` group checked (``collect.sensors`` with ``sensors``, in validate); a
-    UserError names a bad value."""
-    from embedrl.config import UserError, check_integer, check_number
-    from embedrl.sim.arena import ArenaError
-    for key in ("robots", "pool", "n_d"):
-        check_integer(f"collect.{key}", c.get(key), low=2 if key == "n_d" else 1)
-    if c.n_d > c.pool:
-        raise UserError(f"collect.n_d = {c.n_d} is more than collect.pool = {c.pool}")
-    check_number("collect.hold_min", c.get("hold_min"), low=0, what=" (seconds)")
-    check_number("collect.hold_max", c.get("hold_max"), low=c.hold_min, open_low=False,
-                 what=" (seconds, at least collect.hold_min)")
-    check_integer("collect.seed", c.get("seed"), low=0)
-    try:
-        Arena.load(str(c.get("arena")))
-    except ArenaError as exc:
-        raise UserError(f"collect.arena: {exc}") from None

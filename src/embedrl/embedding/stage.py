@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from omegaconf import DictConfig, OmegaConf
 
+from embedrl.config import embedding_name
 from embedrl.embedding.base import Embedding
 from embedrl.embedding.collect import collect_readings, readings_for
 from embedrl.embedding.fitted import fit_cached
@@ -13,14 +14,6 @@ from embedrl.sim import Physics
 
 def physics_of(cfg: DictConfig) -> Physics:
     return Physics(**OmegaConf.to_container(cfg.sim, resolve=True))
-
-
-def embedding_name(cfg: DictConfig) -> str:
-    """The option chosen in the ``embedding`` group (``isomap``, a plugin's name, ...)."""
-    from hydra.core.hydra_config import HydraConfig
-    if HydraConfig.initialized():
-        return HydraConfig.get().runtime.choices.get("embedding", "embedding")
-    return str(cfg.get("embedding_name", "embedding"))
 
 
 def build_embedding(cfg: DictConfig, source: str | None = None) -> Embedding:

@@ -27,11 +27,10 @@ import sys
 from pathlib import Path
 
 from embedrl.config import UserError, run_cli
-from embedrl.evaluate import parse_folder_options, transfer
-from embedrl.evaluate.robustness import evaluate_folder
+from embedrl.evaluate import parse_folder_options
 
 _KEYS = {"faults", "faults.p", "faults.k", "faults.sigma", "draws", "methods", "arenas",
-         *transfer.KEYS}
+         "worlds", "worlds.count", "worlds.seed", "worlds.obstacles", "against"}
 
 
 def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
@@ -46,13 +45,18 @@ def main(argv: list[str]) -> None:
         print(__doc__)
         return
     folder, options = parse(argv)
+    if not folder.is_dir():
+        raise UserError(f"{folder} is not a folder: give a run folder, a sweep folder or "
+                        "results/paper")
+    # the evaluations load torch: here, so that --help and a bad option's line come without it
     if any(k.startswith("worlds") for k in options):
         faults = sorted(k for k in options if k.startswith(("faults", "draws")))
         if faults:
             raise UserError(f"{', '.join(faults)}: not with worlds=... (one call each)")
-        written = transfer.evaluate_folder(folder, options)
+        from embedrl.evaluate.transfer import evaluate_folder
     else:
-        written = evaluate_folder(folder, options)
+        from embedrl.evaluate.robustness import evaluate_folder
+    written = evaluate_folder(folder, options)
     print("wrote " + ", ".join(str(p) for p in written))
 
 

@@ -20,7 +20,6 @@ job it was in.  Options: ``runs``, ``max_evals``, ``methods=IBP.6,Isomap.72.2``,
 
 from __future__ import annotations
 
-import csv
 import math
 import sys
 from pathlib import Path
@@ -31,6 +30,7 @@ from omegaconf import OmegaConf
 
 from embedrl.config import UserError, run_cli
 from embedrl.evaluate import parse_folder_options
+from embedrl.report.collect_runs import read_steps
 from embedrl.sim.faults import faults_of
 
 COLUMNS = ["run", "generation", "evaluations", "robot_steps"]
@@ -85,17 +85,6 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
                          "robot_steps": int(totals[r])})
     bar.close()
     return rows
-
-
-def read_steps(path: Path) -> dict[int, dict[str, np.ndarray]]:
-    """run -> {"evaluations": [...], "robot_steps": [...]} of a ``robot_steps.csv``."""
-    out: dict[int, dict[str, list]] = {}
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            cols = out.setdefault(int(row["run"]), {"evaluations": [], "robot_steps": []})
-            cols["evaluations"].append(int(row["evaluations"]))
-            cols["robot_steps"].append(int(row["robot_steps"]))
-    return {r: {k: np.array(v) for k, v in cols.items()} for r, cols in out.items()}
 
 
 def covers(path: Path, runs: int, generations: int) -> bool:

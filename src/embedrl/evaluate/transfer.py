@@ -46,7 +46,6 @@ CONTRAST_COLUMNS = ["arena", "method", "against", "against_arena", "comparison",
                     "against_runs", "gap", "boot_low", "boot_high", "welch_low", "welch_high",
                     "p_rank", "p_holm", "prob_improvement", "pi_low", "pi_high"]
 P_FORMATS = {"p_rank": ".4g", "p_holm": ".4g"}
-KEYS = {"worlds", "worlds.count", "worlds.seed", "worlds.obstacles", "against"}
 
 
 @dataclasses.dataclass(frozen=True)

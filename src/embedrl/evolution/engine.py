@@ -36,7 +36,7 @@ class Engine:
 
     kind : ``auto`` (fast where it applies, else reference), ``fast`` or ``reference``
     cached : int >= 2, the fast loop's K (training readings kept per robot)
-    laps : ``skip`` or ``off``, the fast loop's lap skipping (``evolution/laps.py``)
+    laps : ``skip`` or ``off``, the fast loop's lap skipping (``evolution/numba_backend/laps.py``)
     lap_fire_margin : float, metres inside the sonar range that every step of a skipped
         lap sees an obstacle (checked against that range, which the engine does not know,
         by ``fire_margin``)
@@ -81,32 +81,3 @@ class Engine:
             raise UserError(f"engine.lap_fire_margin = {m!r}: expected metres in "
                             f"[0, {max_range:g}) (inside the sonar range, sim.max_range)")
         return m / max_range
-
-    def resolve(self, embedding, device) -> str:
-        """``fast`` or ``reference``: what ``kind`` means for ``embedding`` (None: the raw
-        readings, as an ``Allocation`` policy takes them) on ``device``; a UserError where
-        ``fast`` is asked for and cannot serve."""
-        import torch
-
-        from embedrl.evolution.fast import supports
-        ok = supports(embedding, torch.device(device))
-        if self.kind == "fast" and not ok and embedding is None:
-            raise UserError(f"engine.kind = fast does not run on {device}; use "
-                            "engine.kind=auto or reference")
-        if self.kind == "fast" and not ok:
-            raise UserError(f"engine.kind = fast does not serve {type(embedding).__name__} "
-                            f"(projection={embedding.projection}, "
-                            f"neighbors={embedding.neighbors}) on {device}; use "
-                            "engine.kind=auto or reference")
-        return "fast" if self.kind == "fast" or (self.kind == "auto" and ok) else "reference"
-
-
-def check_engine(cfg, embedding, allocation: bool) -> Engine:
-    """The ``engine`` group of ``cfg`` checked against what it will run (``embedding``: the
-    built, not fitted, embedding; None with ``allocation``) and the sonar range; returns it."""
-    engine = Engine.from_config(cfg.engine)
-    if "sim" in cfg:
-        engine.fire_margin(float(cfg.sim.max_range))
-    if embedding is not None or allocation:
-        engine.resolve(embedding, cfg.get("device", "cpu"))
-    return engine

@@ -5,8 +5,8 @@ Every genome of every run is evaluated in ONE simulator batch: robot ``b`` carri
 
 - ``reference``: ``sim.run_episodes`` with the embedding's ``transform`` and the policy as
   torch calls, only for the robots whose sensors fire.  Readable; any embedding, any device.
-- ``fast``: ``evolution.fast``, the same rules in compiled kernels with an exact incremental
-  neighbour search (CPU; identity and line-projection embeddings).
+- ``fast``: ``evolution.numba_backend``, the same rules in compiled kernels with an exact
+  incremental neighbour search (CPU; identity and line-projection embeddings).
 
 ``auto`` (the default) takes ``fast`` where it applies and ``reference`` elsewhere; the
 settings travel in one ``engine.Engine``.
@@ -18,12 +18,15 @@ from dataclasses import dataclass
 
 import torch
 
+from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.evolution.engine import Engine
+from embedrl.evolution.numba_backend.episodes import run_episodes_fast, supports
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics, run_episodes
-from embedrl.sim.faults import Faults, episode_key
+from embedrl.sim.fault_draws import episode_key
+from embedrl.sim.faults import Faults
 
 
 @dataclass
@@ -58,10 +61,9 @@ def evaluate(genomes: torch.Tensor, *, arena: Arena, sensors: int,
     if isinstance(policy, Allocation):
         embedding, sensors = None, policy.k
         directions = policy.directions(genomes)[owner]                  # [G * S, k]
-    loop = engine.resolve(embedding, genomes.device)
+    loop = choose_loop(engine, embedding, genomes.device)
     search = None
     if loop == "fast":
-        from embedrl.evolution.fast import run_episodes_fast
         episodes, search = run_episodes_fast(
             robot_starts, genomes, owner, arena=arena, n_sensors=sensors, policy=policy,
             embedding=embedding, physics=physics, engine=engine, record=record,
@@ -77,6 +79,22 @@ def evaluate(genomes: torch.Tensor, *, arena: Arena, sensors: int,
     fitness = episodes.reward.double().view(G, S).sum(dim=1)
     return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes, loop,
                       search)
+
+
+def choose_loop(engine: Engine, embedding: Embedding | None, device) -> str:
+    """``fast`` or ``reference``: what ``engine.kind`` means for ``embedding`` (None: the raw
+    readings, as an ``Allocation`` policy takes them) on ``device``; a UserError where
+    ``fast`` is asked for and cannot serve."""
+    ok = supports(embedding, torch.device(device))
+    if engine.kind == "fast" and not ok and embedding is None:
+        raise UserError(f"engine.kind = fast does not run on {device}; use "
+                        "engine.kind=auto or reference")
+    if engine.kind == "fast" and not ok:
+        raise UserError(f"engine.kind = fast does not serve {type(embedding).__name__} "
+                        f"(projection={embedding.projection}, "
+                        f"neighbors={embedding.neighbors}) on {device}; use "
+                        "engine.kind=auto or reference")
+    return "fast" if engine.kind == "fast" or (engine.kind == "auto" and ok) else "reference"
 
 
 def fault_keys(seed: int, generation: int, runs: int, popsize: int, starts: int,

@@ -22,16 +22,14 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from embedrl.config import UserError
-from embedrl.embedding.stage import embedding_name
+from embedrl.config import UserError, embedding_name
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.condition import Condition
 from embedrl.evolution.evaluate import fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
-from embedrl.evolution.online import online_mode
 from embedrl.evolution.optimizers import Optimizer, make_optimizer
 from embedrl.evolution.state import RunState
-from embedrl.evolution.validate import validate
+from embedrl.evolution.validate import online_mode, validate
 from embedrl.paths import code_version
 from embedrl.sim.faults import faults_of
 

@@ -26,44 +26,6 @@ from embedrl.embedding.align import fit_similarity, mean_distance
 from embedrl.sim import Arena, Physics, cast_sonar
 
 ONLINE_COLUMNS = ["run", "generation", "fresh", "moved_before", "moved_after", "scale"]
-MODES = ("off", "align", "raw")
-
-
-def online_mode(cfg) -> str:
-    """``online.mode``: off (also when absent, and where YAML read a bare off as False),
-    align or raw."""
-    from embedrl.config import off_as_string
-    return off_as_string(cfg.online.get("mode", "off") if "online" in cfg else "off")
-
-
-def check_online(cfg, emb: Embedding | None) -> None:
-    """The ``online`` group checked; ``emb``: the embedding built from the config (None with
-    policy=allocation)."""
-    from embedrl.config import UserError
-    from embedrl.embedding.identity import Identity
-    o = cfg.online
-    mode = online_mode(cfg)
-    if mode not in MODES:
-        raise UserError(f"online.mode = {mode!r}: expected one of {', '.join(MODES)} "
-                        "(choose with online=off, online=align or online=raw)")
-    if mode == "off":
-        return
-    every, fresh = o.get("every"), o.get("fresh")
-    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise UserError(f"online.every = {every!r}: expected an integer >= 1 (generations "
-                        "between refits)")
-    n_d = cfg.collect.n_d if "collect" in cfg else None
-    top = (n_d - 2) if isinstance(n_d, int) else None
-    if isinstance(fresh, bool) or not isinstance(fresh, int) or fresh < 1 \
-            or (top is not None and fresh > top):
-        raise UserError(f"online.fresh = {fresh!r}: expected an integer from 1 to "
-                        f"collect.n_d - 2 = {top} (readings replaced at each refit)")
-    if emb is None or isinstance(emb, Identity):
-        raise UserError(f"online={mode} refits an embedding: use it with isomap, kpca or a "
-                        "plugin, not with identity or policy=allocation")
-    if emb.projection != "line":
-        raise UserError(f"online={mode} needs embedding.projection=line (the alignment "
-                        "moves the training images that the line projection uses)")
 
 
 @dataclass

@@ -34,8 +34,8 @@ def run_embeddings(folder: Path) -> list | None:
     its fitness was earned through it.  None where every run used the condition's own."""
     from embedrl.cache import loads
     from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_state
-    from embedrl.evolution.online import online_mode
     from embedrl.evolution.state import any_unrecorded
+    from embedrl.evolution.validate import online_mode
     folder = Path(folder)
     if online_mode(read_config(folder / "config.yaml")) == "off":
         return None

@@ -1,22 +1,29 @@
 """Policies mapping embedded inputs to actions."""
 
-from embedrl.policy.ibp import IBP
+from embedrl.config import UserError, check_integer
 
 KINDS = ("ibp", "allocation")
 
 
 def check_policy(node) -> str:
     """The ``policy`` group checked (a UserError names a bad value); returns its kind."""
-    from embedrl.config import UserError, check_integer
     n = check_integer("policy.n_instances", node.get("n_instances"))
     kind = node.get("kind", "ibp")
     if kind not in KINDS:
         raise UserError(f"policy.kind = {kind!r}: expected ibp or allocation "
                         "(choose with policy=ibp or policy=allocation)")
     if kind == "allocation":
-        from embedrl.policy.allocation import Allocation
+        from embedrl.policy.allocation import Allocation  # torch: only when chosen
         Allocation(node.get("k"), n)      # the one-line error for a bad k
     return kind
 
 
 __all__ = ["IBP", "KINDS", "check_policy"]
+
+
+def __getattr__(name):
+    # IBP loads on first use (PEP 562): check_policy runs before torch loads
+    if name == "IBP":
+        from embedrl.policy.ibp import IBP
+        return IBP
+    raise AttributeError(f"module 'embedrl.policy' has no attribute {name!r}")

@@ -75,5 +75,6 @@ class IBP(torch.nn.Module):
     forward = act
 
     def extra_repr(self) -> str:
+        """The sizes torch's ``repr`` shows."""
         return (f"n_instances={self.n_instances}, state_dim={self.state_dim}, "
                 f"action_dim={self.action_dim}, n_params={self.n_params}")

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import csv
 import itertools
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from embedrl.evolution.legacy import upgrade_config
@@ -151,3 +153,15 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
         if pair not in out:
             out.append(pair)
     return out
+
+
+def read_steps(path: Path) -> dict[int, dict[str, np.ndarray]]:
+    """run -> {"evaluations": [...], "robot_steps": [...]} of a ``robot_steps.csv``
+    (``python -m embedrl.evaluate.steps`` writes it)."""
+    out: dict[int, dict[str, list]] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            cols = out.setdefault(int(row["run"]), {"evaluations": [], "robot_steps": []})
+            cols["evaluations"].append(int(row["evaluations"]))
+            cols["robot_steps"].append(int(row["robot_steps"]))
+    return {r: {k: np.array(v) for k, v in cols.items()} for r, cols in out.items()}

@@ -33,6 +33,7 @@ import numpy as np
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
+from embedrl.report.collect_runs import read_steps
 
 AXES = ("episodes", "robot_steps")
 LEARNER_COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red"}
@@ -80,7 +81,6 @@ def first_full(x: np.ndarray, goals: np.ndarray) -> float:
 def load_learner(job, learner: str) -> Runs:
     """``Runs`` of a report Job (PPO: its own robot_steps column; CMA-ES: robot_steps.csv,
     for the runs it counted)."""
-    from embedrl.evaluate.steps import read_steps
     method = job.method if learner == "CMA-ES" else job.method.split(".", 1)[1]
     runs = Runs(learner, job.arena, method, {a: [] for a in AXES}, {a: [] for a in AXES},
                 {a: [] for a in AXES})

@@ -9,8 +9,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import torch
 
+from embedrl.config import embedding_name
 from embedrl.embedding.collect import collect_readings
-from embedrl.embedding.stage import embedding_name, fitted_embedding, physics_of
+from embedrl.embedding.stage import fitted_embedding, physics_of
 from embedrl.report.draw import save
 
 

@@ -37,8 +37,6 @@ from torchrl.objectives.value import GAE
 from embedrl.envs import EmbedReadings, SonarEnv
 from embedrl.sim import Arena, Physics, run_episodes
 
-REWARDS = ("paper", "progress")
-
 
 class ProgressReward(Transform):
     """Adds ``coef`` times the metres a step moved the robot towards the goal line."""

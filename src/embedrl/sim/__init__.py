@@ -1,17 +1,32 @@
 """The 2D sonar world: arenas, ray casting, motion, episodes, and a torchrl env."""
 
-from embedrl.sim.arena import Arena, ArenaError
-from embedrl.sim.sonar import cast_sonar, sensor_offsets, sensor_subset
-from embedrl.sim.world import Episodes, Physics, bumped, move, random_free_poses, run_episodes
-
-__all__ = ["Arena", "ArenaError", "SonarEnv", "cast_sonar", "sensor_offsets", "sensor_subset",
-           "Episodes", "Physics", "bumped", "move", "random_free_poses", "run_episodes"]
+# The names below load on first use (PEP 562), not with the package: the command line is
+# checked by this package's plain-Python modules (``physics``, ``arena_file``, ``faults``,
+# ``generate``) before torch loads; and ``SonarEnv`` pulls in torchrl and tensordict (over a
+# second of imports) that the evolution loop never needs.
+_EXPORTS = {
+    "Arena": "embedrl.sim.arena",
+    "ArenaError": "embedrl.sim.arena_file",
+    "cast_sonar": "embedrl.sim.sonar",
+    "sensor_offsets": "embedrl.sim.sonar",
+    "sensor_subset": "embedrl.sim.sonar",
+    "Episodes": "embedrl.sim.world",
+    "bumped": "embedrl.sim.world",
+    "move": "embedrl.sim.world",
+    "random_free_poses": "embedrl.sim.world",
+    "run_episodes": "embedrl.sim.world",
+    "Physics": "embedrl.sim.physics",
+    "SonarEnv": "embedrl.sim.env",
+}
+__all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name):
-    # SonarEnv pulls in torchrl and tensordict (over a second of imports) that the evolution
-    # loop never needs: import it on first use only
-    if name == "SonarEnv":
-        from embedrl.sim.env import SonarEnv
-        return SonarEnv
-    raise AttributeError(f"module 'embedrl.sim' has no attribute {name!r}")
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'embedrl.sim' has no attribute {name!r}")
+    import importlib
+    return getattr(importlib.import_module(_EXPORTS[name]), name)
+
+
+def __dir__():
+    return __all__

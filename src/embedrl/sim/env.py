@@ -10,8 +10,9 @@ from torchrl.envs import EnvBase
 
 from embedrl.config import UserError
 from embedrl.sim.arena import Arena
+from embedrl.sim.physics import Physics
 from embedrl.sim.sonar import cast_sonar, sensor_subset
-from embedrl.sim.world import Physics, bumped, evaluation, move, random_free_poses
+from embedrl.sim.world import bumped, evaluation, move, random_free_poses
 
 
 class SonarEnv(EnvBase):

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from embedrl.config import UserError
-from embedrl.sim.arena import ROBOT_RADIUS
+from embedrl.sim.physics import ROBOT_RADIUS
 
 PAPER_STARTS = [[10.9037, 2.0, math.pi + d] for d in (0.0, 0.25, -0.25, 0.5, -0.5)]
 GRID = 0.02            # m: the path check's cell

@@ -12,15 +12,11 @@ minimum per ray with ``index_reduce``.  Typical pairs per robot: 2 to 4.
 from __future__ import annotations
 
 import math
-import numbers
 
 import torch
 
-from embedrl.config import UserError
-from embedrl.sim.arena import ROBOT_RADIUS, Arena
-
-MAX_RANGE = 1.5
-N_SENSORS_FULL = 72
+from embedrl.sim.arena import Arena
+from embedrl.sim.physics import MAX_RANGE, N_SENSORS_FULL, ROBOT_RADIUS, check_sensors
 
 
 def sensor_offsets(n_sensors: int, device=None, dtype=torch.float32) -> torch.Tensor:
@@ -36,20 +32,6 @@ def sensor_subset(n_sensors: int, full: int = N_SENSORS_FULL) -> torch.Tensor:
     """Indices of the ``n_sensors`` kept out of ``full`` (every ``full/n``-th, front kept)."""
     check_sensors(n_sensors, full)
     return torch.arange(0, full, full // n_sensors)
-
-
-def check_sensors(n_sensors, full: int = N_SENSORS_FULL, full_name: str | None = None) -> None:
-    """A UserError, one line naming the accepted counts, unless ``n_sensors`` divides ``full``
-    (``full_name``: the key ``full`` came from, said in the message)."""
-    if isinstance(n_sensors, bool) or not isinstance(n_sensors, numbers.Integral) \
-            or n_sensors < 1 or full % n_sensors:
-        of = f" = {full_name}" if full_name else ""
-        raise UserError(f"sensors = {n_sensors!r}: expected a divisor of {full}{of} "
-                        f"({', '.join(map(str, divisors(full)))})")
-
-
-def divisors(n: int) -> list[int]:
-    return [d for d in range(n, 0, -1) if n % d == 0]
 
 
 def rect_distance(rects: torch.Tensor, pos: torch.Tensor) -> torch.Tensor:

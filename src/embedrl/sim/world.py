@@ -13,31 +13,11 @@ from dataclasses import dataclass
 
 import torch
 
-from embedrl.config import UserError
-from embedrl.sim.arena import ROBOT_RADIUS, Arena
+from embedrl.sim.arena import Arena
+from embedrl.sim.fault_draws import apply_faults
 from embedrl.sim.faults import Faults
-from embedrl.sim.sonar import MAX_RANGE, rect_distance, sonar_from_distances
-
-
-@dataclass(frozen=True)
-class Physics:
-    """Constants of the robot and the episode (SPEC; paper section V-A)."""
-
-    radius: float = ROBOT_RADIUS     # m
-    max_range: float = MAX_RANGE     # m, sonar range from the body surface
-    dt: float = 0.05                 # s, 20 steps per second
-    speed_free: float = 0.5          # m/s when no sensor fires
-    speed_sensing: float = 0.2       # m/s when some sensor fires
-    max_steps: int = 10_000          # 500 s
-
-    def __post_init__(self):
-        for name in ("radius", "max_range", "dt", "speed_free", "speed_sensing"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
-                raise UserError(f"sim.{name} = {v!r} must be a finite number > 0")
-        v = self.max_steps
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise UserError(f"sim.max_steps = {v!r} must be an integer >= 1")
+from embedrl.sim.physics import ROBOT_RADIUS, Physics
+from embedrl.sim.sonar import rect_distance, sonar_from_distances
 
 
 def move(pose: torch.Tensor, action: torch.Tensor, fires: torch.Tensor,
@@ -151,7 +131,8 @@ def run_episodes(starts: torch.Tensor, act: ActFn, *, arena: Arena, n_sensors: i
                                         physics.radius, physics.max_range,
                                         None if directions is None else directions[running])
         if faults is not None and faults.active:        # reading t - 1: after t - 1 moves
-            readings = faults.apply(readings, fault_keys[running], t - 1, physics.max_range)
+            readings = apply_faults(faults, readings, fault_keys[running], t - 1,
+                                    physics.max_range)
         fires = (readings < physics.max_range).any(dim=1)
         sensing = torch.nonzero(fires).squeeze(1)
         if sensing.numel():

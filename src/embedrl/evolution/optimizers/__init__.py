@@ -12,85 +12,36 @@ function of the seed and of what was told, for every optimizer here, so a folder
 
 The algorithms are the libraries' own; this package adapts them: pycma (``cma``,
 ``sep_cma``), EvoTorch's functional API (``pgpe``, ``cem``), nevergrad (``oneplusone``,
-``ngopt``).  A new one is a class with the five methods below and a line in ``OPTIMIZERS``;
-the tests run every registered optimizer.
+``ngopt``).  A new one is a class with the five methods of ``base.Optimizer`` and a line in
+``OPTIMIZERS``; the tests run every registered optimizer.
 """
 
 from __future__ import annotations
 
-import math
+import importlib
 
-import numpy as np
 from omegaconf import DictConfig
 
-from embedrl.config import UserError, check_integer, check_number
+from embedrl.config import UserError
+from embedrl.evolution.optimizers.base import Optimizer, pycma_popsize, run_seed
+
+# The group's choices, in the order the docs and legends list them, and where each class
+# lives: a name is imported when chosen, so checking ``es=cma`` loads neither EvoTorch
+# (nor torch, which it needs) nor nevergrad.
+OPTIMIZERS = {
+    "cma": "pycma_es:CMA",
+    "sep_cma": "pycma_es:SepCMA",
+    "pgpe": "evotorch_es:PGPE",
+    "cem": "evotorch_es:CEM",
+    "oneplusone": "nevergrad_es:OnePlusOne",
+    "ngopt": "nevergrad_es:NGOpt",
+}
+KINDS = tuple(OPTIMIZERS)
 
 
-def run_seed(seed: int, run: int) -> np.random.SeedSequence:
-    """Run ``run`` of ``seed``: the run-th child of ``SeedSequence(seed)``.  Every (seed,
-    run) pair has a stream of its own (``seed + run`` made run 1 of seed 0 run 0 of seed 1)."""
-    return np.random.SeedSequence(seed, spawn_key=(run,))
-
-
-def pycma_popsize(n: int) -> int:
-    """pycma's default population, 4 + floor(3 ln n): the default of every optimizer here,
-    so that each spends its evaluations in generations of the same size."""
-    return 4 + int(3 * math.log(n))
-
-
-class Optimizer:
-    """``runs`` independent runs of one optimizer over genomes of ``n`` numbers.
-
-    Subclasses set ``kind`` and ``about`` and implement ``start``, ``ask``, ``tell`` and
-    ``sigma``; ``__init__`` stores the config and checks it (a UserError naming the key)."""
-
-    kind = ""
-    about = ""
-
-    def __init__(self, es: DictConfig):
-        self.es = es
-        self.x0 = check_number("es.x0", es.get("x0"))
-        self.sigma0 = check_number("es.sigma0", es.get("sigma0"), low=0)
-        popsize = es.get("popsize")
-        if popsize is not None:
-            check_integer("es.popsize", popsize, low=2, what=" (or null: pycma's default)")
-        self.check()
-
-    def check(self) -> None:
-        """The optimizer's own keys (beyond x0, sigma0, popsize)."""
-
-    def popsize(self, n: int) -> int:
-        """Genomes asked per run and generation."""
-        popsize = self.es.get("popsize")
-        return pycma_popsize(n) if popsize is None else int(popsize)
-
-    def start(self, n: int, seed: int, runs: int):
-        """The state of ``runs`` runs over genomes of ``n`` numbers, run r seeded from
-        ``run_seed(seed, r)``; picklable (a checkpoint holds it)."""
-        raise NotImplementedError
-
-    def ask(self, state) -> np.ndarray:
-        """[runs, popsize, n] float64: every run's next population."""
-        raise NotImplementedError
-
-    def tell(self, state, genomes: np.ndarray, fitness: np.ndarray):
-        """The fitness [runs, popsize] of ``genomes`` (as asked), maximised; the next state."""
-        raise NotImplementedError
-
-    def sigma(self, state) -> np.ndarray:
-        """[runs]: each run's step size (metrics.csv's ``sigma`` column)."""
-        raise NotImplementedError
-
-
-def _registry() -> dict[str, type[Optimizer]]:
-    from embedrl.evolution.optimizers.evotorch_es import CEM, PGPE
-    from embedrl.evolution.optimizers.nevergrad_es import NGOpt, OnePlusOne
-    from embedrl.evolution.optimizers.pycma_es import CMA, SepCMA
-    return {cls.kind: cls for cls in (CMA, SepCMA, PGPE, CEM, OnePlusOne, NGOpt)}
-
-
-# the group's choices, in the order the docs and legends list them
-KINDS = ("cma", "sep_cma", "pgpe", "cem", "oneplusone", "ngopt")
+def optimizer_class(kind: str) -> type[Optimizer]:
+    module, name = OPTIMIZERS[kind].split(":")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
 
 
 def es_kind(es: DictConfig | dict | None) -> str:
@@ -104,4 +55,8 @@ def make_optimizer(es: DictConfig) -> Optimizer:
     if kind not in KINDS:
         raise UserError(f"es.kind = {kind!r}: expected one of {', '.join(KINDS)} (choose with "
                         "es=...)")
-    return _registry()[kind](es)
+    return optimizer_class(kind)(es)
+
+
+__all__ = ["KINDS", "OPTIMIZERS", "Optimizer", "es_kind", "make_optimizer", "optimizer_class",
+           "pycma_popsize", "run_seed"]

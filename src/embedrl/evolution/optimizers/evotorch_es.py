@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from embedrl.config import UserError, check_number
-from embedrl.evolution.optimizers import Optimizer, run_seed
+from embedrl.evolution.optimizers.base import Optimizer, run_seed
 
 # EvoTorch's own loggers import these at its import when they are installed (embedrl's
 # logger extras install mlflow and wandb): 1.5 to 3 s a process for loggers never used here.

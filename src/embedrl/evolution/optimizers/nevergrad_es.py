@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from embedrl.config import check_integer
-from embedrl.evolution.optimizers import Optimizer, run_seed
+from embedrl.evolution.optimizers.base import Optimizer, run_seed
 
 
 class _Nevergrad(Optimizer):

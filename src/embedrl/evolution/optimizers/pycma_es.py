@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from embedrl.evolution.optimizers import Optimizer, run_seed
+from embedrl.evolution.optimizers.base import Optimizer, run_seed
 
 
 class SeededNormal:

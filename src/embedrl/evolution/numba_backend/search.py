@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
-from embedrl.evolution.incremental import (
+from embedrl.evolution.numba_backend.incremental import (
     AnchorSets,
     CentredScores,
     DistinctReadings,

@@ -48,12 +48,17 @@ import torch
 from embedrl.config import UserError
 from embedrl.embedding import Embedding
 from embedrl.embedding.identity import Identity
-from embedrl.evolution import kernels
 from embedrl.evolution.engine import Engine
-from embedrl.evolution.incremental import AnchorSets, CentredScores, DistinctReadings
-from embedrl.evolution.kernels import FaultDraws, Policy, make_fault_draws, make_policy
-from embedrl.evolution.laps import Laps, make_laps
-from embedrl.evolution.robot import (
+from embedrl.evolution.numba_backend import kernels
+from embedrl.evolution.numba_backend.incremental import AnchorSets, CentredScores, DistinctReadings
+from embedrl.evolution.numba_backend.kernels import (
+    FaultDraws,
+    Policy,
+    make_fault_draws,
+    make_policy,
+)
+from embedrl.evolution.numba_backend.laps import Laps, make_laps
+from embedrl.evolution.numba_backend.robot import (
     ADOPTED,
     ANSWERED,
     BRUTE,
@@ -65,7 +70,7 @@ from embedrl.evolution.robot import (
     make_robots,
     make_world,
 )
-from embedrl.evolution.search import Search, make_search
+from embedrl.evolution.numba_backend.search import Search, make_search
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics

@@ -5,7 +5,7 @@ read its sonars.
 ``Robots`` what each robot has (pose, outcome, scratch); ``make_world`` and ``make_robots``
 build them by keyword.  ``move_and_test`` and ``sonar`` are ``sim.world.move``, the bump
 and goal tests and ``sim.sonar`` for robot ``b``, in the same float32 operations as the
-reference where a decision depends on them (``fast.py``'s docstring says where this path
+reference where a decision depends on them (``episodes.py``'s docstring says where this path
 computes more exactly).
 """
 
@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
-from embedrl.sim.faults import fault_nb
+from embedrl.evolution.numba_backend.faults import fault_nb
 
 F32 = np.float32
 

@@ -49,7 +49,7 @@ import numba
 import numpy as np
 
 from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
-from embedrl.evolution.robot import REWOUND, SKIPPED, move_and_test
+from embedrl.evolution.numba_backend.robot import REWOUND, SKIPPED, move_and_test
 
 TOLERANCE = 1e-5          # m and rad: a pose "back" after a lap
 NORMAL, VERIFYING, DONE = 0, 1, 2     # a robot's phase (DONE: rewound, never skips again)

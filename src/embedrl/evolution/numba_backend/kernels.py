@@ -11,7 +11,7 @@ neighbours cannot certify the pair wait for the loop's one GEMM over all of them
 The kernels take their state in named bundles (numba compiles namedtuples of arrays as
 plain arguments; each is made by keyword beside its definition): ``robot.World``,
 ``robot.Robots``, ``Policy``, ``search.Search``, ``FaultDraws`` and ``laps.Laps``.
-``fast.py`` builds them and runs the loop.
+``episodes.py`` builds them and runs the loop.
 """
 
 from __future__ import annotations
@@ -22,9 +22,10 @@ import numba
 import numpy as np
 
 from embedrl import kernel_cache  # noqa: F401  (first: kernels cached by all their sources)
-from embedrl.evolution import laps
-from embedrl.evolution.incremental import to_pair
-from embedrl.evolution.robot import (
+from embedrl.evolution.numba_backend import laps
+from embedrl.evolution.numba_backend.faults import chosen_nb
+from embedrl.evolution.numba_backend.incremental import to_pair
+from embedrl.evolution.numba_backend.robot import (
     ADOPTED,
     ANSWERED,
     BRUTE,
@@ -35,8 +36,7 @@ from embedrl.evolution.robot import (
     rect_distances,
     sonar,
 )
-from embedrl.evolution.search import lookup, queue_scan, rescan
-from embedrl.sim.faults import chosen_nb
+from embedrl.evolution.numba_backend.search import lookup, queue_scan, rescan
 
 F32 = np.float32
 
@@ -120,9 +120,9 @@ def translate(q, X, Y, i1, i2, clip, y):
 # lap skipping, 17 to 25 % with it; docs/performance.md).  They allocate nothing (numba
 # refuses to compile an allocation there: ``incremental.adopt`` copies by loops, and a
 # scan's candidates go to ``search.Search``'s scratch, a row per part) and borrow every
-# array from ``fast.py``, which holds it for the whole loop.  Around them, with numba's
+# array from ``episodes.py``, which holds it for the whole loop.  Around them, with numba's
 # runtime: ``step`` returns the robots still running as a new [running] array each step
-# (``_still_running``), and ``sim.faults.chosen_nb`` draws an episode's sensors into an
+# (``_still_running``), and ``faults.chosen_nb`` draws an episode's sensors into an
 # [N] array of its own, once an episode.  Each inlined helper has one exit, too (several
 # cost some 10 %).
 

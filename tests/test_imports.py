@@ -1,0 +1,118 @@
+"""The import graph: the layers of the README's layout table (import-linter's contracts in
+pyproject.toml, imports inside functions counted), and start-ups that do not wait for torch
+or numba."""
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import embedrl
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = Path(embedrl.__file__).resolve().parent
+HEAVY = ("torch", "numba")
+
+
+def lint_imports(package_parent: Path) -> subprocess.CompletedProcess:
+    lint = Path(sys.executable).with_name("lint-imports")
+    assert lint.is_file(), "import-linter is missing: pip install -e '.[dev]'"
+    return subprocess.run([str(lint), "--config", str(ROOT / "pyproject.toml"), "--no-cache"],
+                          capture_output=True, text=True, cwd=package_parent, timeout=300,
+                          env={"PYTHONPATH": str(package_parent), "PATH": ""})
+
+
+def test_the_package_keeps_its_layers():
+    r = lint_imports(PACKAGE.parent)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert re.search(r"Contracts: \d+ kept, 0 broken", r.stdout), r.stdout[-2000:]
+
+
+@pytest.mark.parametrize("module, line, broken", [
+    # an upward import, inside a function as most of the old ones were
+    ("sim/arena_file.py", "def _upward():\n    from embedrl.report import draw  # noqa\n",
+     "the package's layers"),
+    # a circle of two siblings
+    ("sim/physics.py", "from embedrl.sim import world  # noqa\n",
+     "no module of a package imports its siblings in a circle"),
+    # the numba backend reaching up into the loop
+    ("evolution/numba_backend/robot.py", "import embedrl.evolution.loop  # noqa\n",
+     "evolution's layers"),
+])
+def test_a_broken_layer_fails_the_check(tmp_path, module, line, broken):
+    shutil.copytree(PACKAGE, tmp_path / "embedrl",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    with open(tmp_path / "embedrl" / module, "a") as f:
+        f.write("\n\n" + line)
+    r = lint_imports(tmp_path)
+    assert r.returncode == 1, r.stdout[-2000:]
+    assert f"{broken} BROKEN" in " ".join(r.stdout.split()), r.stdout[-3000:]
+
+
+def heavy_imports(importtime: str) -> list[str]:
+    """The heavy top-level packages a ``python -X importtime`` run's stderr shows loaded."""
+    return [name for name in HEAVY
+            if re.search(rf"^import time:.*\|\s+{name}$", importtime, re.MULTILINE)]
+
+
+def run_importtime(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-X", "importtime", "-m", *args],
+                          capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def test_importtime_sees_torch_where_it_loads(tmp_path):
+    # the probe itself can fail: a command that needs torch shows it
+    r = subprocess.run([sys.executable, "-X", "importtime", "-c", "import torch, numba"],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert heavy_imports(r.stderr) == ["torch", "numba"]
+
+
+@pytest.mark.parametrize("args", [
+    ["embedrl", "--help"],
+    ["embedrl", "--cfg", "job"],
+    ["embedrl.report", "--help"],
+    ["embedrl.evaluate", "--help"],
+    ["embedrl.render", "--help"],
+    ["embedrl.rl", "--help"],
+    ["embedrl.rl", "--cfg", "job"],
+], ids=" ".join)
+def test_help_and_cfg_load_neither_torch_nor_numba(tmp_path, args):
+    r = run_importtime(args, tmp_path)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert heavy_imports(r.stderr) == [], args
+
+
+@pytest.mark.parametrize("args, message", [
+    (["embedrl", "sensors=7"], "sensors = 7: expected a divisor of 72"),
+    (["embedrl", "device=tpu"], "device = 'tpu': expected cpu or cuda"),
+    (["embedrl", "sim.dt=-1"], "sim.dt = -1"),
+    (["embedrl", "es.sigma0=-1"], "es.sigma0 = -1"),
+    (["embedrl", "collect.n_d=1"], "collect.n_d = 1: expected an integer >= 2"),
+    (["embedrl", "collect.arena=mars"], "collect.arena: unknown arena 'mars'"),
+    (["embedrl", "faults=dead", "faults.p=2"], "faults.p = 2"),
+    (["embedrl", "logger.kind=paper"], "logger.kind = 'paper'"),
+    (["embedrl", "engine.cached=1"], "engine.cached = 1"),
+    (["embedrl", "online=align", "online.every=0"], "online.every = 0"),
+    (["embedrl", "-m", "sensors=24,5"], "sensors = 5: expected a divisor of 72"),
+    (["embedrl.rl", "rl.lr=-1"], "rl.lr = -1"),
+    (["embedrl.report", "no_such_folder"], "no_such_folder is not a folder"),
+    (["embedrl.evaluate", "no_such_folder", "faults=dead"], "no_such_folder is not a folder"),
+], ids=lambda a: " ".join(a) if isinstance(a, list) else None)
+def test_a_bad_value_is_one_line_without_torch_or_numba(tmp_path, args, message):
+    r = run_importtime(args, tmp_path)
+    lines = [line for line in r.stderr.splitlines() if not line.startswith("import time:")]
+    assert r.returncode == 2 and len(lines) == 1 and message in lines[0], lines
+    assert heavy_imports(r.stderr) == [], args
+
+
+def test_config_sits_below_what_it_checks():
+    # every layer reports its user's errors through config.UserError: config imports only
+    # where the configs live
+    import ast
+    tree = ast.parse((PACKAGE / "config.py").read_text())
+    names = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    names |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    assert {n for n in names if n.startswith("embedrl")} <= {"embedrl.paths"}
