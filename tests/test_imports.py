@@ -116,3 +116,48 @@ def test_config_sits_below_what_it_checks():
     names = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
     names |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     assert {n for n in names if n.startswith("embedrl")} <= {"embedrl.paths"}
+
+
+def lazy_imports_without_a_reason(root: Path) -> list[str]:
+    """Imports inside functions not under a ``# lazy: why`` comment (one comment may head a
+    block of imports)."""
+    import ast
+    missing = []
+    for path in sorted(root.rglob("*.py")):
+        lines = path.read_text().splitlines()
+        tree = ast.parse("\n".join(lines))
+        imports = {n.lineno: n for n in ast.walk(tree)
+                   if isinstance(n, ast.Import | ast.ImportFrom)}
+        starts = {n.lineno for n in imports.values()}
+        ends = {n.end_lineno: n.lineno for n in imports.values()}
+        for fn in ast.walk(tree):
+            if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            for node in ast.walk(fn):
+                if not isinstance(node, ast.Import | ast.ImportFrom) or "# lazy" in lines[
+                        node.lineno - 1]:
+                    continue
+                line = node.lineno - 1             # walk up over the block's imports
+                while line in ends or line in starts or (
+                        line >= 1 and not lines[line - 1].strip() and line - 1 in ends):
+                    line = ends.get(line, line) - 1
+                above = lines[line - 1].strip() if line >= 1 else ""
+                while above.startswith("#") and not above.startswith("# lazy") and line > 1:
+                    line -= 1                       # a comment of several lines
+                    above = lines[line - 1].strip()
+                if not above.startswith("# lazy"):
+                    missing.append(f"{path.relative_to(root.parent)}:{node.lineno}")
+    return missing
+
+
+def test_every_import_inside_a_function_says_why():
+    # imports go at the top of a module; one that waits says why (start-up, an optional extra)
+    assert lazy_imports_without_a_reason(PACKAGE) == []
+
+
+def test_an_unexplained_import_inside_a_function_is_found(tmp_path):
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "m.py").write_text(
+        "def a():\n    # lazy: torch is heavy\n    import torch\n    import numba\n\n"
+        "def b():\n    import os\n    return os\n")
+    assert lazy_imports_without_a_reason(tmp_path / "pkg") == ["pkg/m.py:7"]

@@ -86,6 +86,7 @@ def loads(data: bytes, unpickler: type[pickle.Unpickler] = pickle.Unpickler) -> 
 def _locked(path: Path):
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
+        # lazy: fcntl is POSIX's
         import fcntl
     except ImportError:  # not POSIX: atomic rename alone still prevents corruption
         yield

@@ -7,10 +7,12 @@ use it."""
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Sequence
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
+from omegaconf.errors import OmegaConfBaseException
 
 from embedrl.paths import conf_dir
 
@@ -51,7 +53,6 @@ def check_number(key: str, value, low: float | None = None, open_low: bool = Tru
                  high: float | None = None, what: str = "") -> float:
     """``value`` as a finite number (> low, or >= low with ``open_low`` False; < high), or a
     UserError naming ``key`` and it."""
-    import math
     ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
     if ok and low is not None:
         ok = value > low if open_low else value >= low
@@ -78,12 +79,11 @@ def compose(overrides: Sequence[str] = (), keep_hydra: bool = False) -> DictConf
 
     As inside the app, ``HydraConfig.get()`` then answers (the chosen options);
     ``keep_hydra`` keeps the ``hydra`` node (output folders) in the result."""
+    # lazy: hydra, loaded only here
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.core.hydra_config import HydraConfig
     from hydra.errors import HydraException
-    from omegaconf import open_dict
-    from omegaconf.errors import OmegaConfBaseException
 
     try:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
@@ -131,6 +131,7 @@ def run_cli(main, argv: Sequence[str] | None = None) -> int:
 
 def embedding_name(cfg: DictConfig) -> str:
     """The option chosen in the ``embedding`` group (``isomap``, a plugin's name, ...)."""
+    # lazy: hydra, loaded only here
     from hydra.core.hydra_config import HydraConfig
     if HydraConfig.initialized():
         return HydraConfig.get().runtime.choices.get("embedding", "embedding")

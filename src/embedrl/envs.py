@@ -16,8 +16,10 @@ import torch
 from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs.transforms import ObservationTransform
 
-from embedrl.config import UserError
+from embedrl.config import UserError, compose
 from embedrl.embedding import Embedding
+from embedrl.embedding.stage import fitted_embedding
+from embedrl.evolution.validate import validate
 from embedrl.sim import SonarEnv
 
 __all__ = ["EmbedReadings", "SonarEnv"]
@@ -64,9 +66,6 @@ class EmbedReadings(ObservationTransform):
                    overrides: list[str] | tuple = (), **kw) -> EmbedReadings:
         """The embedding of ``python -m embedrl embedding=... sensors=... dim=...`` (its
         collected readings and fit, from the cache like any run's): one call."""
-        from embedrl.config import compose
-        from embedrl.embedding.stage import fitted_embedding
-        from embedrl.evolution.validate import validate
         cfg = compose([f"embedding={embedding}", f"sensors={sensors}", f"dim={dim}",
                        *overrides])
         validate(cfg, embedding)

@@ -34,7 +34,7 @@ from tensordict import TensorDict
 
 from embedrl.config import UserError
 from embedrl.embedding.base import Embedding
-from embedrl.envs import embedding_is_bounded
+from embedrl.envs import EmbedReadings, embedding_is_bounded
 from embedrl.sim.env import SonarEnv
 from embedrl.sim.physics import Physics
 
@@ -114,7 +114,6 @@ def _embedding(embedding, sensors: int, dim: int, collect_sensors: int) -> Embed
             raise UserError("embedding: a fitted Embedding is needed "
                              "(make_embedding(name, dim=...).fit(readings)), or its name")
         return embedding
-    from embedrl.envs import EmbedReadings
     return EmbedReadings.from_cache(str(embedding), sensors=sensors, dim=dim,
                                     overrides=[f"collect.sensors={collect_sensors}"]).embedding
 

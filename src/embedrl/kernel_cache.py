@@ -22,6 +22,7 @@ import ast
 import functools
 import hashlib
 import re
+import warnings
 from pathlib import Path
 
 from numba.core import caching
@@ -102,7 +103,6 @@ def register() -> None:
     """Put the keyed locators first in numba's list (once per process)."""
     locators = getattr(caching.CacheImpl, "_locator_classes", None)
     if not isinstance(locators, list):
-        import warnings
         warnings.warn("numba's cache locators moved: a cached kernel is not recompiled after "
                       "an edit of a helper it inlines; delete __pycache__ after such an edit",
                       stacklevel=2)

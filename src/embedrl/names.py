@@ -12,6 +12,8 @@ import hashlib
 from omegaconf import OmegaConf
 
 from embedrl.config import off_as_string
+from embedrl.sim.faults import Faults
+from embedrl.sim.generate import world_name
 
 LABELS = {"identity": "IBP", "isomap": "Isomap", "kpca": "KernelPCA", "umap": "UMAP",
           "autoencoder": "Autoencoder"}
@@ -59,7 +61,6 @@ def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0
 def fault_legend(kind: str, p, k, sigma) -> str:
     """+noise0.05, +dead0.1, +deadk3 (exactly k sonars), +dropout0.05; none: nothing."""
     try:
-        from embedrl.sim.faults import Faults
         return Faults(str(kind), float(p), None if k in (None, "None") else int(k),
                       float(sigma)).legend()
     except (ValueError, TypeError):
@@ -93,7 +94,6 @@ def _register_resolvers() -> None:
 
 
 def _world_name(obstacles, seed, per_generation) -> str:
-    from embedrl.sim.generate import world_name
     return world_name(obstacles, seed, per_generation)
 
 
@@ -107,6 +107,7 @@ def _arena_folder(*, _root_) -> str:
         return str(folder)
     choice = OmegaConf.select(_root_, "hydra.runtime.choices.arena", default=None)
     if choice is None:
+        # lazy: hydra, loaded only here
         from hydra.core.hydra_config import HydraConfig
         choice = HydraConfig.get().runtime.choices.arena
     return str(choice)

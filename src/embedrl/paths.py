@@ -3,7 +3,13 @@
 from __future__ import annotations
 
 import os
+import subprocess
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from embedrl import portable
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -38,7 +44,6 @@ def _register_cache_resolver() -> None:
     """``${cache_dir:}`` in a config: the cache as an absolute path, resolved where the sweep
     starts. hydra/launcher=ray hands it to every Ray worker (a worker on another node does not
     inherit the driver's environment, and would otherwise fill a cache of its own)."""
-    from omegaconf import OmegaConf
     OmegaConf.register_new_resolver("cache_dir", lambda: str(cache_dir().resolve()),
                                     replace=True)
     OmegaConf.register_new_resolver("worker_env", worker_env, replace=True)
@@ -48,7 +53,6 @@ def _register_cache_resolver() -> None:
 def _portable_mode() -> bool:
     """``${portable_mode:}``: the mode this process started in (``embedrl.portable``), the
     config's default for ``portable``: a process is pinned, or not, before a config exists."""
-    from embedrl import portable
     return portable.active()
 
 
@@ -57,7 +61,6 @@ def worker_env() -> dict:
     cache as an absolute path, the driver's mode and, when portable, its pins (Ray starts a
     worker with the raylet's environment, not the driver's, and the worker loads numpy
     before a job could pin it)."""
-    from embedrl import portable
     env = {"EMBEDRL_CACHE": str(cache_dir().resolve()),
            "EMBEDRL_PORTABLE": "1" if portable.active() else "0"}
     if portable.active():
@@ -71,7 +74,6 @@ _register_cache_resolver()
 def code_version() -> str:
     """The code that is running, for a run folder's ``provenance.csv``: the checkout's commit
     (``+`` where ``src/`` or ``conf/`` has uncommitted changes), or the installed version."""
-    import subprocess
     root = repo_root()
     if root is not None and (root / ".git").exists():
         try:
@@ -83,7 +85,6 @@ def code_version() -> str:
             return commit + ("+" if dirty else "")
         except (OSError, subprocess.SubprocessError):
             pass
-    from importlib.metadata import PackageNotFoundError, version
     try:
         return f"embedrl {version('embedrl')}"
     except PackageNotFoundError:

@@ -20,6 +20,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
+from omegaconf import OmegaConf
+
 from embedrl.config import UserError, compose, integer_option, run_cli
 from embedrl.evolution.validate import validate
 
@@ -46,12 +49,15 @@ def main(argv: list[str]) -> None:
             rest.append(a)
     cfg = compose(rest)
     validate(cfg)
+    # lazy: the drawings load matplotlib and torch; --help and a bad value's line come
+    # without them
     from embedrl.report.draw import arena_figure, save
     from embedrl.sim import Arena
 
     if count is not None:
         path = _render_worlds(cfg, count, out)
     elif any(a.split("=")[0].lstrip("+") in ("embedding", "dim") for a in rest):
+        # lazy: report.embedding_plot loads matplotlib, numba, scipy, torch; this module does not
         from embedrl.report.embedding_plot import render_embedding
         path = render_embedding(cfg, out)
     else:
@@ -63,8 +69,7 @@ def main(argv: list[str]) -> None:
 
 def _render_worlds(cfg, count: str, out: Path | None) -> Path:
     """``count`` generated worlds from ``arena.seed`` on, in one gallery."""
-    from omegaconf import OmegaConf
-
+    # lazy: as in main
     from embedrl.report.draw import save, worlds_figure
     from embedrl.sim import Arena
     if "obstacles" not in cfg.arena:
@@ -99,7 +104,7 @@ def _integer(options: dict, key: str, default, low: int):
 
 def render_folder(folder: Path, args: list[str]) -> Path:
     """The best policy of the run folder ``folder``: its paths, or (animate=true) a GIF."""
-    import numpy as np
+    # lazy: a run folder's rebuild loads torch; --help and a bad value's line come without it
     import torch
 
     from embedrl.evolution.rebuild import best_genomes, condition_of
@@ -125,10 +130,12 @@ def render_folder(folder: Path, args: list[str]) -> Path:
     genome = torch.as_tensor(genomes[run], dtype=torch.float32)
     method = f"{folder.parent.name} in '{condition.arena.name}', run {run}"
     if animate == "true":
+        # lazy: report.animate loads matplotlib, torch; this module does not
         from embedrl.report.animate import write_animation
         path = Path(options.get("out") or folder / f"best_policy.{fmt}")
         write_animation(condition, genome, path, method, fps=fps, stride=stride, dpi=dpi)
     else:
+        # lazy: as in main
         from embedrl.report.draw import save
         from embedrl.report.run_plots import best_policy_figure
         ev = condition.evaluate(genome[None], record=True)

@@ -3,13 +3,17 @@ composing a config: what Hydra would print, from the YAML and the config folders
 
 from __future__ import annotations
 
+import string
+
+from omegaconf import OmegaConf
+
+from embedrl.embedding.plugins import activate
 from embedrl.paths import conf_dir
 
 
 def config_groups() -> str:
     """Hydra's ``$APP_CONFIG_GROUPS``: each group of ``conf/`` and of the plugins' folders,
     with its options (``group: a, b, c``), as Hydra lists them."""
-    from embedrl.embedding.plugins import activate
     groups: dict[str, set[str]] = {}
     for folder in [conf_dir(), *activate()]:
         for group in folder.iterdir():
@@ -23,9 +27,6 @@ def print_help(config_name: str) -> None:
     """``--help``: ``hydra.help.template`` of ``conf/<config_name>.yaml``, written here rather
     than by Hydra, whose listing of the groups copies its whole config repository once per
     group (1.5 s of a 2 s ``--help``)."""
-    import string
-
-    from omegaconf import OmegaConf
     help_node = OmegaConf.load(conf_dir() / f"{config_name}.yaml").hydra.help
     print(string.Template(help_node.template).safe_substitute(
         APP_CONFIG_GROUPS=config_groups()))

@@ -8,16 +8,21 @@ and nothing written.  Inside a job, the same kind of error ends that job the sam
 from __future__ import annotations
 
 import logging
+import os
+import shutil
 import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import HydraException
+from omegaconf import DictConfig, OmegaConf
 
 from embedrl.app.help import print_help
 from embedrl.app.objective import check_objective, objective
 from embedrl.config import UserError, compose, embedding_name, run_cli
+from embedrl.evolution.checkpoint import config_difference
 from embedrl.evolution.validate import check_embedding, check_without_torch
 from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
@@ -32,6 +37,8 @@ _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "-
 def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None:
     """Evolve, then draw; returns the run's ``objective`` (what an optimizing sweeper
     maximises: ``objective.py``), None for a job outside the paper's grid."""
+    # lazy: the run loads torch and numba, its pictures matplotlib: --help, --cfg and a bad
+    # value's line come without them
     from embedrl.evolution import evolve
     from embedrl.report.run_plots import write_run_pictures
 
@@ -58,7 +65,6 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None
 def _remove_empty_job_folder(folder: Path) -> None:
     """Hydra makes a job's folder (``.hydra/``, the log) before the job runs; a skipped job's
     folder holds nothing else, and is removed so that a sweep leaves only real runs."""
-    import shutil
     if not folder.is_dir() or not {p.name for p in folder.iterdir()} <= {".hydra", "embedrl.log"}:
         return
     shutil.rmtree(folder, ignore_errors=True)
@@ -99,7 +105,8 @@ def app(cfg: DictConfig):
     multirun = _in_sweep()
     failed = Path(HydraConfig.get().runtime.output_dir) / "FAILED"
     try:
-        import torch  # here, not above: --help, --cfg and a bad value's line come without it
+        # lazy: torch, here: --help, --cfg and a bad value's line come without it
+        import torch
         torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
         result = run_experiment(cfg)
         failed.unlink(missing_ok=True)  # an earlier attempt's marker: this one got through
@@ -128,9 +135,6 @@ def check_command_line(argv: list[str]) -> list[str]:
     """Compose and validate every value a sweep would take, before Hydra runs anything.
     Returns overrides to add: the per-trial folder under an optimizing sweeper (unless the
     command names its own ``hydra.sweep.subdir``)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-    from hydra.errors import HydraException
-
     overrides = [a for a in argv if not a.startswith("-")]
     multirun = "-m" in argv or "--multirun" in argv
     try:
@@ -143,6 +147,7 @@ def check_command_line(argv: list[str]) -> list[str]:
         if key in groups and not o.is_sweep_override() and not isinstance(o.value(), str):
             options = sorted(p.stem for p in (conf_dir() / key).glob("*.yaml"))
             if key == "embedding":                   # plugins are options too
+                # lazy: the registry loads the embeddings' classes, torch with them
                 from embedrl.embedding import available
                 options = sorted(available())
             raise UserError(f"{text}: {key} takes the name of one of its options "
@@ -206,12 +211,10 @@ def _optimizing(cfg: DictConfig) -> bool:
 
 def _unresolved_subdir(cfg: DictConfig) -> str:
     """hydra.sweep.subdir as written (an experiment may name its trials' folders itself)."""
-    from omegaconf import OmegaConf
     return str(OmegaConf.to_container(cfg.hydra.sweep, resolve=False).get("subdir", ""))
 
 
 def _folder_and_config(cfg: DictConfig) -> tuple[Path, dict]:
-    from omegaconf import OmegaConf
     folder = Path(cfg.hydra.sweep.dir) / str(cfg.hydra.sweep.subdir)
     job = {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k])
            else cfg[k] for k in cfg if k != "hydra"}
@@ -221,7 +224,6 @@ def _folder_and_config(cfg: DictConfig) -> tuple[Path, dict]:
 def _check_not_shared(base_job, job, key: str, value: str, base_value: str) -> None:
     """Two jobs of a sweep that land in one folder must be the same run (identity over
     dims, a larger max_evals); otherwise the second would be refused mid-sweep."""
-    from embedrl.evolution.checkpoint import config_difference
     (folder, config), (base_folder, base_config) = job, base_job
     if folder == base_folder and config_difference(base_config, config):
         raise UserError(
@@ -232,7 +234,6 @@ def _check_not_shared(base_job, job, key: str, value: str, base_value: str) -> N
 
 
 def _check_writable(folder: Path) -> None:
-    import os
     probe = folder
     while not probe.exists():
         probe = probe.parent

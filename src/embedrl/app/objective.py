@@ -24,7 +24,6 @@ OBJECTIVES = ("mean_best", "median_best", "mean_last_best")
 
 def check_objective(cfg) -> None:
     """``objective``, where the config has one, is one of OBJECTIVES (else a UserError)."""
-    from embedrl.config import UserError
     if "objective" in cfg and cfg.objective not in OBJECTIVES:
         raise UserError(f"objective = {cfg.objective!r}: expected one of "
                         f"{', '.join(OBJECTIVES)}")

@@ -3,6 +3,8 @@
 import importlib
 import sys
 
+from embedrl.config import UserError
+
 BENCHES = {"sim": "embedrl.bench.sim", "embed": "embedrl.bench.embed",
            "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps",
            "optimizers": "embedrl.bench.optimizers", "scale": "embedrl.bench.scale"}
@@ -14,7 +16,6 @@ def main(argv=None):
         print(f"usage: python -m embedrl.bench {{{','.join(BENCHES)}}} [options]",
               file=sys.stderr)
         return 2
-    from embedrl.config import UserError
     try:
         importlib.import_module(BENCHES[argv[0]]).main(argv[1:])
     except UserError as exc:

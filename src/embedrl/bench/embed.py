@@ -92,6 +92,7 @@ def large_training_set(q: torch.Tensor, device: str, n: int = 30_000) -> list[di
     rows = [{"method": f"line_projection, exact, n_d = {n}", "readings/s": q.shape[0] / t_exact,
              "equal to exact": 1.0}]
     try:
+        # lazy: its ImportError is answered below: an optional part
         from embedrl.embedding.ann import FaissIndex
     except ImportError:
         return rows

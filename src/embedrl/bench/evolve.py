@@ -22,15 +22,22 @@ from __future__ import annotations
 import argparse
 import time
 
+import numba
 import numpy as np
 import torch
 
 from embedrl.bench.timing import table
 from embedrl.config import compose
+from embedrl.evolution import evolve
+from embedrl.evolution.checkpoint import RunFolder
 from embedrl.evolution.condition import Condition
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.loop import ask_genomes
+from embedrl.evolution.numba_backend import kernels
+from embedrl.evolution.numba_backend.episodes import no_faults, world_of
 from embedrl.evolution.optimizers import make_optimizer
+from embedrl.paths import cache_dir
+from embedrl.sim.sonar import sensor_offsets
 
 # a late generation's two conditions (the grid's slowest kinds of tail)
 LATE = [
@@ -103,9 +110,6 @@ def per_step_cost(method, genomes, condition) -> dict:
 def late_generation(overrides: list[str], after: int) -> dict:
     """One generation after ``after`` evaluations: the reference loop, the fast loop with
     lap skipping off (taken apart) and on, all on the same genomes."""
-    from embedrl.evolution import evolve
-    from embedrl.evolution.checkpoint import RunFolder
-    from embedrl.paths import cache_dir
     cfg = compose(overrides + [f"max_evals={after}"])
     folder = cache_dir() / "bench" / f"{cfg.arena.name}_{cfg.method}_runs{cfg.runs}_{after}"
     result = evolve(cfg, folder, show_progress=False)      # resumes: cheap the second time
@@ -155,11 +159,6 @@ def late_generation(overrides: list[str], after: int) -> dict:
 def sonar_alone(episodes, arena, n_sensors, physics) -> float:
     """Seconds the fast loop's sonar kernel takes over a generation's recorded poses (every
     robot at every step it ran), one thread, as in the step kernel."""
-    import numba
-
-    from embedrl.evolution.numba_backend import kernels
-    from embedrl.evolution.numba_backend.episodes import no_faults, world_of
-    from embedrl.sim.sonar import sensor_offsets
     traj = np.ascontiguousarray(episodes.trajectory.numpy())
     offsets = sensor_offsets(n_sensors, dtype=torch.float32).double().numpy()[None, :]
     world = world_of(arena, physics, offsets)
@@ -227,7 +226,6 @@ def main(argv=None):
 
 
 def _numba_threads() -> int:
-    import numba
     return numba.get_num_threads()
 
 

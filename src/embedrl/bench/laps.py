@@ -24,6 +24,8 @@ import torch
 from omegaconf import OmegaConf
 
 from embedrl.bench.timing import table
+from embedrl.evolution.optimizers import make_optimizer
+from embedrl.evolution.rebuild import condition_of
 
 ONE = ["Isomap.72.2", "KernelPCA.24.5", "IBP.6", "IBP.72", "KernelPCA.72.2", "Isomap.12.5",
        "Isomap.6.2", "IBP.24"]
@@ -35,8 +37,6 @@ ROUNDS = (100, 250)
 def next_generation(folder: Path, generations: int):
     """(condition, genomes [runs * popsize, n]): the job's runs replayed through its first
     ``generations`` recorded generations, and the genomes they ask next."""
-    from embedrl.evolution.optimizers import make_optimizer
-    from embedrl.evolution.rebuild import condition_of
     condition = condition_of(folder)
     record = np.load(folder / "fitness.npy")[:generations]
     cfg = condition.config

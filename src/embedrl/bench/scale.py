@@ -24,12 +24,21 @@ least squares: 1 is linear, 2 quadratic), in scale_exponents.csv.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
+
+from embedrl.cache import cached, csv_text
+from embedrl.config import UserError, compose
+from embedrl.evolution.engine import Engine
+from embedrl.evolution.optimizers import make_optimizer
+from embedrl.paths import code_version
 
 SENSORS = (6, 24, 72, 120, 360)
 READINGS = (1000, 3000, 10000, 30000)
@@ -51,12 +60,12 @@ def overrides(embedding: str, method: str, sensors: int, readings: int) -> list[
 def child(task: dict) -> dict:
     """In a process of its own: ``fit`` collects and fits (through the cache); ``run`` times
     the translation and generations of a fitted condition."""
+    # lazy: torch, loaded only here
     import torch
 
-    from embedrl.config import compose
     cfg = compose(task["overrides"] + [f"runs={task['runs']}"])
     if task["kind"] == "fit":   # its own fit (a cached one's time is another's), then cached
-        from embedrl.cache import cached
+        # lazy: these load torch, numba, scipy; this module does not
         from embedrl.embedding.collect import collect_readings, readings_for
         from embedrl.embedding.fitted import key_parts, readings_digest
         from embedrl.embedding.stage import build_embedding, physics_of
@@ -66,14 +75,14 @@ def child(task: dict) -> dict:
         parts = key_parts(embedding, readings_digest(readings), list(readings.shape))
         cached("embeddings", parts, lambda: embedding)
         return {"fit_s": float(embedding.fit_seconds_)}
+    # lazy: these load torch, numba, scipy; this module does not
     from embedrl.bench.embed import queries
     from embedrl.evolution.condition import Condition
-    from embedrl.evolution.engine import Engine
     from embedrl.evolution.loop import ask_genomes
-    from embedrl.evolution.optimizers import make_optimizer
     condition = Condition.from_config(cfg)
     out = {}
     if cfg.embedding.get("method") is not None:           # a reduction: its translation
+        # lazy: bench.timing loads torch; this module does not
         from embedrl.bench.timing import best_time
         q = queries(2048, sensors=int(cfg.sensors))
         seconds = best_time(lambda: condition.embedding.transform(q), repeat=3)
@@ -125,7 +134,6 @@ def points(sensors, readings, at_sensors=72, at_readings=3000) -> list[tuple[str
 
 def bench(sensors=SENSORS, readings=READINGS, runs=10, after=100, exact_max=10_000,
           at_sensors=72, at_readings=3000, embeddings=tuple(FITS), progress=print) -> list[dict]:
-    from embedrl.paths import code_version
     commit, rows = code_version(), []
 
     def add(row: dict) -> None:
@@ -199,7 +207,6 @@ def _int(value):
 
 def exponents(rows: list[dict], at: tuple[int, int] = (72, 3000)) -> list[dict]:
     """The slope of log(cost) on log(size) for each curve with three sizes or more."""
-    import numpy as np
     out = []
     for (axis, embedding, method, cost), xy in curves(rows, at).items():
         if len({x for x, _ in xy}) >= 3:
@@ -210,6 +217,7 @@ def exponents(rows: list[dict], at: tuple[int, int] = (72, 3000)) -> list[dict]:
 
 
 def figure(rows: list[dict], fits: list[dict], commit: str, at: tuple[int, int] = (72, 3000)):
+    # lazy: matplotlib, loaded only here
     import matplotlib.pyplot as plt
     costs = [("fit_s", "fit (s)"), ("peak_gb", "peak resident memory (GB)"),
              ("translate_us", "translation (us / reading)"),
@@ -259,8 +267,8 @@ def main(argv=None):
     if args.child:
         print(json.dumps(child(json.loads(args.child))))
         return
+    # lazy: bench.timing loads torch; this module does not
     from embedrl.bench.timing import table
-    from embedrl.config import UserError
     try:
         sensors = [int(v) for v in args.sensors.split(",")]
         readings = [int(v) for v in args.readings.split(",")]
@@ -276,7 +284,6 @@ def main(argv=None):
                         f"{', '.join(FITS)}")
     at = (args.at_sensors, args.at_readings)
     if args.source:
-        import csv
         if not args.source.is_file():
             raise UserError(f"--from {args.source}: no such file (a scale.csv of --out)")
         with open(args.source, newline="") as f:
@@ -292,7 +299,7 @@ def main(argv=None):
     print()
     print(table(fits, ["axis", "embedding", "method", "cost", "points", "exponent"]))
     if args.out:
-        from embedrl.cache import csv_text
+        # lazy: report.draw loads matplotlib, torch; this module does not
         from embedrl.report.draw import save
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "scale.csv").write_text(csv_text(rows, COLUMNS + ["error"]))

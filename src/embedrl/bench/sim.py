@@ -16,6 +16,7 @@ def vmas_lidar(arena: Arena, poses: torch.Tensor, n_rays: int, device):
     (radius 0.3) carrying a 72-ray Lidar of range 1.8 from the centre, placed at ``poses``.
     Returns the measure function, or None when VMAS is not installed."""
     try:
+        # lazy: vmas comes with the bench extra; without it, a line says what to install
         from vmas.simulator.core import Agent, Box, Landmark, Sphere, World
         from vmas.simulator.sensors import Lidar
     except ImportError:

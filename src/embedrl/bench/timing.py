@@ -7,6 +7,8 @@ from collections.abc import Callable
 
 import torch
 
+from embedrl.report.tables import markdown
+
 
 def sync(device) -> None:
     if torch.device(device).type == "cuda":
@@ -39,5 +41,4 @@ def table(rows: list[dict], columns: list[str]) -> str:
         if isinstance(v, float):
             return f"{v:.3g}" if abs(v) < 1e3 else f"{v:.3e}"
         return str(v)
-    from embedrl.report.tables import markdown
     return markdown(columns, [[fmt(r.get(c, "")) for c in columns] for r in rows]).rstrip("\n")

@@ -5,6 +5,8 @@
     y = emb.transform(new_readings)                      # [B, D] -> [B, 2]
 """
 
+import importlib
+
 # The names below load on first use (PEP 562), not with the package: composing a config reads
 # the plugins' search path (``embedding.plugins``), and the command line is checked before
 # torch loads, which ``base.Embedding`` needs.
@@ -24,7 +26,6 @@ __all__ = sorted(_EXPORTS)
 def __getattr__(name):
     if name not in _EXPORTS:
         raise AttributeError(f"module 'embedrl.embedding' has no attribute {name!r}")
-    import importlib
     return getattr(importlib.import_module(_EXPORTS[name]), name)
 
 

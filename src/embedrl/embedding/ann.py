@@ -25,6 +25,7 @@ class FaissIndex:
 
     def __init__(self, X: torch.Tensor, candidates: int = 8, ef_search: int = 32, m: int = 16):
         try:
+            # lazy: faiss comes with the ann extra; without it, a line says what to install
             import faiss
         except ImportError:
             raise ImportError("neighbors='approx' needs faiss: pip install faiss-cpu "

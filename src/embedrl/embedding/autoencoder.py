@@ -19,6 +19,7 @@ same parameters and readings give the same bytes of the fit on CPU; a CUDA fit
 from __future__ import annotations
 
 import contextlib
+import copy
 import logging
 import math
 import time
@@ -26,6 +27,7 @@ import time
 import numpy as np
 import torch
 from torch import nn
+from tqdm import tqdm
 
 from embedrl.config import UserError
 from embedrl.embedding.base import Embedding, _as_numpy, is_integer
@@ -125,7 +127,6 @@ class Autoencoder(Embedding):
         return 2, "the translation's nearest two"     # minibatches of any count train
 
     def _embed(self, X: np.ndarray) -> np.ndarray:
-        from tqdm import tqdm
 
         device = torch.device(self.device)
         started = time.perf_counter()
@@ -183,7 +184,6 @@ class Autoencoder(Embedding):
         cache = self.__dict__.setdefault("_on_device", {})
         key = f"encoder:{device}"
         if key not in cache:
-            import copy
             cache[key] = (copy.deepcopy(self.encoder_).to(device),
                           torch.as_tensor(self.y_min_, dtype=torch.float32, device=device),
                           torch.as_tensor(self.y_range_, dtype=torch.float32, device=device))

@@ -18,6 +18,8 @@ import numpy as np
 import torch
 
 from embedrl.config import UserError
+from embedrl.embedding.ann import FaissIndex
+from embedrl.embedding.legacy import upgrade_pickled
 from embedrl.embedding.projection import ExactSearch, line_projection
 
 PROJECTIONS = ("line", "native")
@@ -195,7 +197,6 @@ class Embedding(ABC):
         if key not in cache:
             X = self.X_.to(device)
             if self.neighbors == "approx":
-                from embedrl.embedding.ann import FaissIndex
                 search = FaissIndex(self.X_)
             else:
                 search = ExactSearch(X)
@@ -207,6 +208,10 @@ class Embedding(ABC):
         state = self.__dict__.copy()
         state.pop("_on_device", None)
         return state
+
+    def __setstate__(self, state):
+        # a fit an earlier version pickled gains the attributes added since (legacy.py)
+        self.__dict__.update(upgrade_pickled(type(self), state))
 
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())

@@ -19,7 +19,10 @@ import sys
 
 import torch
 
+from embedrl.cache import key_of
 from embedrl.embedding.base import Embedding
+from embedrl.embedding.fitted import key_parts, readings_digest
+from embedrl.sim import Physics
 
 
 class EmbeddingCheckError(AssertionError):
@@ -219,7 +222,6 @@ def _cache_key_stable(state):
     if r.returncode != 0:
         _fail("cache_key_stable", f"a fresh process could not rebuild {cls.__qualname__}: "
               f"{r.stderr.strip().splitlines()[-1] if r.stderr.strip() else r.returncode}")
-    from embedrl.cache import key_of
     if r.returncode != 0 or r.stdout.strip() != key_of(parts):
         _fail("cache_key_stable", f"a fresh process computes another cache key "
               f"({r.stdout.strip() or _first_line(r.stderr)} against {key_of(parts)})")
@@ -258,13 +260,12 @@ CHECKS = {"no_work_in_init": _no_work_in_init, "params_round_trip": _params_roun
 
 
 def _key_parts(emb: Embedding, X: torch.Tensor) -> dict:
-    from embedrl.embedding.fitted import key_parts, readings_digest
     return key_parts(emb, readings_digest(X), list(X.shape))
 
 
 def _default_readings() -> torch.Tensor:
+    # lazy: embedding.collect loads numba, scipy; this module does not
     from embedrl.embedding.collect import collect_readings, readings_for
-    from embedrl.sim import Physics
     small = {"arena": "collect", "robots": 16, "pool": 3000, "n_d": 400, "hold_min": 0.5,
              "hold_max": 2.0, "seed": 0}
     return readings_for(collect_readings(small, Physics()), 24)

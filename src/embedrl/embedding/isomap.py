@@ -10,6 +10,7 @@ from sklearn.manifold import Isomap as SkIsomap
 
 from embedrl.config import UserError, check_integer
 from embedrl.embedding.base import Embedding, without_exact_fit
+from embedrl.embedding.landmark import landmark_isomap
 
 METHODS = ("exact", "landmark")
 
@@ -47,11 +48,6 @@ class Isomap(Embedding):
         Landmarks of ``method=landmark`` (all readings where there are fewer).
     """
 
-    # what a fit pickled before these parameters existed (a checkpoint's online refits, a
-    # cache entry) reads: it was fitted exactly
-    method = "exact"
-    landmarks = 1000
-
     def __init__(self, dim: int = 2, n_neighbors: int = 10, eigen_solver: str = "auto",
                  path_method: str = "auto", method: str = "exact", landmarks: int = 1000,
                  **kwargs):
@@ -85,7 +81,6 @@ class Isomap(Embedding):
 
     def _embed(self, X: np.ndarray) -> np.ndarray:
         if self.method == "landmark":
-            from embedrl.embedding.landmark import landmark_isomap
             return landmark_isomap(X, self.dim, self.n_neighbors, self.landmarks)
         self.estimator_ = self._estimator()
         with _global_seed(0):

@@ -38,11 +38,6 @@ class KernelPCA(Embedding):
         Nystroem's ``n_components`` (all readings where there are fewer).
     """
 
-    # what a fit pickled before these parameters existed (a checkpoint's online refits, a
-    # cache entry) reads: it was fitted exactly
-    method = "exact"
-    landmarks = 1000
-
     def __init__(self, dim: int = 2, kernel: str = "rbf", gamma: float | None = None,
                  degree: int = 3, eigen_solver: str = "auto", random_state: int = 0,
                  method: str = "exact", landmarks: int = 1000, **kwargs):

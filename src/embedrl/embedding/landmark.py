@@ -21,8 +21,10 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from scipy.sparse import SparseEfficiencyWarning
 from scipy.sparse.csgraph import connected_components, dijkstra
 from sklearn.neighbors import kneighbors_graph
+from sklearn.utils.graph import _fix_connected_components  # what Isomap calls
 
 from embedrl.config import UserError
 
@@ -33,11 +35,9 @@ def neighbour_graph(X: np.ndarray, n_neighbors: int):
     graph = kneighbors_graph(X, n_neighbors, mode="distance")
     n_components, labels = connected_components(graph, directed=False)
     if n_components > 1:
-        from sklearn.utils.graph import _fix_connected_components  # what Isomap calls
         warnings.warn(f"the k-NN graph of {X.shape[0]} readings has {n_components} "
                       "components; joining them by their nearest pairs, as Isomap does",
                       stacklevel=3)
-        from scipy.sparse import SparseEfficiencyWarning
         with warnings.catch_warnings():     # it sets entries of a CSR graph: slow, not wrong
             warnings.simplefilter("ignore", SparseEfficiencyWarning)
             graph = _fix_connected_components(X=X, graph=graph,

@@ -22,10 +22,12 @@ import math
 
 import numpy as np
 import torch
+from omegaconf import OmegaConf
 from sklearn.manifold import trustworthiness
 
 from embedrl.cache import cached
 from embedrl.embedding.base import Embedding
+from embedrl.embedding.fitted import key_parts, readings_digest
 
 MEASURES_VERSION = 1
 N_NEIGHBORS = 10          # of trustworthiness and continuity
@@ -64,10 +66,9 @@ def measures_for(cfg, embedding: Embedding | None = None,
                  readings: torch.Tensor | None = None) -> dict:
     """The measures of ``cfg``'s fitted embedding (a composed app config), cached; pass
     ``embedding`` and its training ``readings`` where the caller has them already."""
-    from omegaconf import OmegaConf
 
+    # lazy: these load numba; this module does not
     from embedrl.embedding.collect import collect_readings, readings_for
-    from embedrl.embedding.fitted import key_parts, readings_digest
     from embedrl.embedding.stage import fitted_embedding, physics_of
 
     if embedding is None or readings is None:

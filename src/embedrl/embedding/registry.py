@@ -68,6 +68,7 @@ def make_embedding(name: str, dim: int | None = 2, **params) -> Embedding:
 
 def instantiate(cfg: dict, source: str, **overrides) -> Embedding:
     """Instantiate an embedding config; the errors name ``source`` (the plugin's file)."""
+    # lazy: hydra, loaded only here
     from hydra.utils import get_class
 
     activate()  # plugin modules importable, whichever way the config was found

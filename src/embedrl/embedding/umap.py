@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import inspect
 import math
+import warnings
 
 import numpy as np
+import torch
 
 from embedrl.config import UserError
 from embedrl.embedding.base import Embedding, is_integer
@@ -63,7 +66,6 @@ class UMAP(Embedding):
         return None        # no scikit-learn constraints to validate (see _check_params)
 
     def _embed(self, X: np.ndarray) -> np.ndarray:
-        import warnings
 
         with warnings.catch_warnings():      # "n_jobs overridden to 1 by random_state": meant
             warnings.filterwarnings("ignore", message=".*n_jobs value.*")
@@ -80,6 +82,7 @@ class UMAP(Embedding):
 
 def _umap():
     try:
+        # lazy: umap comes with the umap extra; without it, a line says what to install
         import umap
         import umap.distances
     except ImportError:
@@ -92,7 +95,6 @@ def _legacy_layout(estimator) -> dict:
     """umap-learn 0.6 warns that a later release will change its default layout (and so
     every embedding); the 0.5 pipeline, which results/embeddings used, is asked for by name
     where the option exists (0.5 has only that pipeline)."""
-    import inspect
     return ({"compatibility_layout": True}
             if "compatibility_layout" in inspect.signature(estimator).parameters else {})
 
@@ -107,6 +109,5 @@ def warm_up() -> None:
         _umap()
     except ValueError:
         return
-    import torch
     readings = torch.rand(600, 24, generator=torch.Generator().manual_seed(0)) * 1.5
     UMAP(dim=2, n_epochs=30, projection="native").fit(readings).transform(readings[:50])

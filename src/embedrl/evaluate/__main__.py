@@ -53,8 +53,10 @@ def main(argv: list[str]) -> None:
         faults = sorted(k for k in options if k.startswith(("faults", "draws")))
         if faults:
             raise UserError(f"{', '.join(faults)}: not with worlds=... (one call each)")
+        # lazy: the evaluations load torch; --help and a bad option's line come without it
         from embedrl.evaluate.transfer import evaluate_folder
     else:
+        # lazy: as above
         from embedrl.evaluate.robustness import evaluate_folder
     written = evaluate_folder(folder, options)
     print("wrote " + ", ".join(str(p) for p in written))

@@ -7,8 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tqdm import tqdm
 
+from embedrl.cache import atomic_write_bytes
 from embedrl.config import UserError
+from embedrl.evolution.rebuild import best_genomes, condition_of
+from embedrl.report.collect_runs import find_jobs
 from embedrl.report.robustness import read_rows, write_reports
 from embedrl.sim.fault_draws import episode_key
 from embedrl.sim.faults import KINDS, Faults
@@ -47,7 +51,6 @@ def level_of(faults: Faults) -> float:
 def finished_jobs(folder: Path, options: dict[str, str]):
     """The job folders below ``folder`` whose runs are finished (best_genomes.csv and every
     run at its budget), filtered by ``methods`` and ``arenas``."""
-    from embedrl.report.collect_runs import find_jobs
     methods = set(filter(None, options.get("methods", "").split(",")))
     arenas = set(filter(None, options.get("arenas", "").split(",")))
     jobs = [j for j in find_jobs(folder) if j.status == "finished"
@@ -63,7 +66,6 @@ def finished_jobs(folder: Path, options: dict[str, str]):
 
 def evaluate_job(job, levels: list[Faults], draws: int) -> list[dict]:
     """Rows of one job: each run's best genome at each level, over ``draws`` draws."""
-    from embedrl.evolution.rebuild import best_genomes, condition_of
     condition = condition_of(job.path)     # sensor counts: checked by evaluate_folder
     _, genomes = best_genomes(job.path)
     runs, S = genomes.shape[0], condition.arena.starts.shape[0]
@@ -106,7 +108,6 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                 faults.check_sensors(sensors)
             except UserError as exc:          # which job's sonars it is too many for
                 raise UserError(f"{job.method}: {exc}") from None
-    from tqdm import tqdm
     rows = []
     for job in tqdm(jobs, desc=f"faults={kind}", unit="job", disable=not sys.stderr.isatty()):
         rows += evaluate_job(job, levels, draws)
@@ -124,7 +125,6 @@ def _merge(old: list[dict], new: list[dict]) -> list[dict]:
 
 
 def _write(path: Path, rows: list[dict]) -> None:
-    from embedrl.cache import atomic_write_bytes
     lines = [",".join(COLUMNS)] + [",".join(repr(r[c]) if isinstance(r[c], float) else str(r[c])
                                             for c in COLUMNS) for r in rows]
     atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())

@@ -27,9 +27,13 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import OmegaConf
+from tqdm import tqdm
 
+from embedrl.cache import atomic_write_bytes, csv_text
 from embedrl.config import UserError, run_cli
 from embedrl.evaluate import parse_folder_options
+from embedrl.evolution.optimizers import make_optimizer
+from embedrl.evolution.rebuild import condition_of
 from embedrl.report.collect_runs import read_steps
 from embedrl.sim.faults import faults_of
 
@@ -41,11 +45,9 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
               ) -> list[dict]:
     """Rows of ``robot_steps.csv`` for the job in ``folder``: its first ``runs`` runs, the
     generations up to ``max_evals`` evaluations (or as many as ``fitness.npy`` records)."""
-    from tqdm import tqdm
 
+    # lazy: evolution.evaluate loads numba, scipy; this module does not
     from embedrl.evolution.evaluate import fault_keys
-    from embedrl.evolution.optimizers import make_optimizer
-    from embedrl.evolution.rebuild import condition_of
     condition = condition_of(folder)
     cfg = OmegaConf.create(condition.config)
     if not (folder / "fitness.npy").is_file():
@@ -105,7 +107,7 @@ def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
 
 
 def main(argv: list[str]) -> None:
-    from embedrl.cache import atomic_write_bytes, csv_text
+    # lazy: evaluate.robustness loads numba, scipy; this module does not
     from embedrl.evaluate.robustness import finished_jobs
     folder, options = parse(argv)
     if not folder.is_dir():

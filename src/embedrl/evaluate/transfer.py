@@ -34,8 +34,14 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tqdm import tqdm
 
+from embedrl.cache import atomic_write_bytes
 from embedrl.config import UserError, integer_option
+from embedrl.evolution.rebuild import best_genomes, condition_of, run_embeddings
+from embedrl.report import stats, tables
+from embedrl.sim import Arena
+from embedrl.sim.generate import held_out_seeds
 
 RUN_COLUMNS = ["method", "arena", "run", "worlds_seed", "world", "obstacles", "fitness", "goals",
                "bumps", "timeouts", "starts", "trained_fitness"]
@@ -71,15 +77,12 @@ class Worlds:
 
     def arenas(self, device: torch.device | str = "cpu"):
         """The worlds, as ``Arena``s (drawn once each; a few tens of ms a world)."""
-        from embedrl.sim import Arena
-        from embedrl.sim.generate import held_out_seeds
         return [Arena.generate(int(s), obstacles=self.obstacles, device=device)
                 for s in held_out_seeds(self.seed, self.count)]
 
 
 def evaluate_job(job, worlds: Worlds, arenas) -> list[dict]:
     """Rows of one job: each run's best genome in each world."""
-    from embedrl.evolution.rebuild import best_genomes, condition_of, run_embeddings
     condition = condition_of(job.path, refitted=True)
     embeddings = run_embeddings(job.path)       # online runs: each best genome its own
     trained, genomes = best_genomes(job.path)
@@ -111,8 +114,8 @@ def evaluate_job(job, worlds: Worlds, arenas) -> list[dict]:
 
 def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
     """Every finished job below ``folder`` in the held-out worlds; returns the files written."""
-    from tqdm import tqdm
 
+    # lazy: evaluate.robustness loads matplotlib, numba, scipy; this module does not
     from embedrl.evaluate.robustness import finished_jobs
     if not folder.is_dir():
         raise UserError(f"{folder} is not a folder: give a run folder, a sweep folder or "
@@ -133,6 +136,7 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
                                                  r["run"], r["world"])), RUN_COLUMNS)
     these = [r for r in rows if _same_worlds(r, worlds)
              and (r["method"], r["arena"]) in {(j.method, j.arena) for j in jobs}]
+    # lazy: report.summary loads matplotlib, scipy; this module does not
     from embedrl.report.summary import worlds_of
     trained_worlds = {j.arena: worlds_of(j) for j in jobs}
     return [path, *write_reports(these, folder, against=options.get("against"),
@@ -154,7 +158,6 @@ def read_rows(path: Path) -> list[dict]:
 
 
 def _write(path: Path, rows: list[dict], columns: list[str]) -> None:
-    from embedrl.cache import atomic_write_bytes
     lines = [",".join(columns)] + [",".join(repr(r[c]) if isinstance(r[c], float) else str(r[c])
                                             for c in columns) for r in rows]
     atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())
@@ -182,7 +185,6 @@ def per_run(rows: list[dict]) -> dict[tuple[str, str], dict]:
 def summary_rows(rows: list[dict], trained_worlds: dict[str, int] | None = None) -> list[dict]:
     """Per trained arena and method (``trained_worlds``: the worlds a generation a trained
     arena's fitness sums, default 1)."""
-    from embedrl.report import stats
     out = []
     for (arena, method), g in sorted(per_run(rows).items()):
         low, high = stats.boot_mean_ci(g["fitness"])
@@ -228,7 +230,6 @@ def pairs(keys: set[tuple[str, str]], against: str | None = None
 
 
 def contrast_rows(rows: list[dict], against: str | None = None) -> list[dict]:
-    from embedrl.report import stats
     table = per_run(rows)
     out = []
     for (arena, method), (ref_arena, ref_method), rule in pairs(set(table), against):
@@ -245,7 +246,7 @@ def contrast_rows(rows: list[dict], against: str | None = None) -> list[dict]:
 
 def write_reports(rows: list[dict], folder: Path, against: str | None = None,
                   trained_worlds: dict[str, int] | None = None) -> list[Path]:
-    from embedrl.report import tables
+    # lazy: report.draw loads matplotlib; this module does not
     from embedrl.report.draw import save
     if not rows:
         raise UserError("no transfer row to report")
@@ -264,7 +265,6 @@ def write_reports(rows: list[dict], folder: Path, against: str | None = None,
 def transfer_markdown(summary: list[dict], contrasts: list[dict]) -> str:
     """The summary as markdown (by trained arena, best held-out mean first), then the
     reductions against IBP over the same sonars."""
-    from embedrl.report import tables
     summary = sorted(summary, key=lambda r: (r["arena"], -r["mean"]))
     text = tables.markdown(
         ["trained in", "method", "runs", "held-out fitness (bootstrap 95%)", "goal",
@@ -289,6 +289,7 @@ def transfer_figure(summary: list[dict]):
     """Per trained arena: each method's mean fitness over the held-out worlds (bootstrap 95 %
     interval over runs, filled) beside its best fitness where it was trained (hollow; a
     world's share of it where a generation's fitness summed several)."""
+    # lazy: matplotlib, loaded only here
     import matplotlib.pyplot as plt
     arenas = sorted({r["arena"] for r in summary})
     height = max(3.0, 0.28 * max(sum(r["arena"] == a for r in summary) for a in arenas) + 1.6)

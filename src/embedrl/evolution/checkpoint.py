@@ -21,6 +21,7 @@ generation as it was.  Generations recorded before it existed read ``unrecorded`
 from __future__ import annotations
 
 import contextlib
+import csv
 import io
 import json
 import os
@@ -111,6 +112,7 @@ class RunFolder:
         identity swept over dims it ignores) waits, then finds the run done."""
         self.path.mkdir(parents=True, exist_ok=True)
         try:
+            # lazy: fcntl is POSIX's
             import fcntl
         except ImportError:
             yield
@@ -166,7 +168,6 @@ class RunFolder:
         does not cover as ``unrecorded``."""
         rows = []
         if self.provenance.is_file():
-            import csv
             with open(self.provenance, newline="") as f:
                 for row in csv.DictReader(f):
                     first, last = int(row["first_generation"]), int(row["last_generation"])
@@ -247,6 +248,7 @@ class RunFolder:
             atomic_write_bytes(self.provenance,
                                csv_text(state.provenance, PROVENANCE_COLUMNS).encode())
         if state.online_rows:       # online refits: how far the images moved
+            # lazy: evolution.online loads scipy, torch; this module does not
             from embedrl.evolution.online import ONLINE_COLUMNS
             rows = [",".join(ONLINE_COLUMNS)] + [
                 ",".join(fmt(row[c]) if isinstance(row[c], float) else str(row[c])

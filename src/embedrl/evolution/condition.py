@@ -14,12 +14,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import torch
+from omegaconf import OmegaConf
 
 from embedrl.embedding import Embedding
 from embedrl.evolution.engine import Engine
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
+from embedrl.sim.generate import training_seeds
 
 
 @dataclass(frozen=True)
@@ -49,6 +51,7 @@ class Condition:
         node): stage 1 and 2 (readings, fitted embedding) through the cache, so the same
         config gives the same embedding.  ``device`` defaults to ``cfg.device``; ``source``
         names the config in error messages (default: its embedding option)."""
+        # lazy: embedding.stage loads numba, scipy; this module does not
         from embedrl.embedding.stage import fitted_embedding, physics_of
         physics = physics_of(cfg)
         arena = Arena.from_config(cfg.arena, torch.device(device or cfg.get("device", "cpu")))
@@ -79,9 +82,7 @@ class Condition:
         k = int(spec.get("per_generation", 0) or 0) if spec is not None else 0
         if k == 0:
             return [self.arena]
-        from omegaconf import OmegaConf
 
-        from embedrl.sim.generate import training_seeds
         spec = OmegaConf.to_container(spec, resolve=True) if OmegaConf.is_config(spec) \
             else dict(spec)
         keep = {key: v for key, v in spec.items()
@@ -92,6 +93,7 @@ class Condition:
     def evaluate(self, genomes: torch.Tensor, *, engine: Engine | None = None, **kw):
         """``evolution.evaluate`` of ``genomes`` [G, n] in this condition, with its engine
         (or ``engine``); ``kw``: ``record``, ``faults``, ``fault_keys``, ``timing``."""
+        # lazy: evolution.evaluate loads numba, scipy; this module does not
         from embedrl.evolution.evaluate import evaluate
         return evaluate(genomes, arena=self.arena, sensors=self.sensors,
                         embedding=self.embedding, policy=self.policy, physics=self.physics,

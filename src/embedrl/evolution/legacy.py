@@ -16,6 +16,7 @@ import pickle
 from pathlib import Path
 
 import yaml
+from omegaconf import OmegaConf
 
 from embedrl.config import off_as_string
 from embedrl.evolution.state import UNRECORDED, RunState
@@ -63,7 +64,6 @@ def upgrade_config(config: dict) -> dict:
 
 def read_config(path: Path):
     """A run folder's ``config.yaml``, upgraded, as an OmegaConf node."""
-    from omegaconf import OmegaConf
     return OmegaConf.create(upgrade_config(yaml.safe_load(Path(path).read_text())))
 
 

@@ -32,6 +32,7 @@ def make_logger(cfg: DictConfig, folder: Path):
     kind = str(node.get("kind", "none"))
     if kind == "none":
         return None
+    # lazy: torchrl, loaded only here
     from torchrl.record.loggers import get_logger
     name = f"{cfg.get('method', 'embedrl')}"
     try:
@@ -92,5 +93,6 @@ def close_logger(logger) -> None:
         if callable(fn):
             fn()
     if type(logger).__name__ == "MLFlowLogger":
+        # lazy: mlflow comes with the loggers extra
         import mlflow
         mlflow.end_run()

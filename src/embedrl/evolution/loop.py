@@ -21,12 +21,14 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import DictConfig
+from tqdm import tqdm
 
 from embedrl.config import UserError, embedding_name
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.condition import Condition
 from embedrl.evolution.evaluate import fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
+from embedrl.evolution.online import refit, refit_stream, sample_readings
 from embedrl.evolution.optimizers import Optimizer, make_optimizer
 from embedrl.evolution.state import RunState
 from embedrl.evolution.validate import online_mode, validate
@@ -258,7 +260,6 @@ def refit_runs(worlds, embeddings, state, condition, cfg, mode):
     """Each run's embedding refitted on readings its robots saw this generation; worlds:
     (arena, its evaluations) of each world the generation ran in, which give the fresh
     readings in equal shares (the first the remainder), each cast in its own world."""
-    from embedrl.evolution.online import refit, refit_stream, sample_readings
     fresh_total = int(cfg.online.fresh)
     shares = [fresh_total // len(worlds)] * len(worlds)
     shares[0] += fresh_total - sum(shares)
@@ -305,7 +306,6 @@ class Progress:
         self.tty = sys.stderr.isatty() if show is None else show
         self.bar = None
         if self.tty:
-            from tqdm import tqdm
             self.bar = tqdm(total=total, initial=done, unit="gen", dynamic_ncols=True,
                             desc="evolving")
         elif done:

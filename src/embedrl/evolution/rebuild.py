@@ -11,15 +11,18 @@ from pathlib import Path
 
 import numpy as np
 
+from embedrl.cache import loads
 from embedrl.config import UserError
 from embedrl.evolution.condition import Condition
+from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_state
+from embedrl.evolution.state import any_unrecorded
+from embedrl.evolution.validate import online_mode
 
 
 def condition_of(folder: Path, refitted: bool = False) -> Condition:
     """The condition of the run folder ``folder`` (a UserError if it cannot be rebuilt).
     ``refitted``: the caller gives each run of an online run its own embedding
     (``run_embeddings``); otherwise such a run is refused."""
-    from embedrl.evolution.legacy import read_config
     config = read_config(Path(folder) / "config.yaml")
     if config.online.mode != "off" and not refitted:
         raise UserError(f"{folder}: its runs refitted their embeddings online, and only its "
@@ -32,10 +35,6 @@ def run_embeddings(folder: Path) -> list | None:
     fitted one), where its runs refitted them online: read from ``checkpoint.pkl`` without
     touching the folder.  A best genome is read through that embedding, not a later refit:
     its fitness was earned through it.  None where every run used the condition's own."""
-    from embedrl.cache import loads
-    from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_state
-    from embedrl.evolution.state import any_unrecorded
-    from embedrl.evolution.validate import online_mode
     folder = Path(folder)
     if online_mode(read_config(folder / "config.yaml")) == "off":
         return None

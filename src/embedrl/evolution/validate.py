@@ -69,7 +69,8 @@ def _check_device(device: str) -> None:
     if not re.fullmatch(r"(cpu|cuda)(:\d+)?", device):
         raise UserError(f"device = {device!r}: expected cpu or cuda (cuda:N)")
     if device.startswith("cuda"):
-        import torch  # only where CUDA is asked for: a CPU command line is checked without it
+        # lazy: torch, only where CUDA is asked for: a CPU command line is checked without it
+        import torch
         if not torch.cuda.is_available():
             raise UserError(f"device = {device!r}: CUDA is not available here; use device=cpu")
 
@@ -112,12 +113,14 @@ def check_embedding(cfg: DictConfig) -> None:
     engine = Engine.from_config(cfg.engine) if "engine" in cfg else None
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
-        from embedrl.embedding.stage import build_embedding  # the class loads torch
+        # lazy: the embedding's class loads torch (checked after everything plain)
+        from embedrl.embedding.stage import build_embedding
         emb = build_embedding(cfg)
         emb._check_params(sensors)
         if "collect" in cfg:
             emb.check_readings(int(cfg.collect.n_d), "collect.n_d")
     if "online" in cfg and online_mode(cfg) != "off":
+        # lazy: embedding.identity loads torch; this module does not
         from embedrl.embedding.identity import Identity
         mode = online_mode(cfg)
         if emb is None or isinstance(emb, Identity):
@@ -127,6 +130,7 @@ def check_embedding(cfg: DictConfig) -> None:
             raise UserError(f"online={mode} needs embedding.projection=line (the alignment "
                             "moves the training images that the line projection uses)")
     if engine is not None and (emb is not None or allocation):
+        # lazy: evolution.evaluate loads numba, scipy, torch; this module does not
         from embedrl.evolution.evaluate import choose_loop
         choose_loop(engine, emb, cfg.get("device", "cpu"))
 

@@ -13,7 +13,8 @@ def check_policy(node) -> str:
         raise UserError(f"policy.kind = {kind!r}: expected ibp or allocation "
                         "(choose with policy=ibp or policy=allocation)")
     if kind == "allocation":
-        from embedrl.policy.allocation import Allocation  # torch: only when chosen
+        # lazy: it loads torch, only when chosen
+        from embedrl.policy.allocation import Allocation
         Allocation(node.get("k"), n)      # the one-line error for a bad k
     return kind
 
@@ -22,8 +23,8 @@ __all__ = ["IBP", "KINDS", "check_policy"]
 
 
 def __getattr__(name):
-    # IBP loads on first use (PEP 562): check_policy runs before torch loads
     if name == "IBP":
+        # lazy: IBP loads on first use (PEP 562), torch with it; check_policy runs before
         from embedrl.policy.ibp import IBP
         return IBP
     raise AttributeError(f"module 'embedrl.policy' has no attribute {name!r}")

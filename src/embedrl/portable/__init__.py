@@ -123,6 +123,7 @@ def _cpu() -> tuple[str, frozenset[str]]:
 
 
 def _numpy_targets() -> list[str]:
+    # lazy: portable mode pins the libraries' dispatch before any of them loads
     from numpy._core import _multiarray_umath as core
     return [t for t in core.__cpu_dispatch__ if core.__cpu_features__.get(t)]
 
@@ -132,17 +133,20 @@ def library_isa(blas: bool = True) -> dict:
     inspects every loaded library, so only a folder's record asks it)."""
     isa = {}
     if "numba" in sys.modules:
+        # lazy: portable mode pins the libraries' dispatch before any of them loads
         from numba.core import config
         isa["numba"] = config.CPU_NAME or "host"
         isa["numba_features"] = "pinned" if config.CPU_FEATURES == PINS["NUMBA_CPU_FEATURES"] \
             else "host"
     if "torch" in sys.modules:
+        # lazy: portable mode pins the libraries' dispatch before any of them loads
         import torch
         isa["torch"] = torch.backends.cpu.get_cpu_capability()
     if "numpy" in sys.modules:
         isa["numpy"] = " ".join(_numpy_targets())
     if blas and "numpy" in sys.modules:
         try:
+            # lazy: portable mode pins the libraries' dispatch before any of them loads
             from threadpoolctl import threadpool_info
             isa["blas"] = sorted({f"{i.get('internal_api')}:{i.get('architecture', '?')}"
                                   for i in threadpool_info() if i.get("user_api") == "blas"})
@@ -182,6 +186,7 @@ def check(wanted: bool) -> str | None:
 
 
 def versions() -> dict:
+    # lazy: portable mode pins the libraries' dispatch before any of them loads
     from importlib.metadata import PackageNotFoundError, version
     out = {"python": platform.python_version()}
     for name in ("numpy", "scipy", "torch", "numba", "llvmlite", "scikit-learn", "cma"):

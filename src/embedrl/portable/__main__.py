@@ -16,6 +16,7 @@ def main(argv: list[str]) -> int:
     if "--env" in argv:
         print("\n".join(environment_lines()))
         return 0
+    # lazy: portable mode pins the libraries' dispatch before any of them loads
     import numpy  # noqa: F401  (loaded, so that its code path is reported)
     import torch  # noqa: F401
     from numba.core import config  # noqa: F401

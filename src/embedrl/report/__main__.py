@@ -59,8 +59,8 @@ def main(argv: list[str]) -> None:
         if not folder.is_dir():
             raise UserError(f"{folder} is not a folder: give a run folder (outputs/...) or a "
                             "multirun folder (multirun/...)")
-    # the report's modules load matplotlib, scipy and torch: here, after the options are
-    # checked, so that --help and a bad option's line come without them
+    # lazy: the report's modules load matplotlib, scipy and torch; --help and a bad option's
+    # line come without them
     from embedrl.report.folder import write_report
     write_report(args)
 

@@ -20,8 +20,13 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from matplotlib import animation
+from matplotlib.collections import LineCollection
+from matplotlib.patches import Circle
+from tqdm import tqdm
 
 from embedrl.config import UserError
+from embedrl.policy.allocation import Allocation
 from embedrl.report.draw import draw_arena, plt
 from embedrl.sim import cast_sonar
 from embedrl.sim.sonar import sensor_offsets
@@ -47,7 +52,6 @@ def episode_frames(condition, genome: torch.Tensor, stride: int | None = None,
     """The frames of ``genome`` [n] on ``condition`` (a ``rebuild.Condition``), one every
     ``stride`` steps (default: the longest episode in ``max_frames``) and the last; returns
     them, the genome's fitness and the stride."""
-    from embedrl.policy.allocation import Allocation
     if isinstance(condition.policy, Allocation):
         raise UserError("animate=true draws an Instance-Based Policy's active instance; this "
                         "folder evolved a sensor allocation (policy.kind=allocation)")
@@ -79,9 +83,6 @@ def episode_frames(condition, genome: torch.Tensor, stride: int | None = None,
 
 def animation_figure(condition, frames: Frames, title: str):
     """(figure, update(i) drawing frame i) for matplotlib's ``FuncAnimation``."""
-    from matplotlib.collections import LineCollection
-    from matplotlib.patches import Circle
-
     arena, physics = condition.arena.to("cpu"), condition.physics
     bx0, by0, bx1, by1 = arena.bounds
     S = frames.poses.shape[1]
@@ -137,9 +138,6 @@ def write_animation(condition, genome: torch.Tensor, path: Path, title: str, fps
                     stride: int | None = None, dpi: int = 80, max_frames: int = 150) -> Path:
     """Animate ``genome``'s five episodes into ``path`` (.gif or .mp4); ``stride`` steps a
     frame (default: the longest episode over ``max_frames`` frames); a progress bar."""
-    from matplotlib import animation
-    from tqdm import tqdm
-
     fmt = path.suffix.lstrip(".").lower()
     if fmt not in FORMATS:
         raise UserError(f"out = {path}: expected a file ending in .gif or .mp4")

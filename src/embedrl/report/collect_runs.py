@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 
 from embedrl.evolution.legacy import upgrade_config
+from embedrl.names import in_paper_grid, is_condition, method_name
 from embedrl.report.run_plots import read_metrics
 
 
@@ -126,7 +127,6 @@ def expected_jobs(folder: Path) -> list[tuple[str, str]] | None:
     record = Path(folder) / "multirun.yaml"
     if not record.is_file():
         return None
-    from embedrl.names import in_paper_grid, is_condition, method_name
     cfg = yaml.safe_load(record.read_text())
     params = dict((cfg.get("hydra", {}).get("sweeper", {}) or {}).get("params") or {})
     for override in cfg.get("hydra", {}).get("overrides", {}).get("task", []) or []:

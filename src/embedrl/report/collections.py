@@ -26,11 +26,13 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from embedrl.config import UserError, run_cli
+from embedrl.report import tables
 
 COLUMNS = ["arena", "method", "collections", "runs", "between", "within", "share",
            "share_low", "share_high"]
@@ -44,9 +46,11 @@ BOOTSTRAP = 200
 def variance_components(fitness: list[np.ndarray]) -> tuple[float, float]:
     """(between, within) variance of the runs' values, one array per collection, from
     statsmodels' MixedLM (REML; a random intercept per collection)."""
-    import warnings
 
+    # lazy: pandas, loaded only here
     import pandas as pd
+
+    # lazy: statsmodels, loaded only here
     import statsmodels.formula.api as smf
     frame = pd.DataFrame({"fitness": np.concatenate(fitness),
                           "collection": np.repeat(np.arange(len(fitness)),
@@ -73,6 +77,7 @@ def share_interval(fitness: list[np.ndarray], seed: int = 0, n: int = BOOTSTRAP)
 def kendall_w(scores: np.ndarray) -> tuple[float, float]:
     """Kendall's W of the rankings of m conditions by n raters (scores [n, m], higher is
     better), and Friedman's p-value (scipy) of the same table."""
+    # lazy: scipy, loaded only here
     from scipy import stats
     n, m = scores.shape
     ranks = np.vstack([stats.rankdata(-row) for row in scores])
@@ -90,6 +95,7 @@ def base_and_collection(method: str) -> tuple[str, int]:
 
 def gather(folders: list[Path], evals: int) -> dict:
     """(arena, base method) -> {collection: finals [runs]} for jobs with a collection sweep."""
+    # lazy: these load torch, scipy, matplotlib; this module does not
     from embedrl.report.collect_runs import find_jobs
     from embedrl.report.select import cut
     from embedrl.report.summary import finals_of
@@ -137,8 +143,10 @@ def means(found: dict) -> list[dict]:
     """A row per arena, condition and collection: the runs' mean final fitness, its
     bootstrap interval, and the collection's Kruskal-Wallis p over its conditions (Holm over
     the arena's collections)."""
+    # lazy: scipy, loaded only here
     from scipy import stats as sstats
 
+    # lazy: report.stats loads scipy; this module does not
     from embedrl.report.stats import boot_mean_ci, holm
     out = []
     for arena in sorted({a for a, _ in found}):
@@ -174,7 +182,6 @@ def main(argv: list[str]) -> None:
     if not found:
         raise UserError("no condition with runs of a collection other than 0 under "
                         + ", ".join(map(str, args.folders)))
-    from embedrl.report import tables
     table, ranking = rows(found)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "collections.csv").write_text(tables.write_csv(

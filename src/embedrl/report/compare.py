@@ -29,11 +29,14 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import read_steps
+from embedrl.report.collect_runs import find_jobs, parse_method, read_steps
+from embedrl.report.draw import save
 
 AXES = ("episodes", "robot_steps")
 LEARNER_COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red"}
@@ -107,7 +110,6 @@ def load_learner(job, learner: str) -> Runs:
 
 def pair_jobs(rl_folder: Path, es_folder: Path) -> list[tuple[Runs, Runs]]:
     """(CMA-ES, PPO) for every PPO job whose method and arena the evolution folder has."""
-    from embedrl.report.collect_runs import find_jobs
     ppo = [j for j in find_jobs(rl_folder) if j.method.startswith("PPO.") and j.metrics]
     if not ppo:
         raise UserError(f"no PPO run under {rl_folder} (folders written by python -m embedrl.rl)")
@@ -186,7 +188,6 @@ REDUCTION_COLUMNS = ["arena", "method", "minus", "gap", "welch_low", "welch_high
 def fitness_axis(ax, title: str, xlabel: str) -> None:
     """A best-so-far panel of this figure and report.libraries': spend on a log scale,
     fitness from -0.1 to 0.55 with a line at each goal's 0.1."""
-    from matplotlib.ticker import NullFormatter
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_title(title, fontsize=9)
@@ -199,9 +200,7 @@ def fitness_axis(ax, title: str, xlabel: str) -> None:
 
 
 def figure(arena: str, pairs: list[tuple[Runs, Runs]]):
-    import matplotlib.pyplot as plt
 
-    from embedrl.report.collect_runs import parse_method
     # raw sonars first, most to fewest, then the reductions
     pairs = sorted((p for p in pairs if p[0].arena == arena),
                    key=lambda p: ((f := parse_method(p[0].method))[2] is not None, f[0], -f[1]))
@@ -284,7 +283,6 @@ def folder_args(prog: str, doc: str, rl_help: str, out_name: str, argv: list[str
 
 
 def main(argv: list[str]) -> None:
-    from embedrl.report.draw import save
     args = folder_args("python -m embedrl.report.compare", __doc__,
                        "PPO runs (python -m embedrl.rl)", "compare", argv)
     pairs = pair_jobs(args.rl_folder, args.es_folder)

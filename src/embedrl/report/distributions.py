@@ -35,6 +35,7 @@ def arena_pools(jobs: list[Job], arena: str) -> list[Pool]:
 
 
 def km_figure(arena: str, pools: list[Pool]):
+    # lazy: lifelines, loaded only here
     from lifelines import KaplanMeierFitter
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     for i, p in enumerate(pools):
@@ -62,6 +63,7 @@ def share_above(scores: np.ndarray, taus: np.ndarray) -> np.ndarray:
 
 
 def profile_figure(arena: str, pools: list[Pool]):
+    # lazy: rliable, loaded only here
     from rliable import library, plot_utils
     finals = np.concatenate([p.finals for p in pools])
     taus = np.linspace(min(-0.05, finals.min()), max(0.52, finals.max()), 120)

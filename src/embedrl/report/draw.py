@@ -11,6 +11,8 @@ import matplotlib
 # kernel sets MPLBACKEND to its inline one, and the tutorials' figures show in their cells)
 if not os.environ.get("MPLBACKEND"):
     matplotlib.use("Agg")
+from pathlib import Path
+
 import matplotlib.pyplot as plt  # noqa: E402
 import torch  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
@@ -118,7 +120,6 @@ def trajectory_figure(arena: Arena, trajectories, reached, title: str, direction
 
 
 def save(fig, path) -> None:
-    from pathlib import Path
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

@@ -8,9 +8,12 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import torch
+from omegaconf import OmegaConf
 
 from embedrl.config import embedding_name
-from embedrl.embedding.collect import collect_readings
+from embedrl.embedding.collect import collect_readings, readings_for
+from embedrl.embedding.fitted import fit_cached
+from embedrl.embedding.registry import instantiate
 from embedrl.embedding.stage import fitted_embedding, physics_of
 from embedrl.report.draw import save
 
@@ -59,6 +62,7 @@ def measures_line(m: dict) -> str:
 
 
 def render_embedding(cfg, out: Path | None = None) -> Path:
+    # lazy: embedding.measures loads pandas, sklearn; this module does not
     from embedrl.embedding.measures import measures_for
 
     emb, readings = fitted_embedding(cfg)
@@ -76,12 +80,9 @@ def render_embedding(cfg, out: Path | None = None) -> Path:
 def embedding_pictures(jobs, folder: Path) -> list[Path]:
     """Figure 7 for each (family, sensors, dim) of ``jobs`` that reduces, refitted from
     the cache (or fitted anew), into ``folder``; the paths written."""
-    from omegaconf import OmegaConf
 
-    from embedrl.embedding.collect import readings_for
-    from embedrl.embedding.fitted import fit_cached
+    # lazy: embedding.measures loads pandas, sklearn; this module does not
     from embedrl.embedding.measures import measures_for
-    from embedrl.embedding.registry import instantiate
 
     made, seen = [], set()
     for j in jobs:

@@ -32,14 +32,20 @@ import math
 import sys
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
+from omegaconf import OmegaConf
+from scipy import stats as scipy_stats
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
+from embedrl.report.curves import SENSOR_COLORS, arena_figure, curve
+from embedrl.report.draw import save
 from embedrl.report.select import comparison_args, first_of_each
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
+from embedrl.report.summary import describe, ert_text, finals_of, row_of, success_text, time_to_full
 
 ARENAS = ("one_obstacle", "two_obstacles")
 SENSORS = (72, 24)
@@ -64,10 +70,9 @@ def chosen(jobs: list[Job], evals: int) -> list[Job]:
 
 
 def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
-    from omegaconf import OmegaConf
 
+    # lazy: embedding.measures loads pandas, sklearn; this module does not
     from embedrl.embedding.measures import measures_for
-    from embedrl.report.summary import row_of
 
     rows = []
     for j in sorted(jobs, key=lambda j: (j.arena, -j.sensors, j.family, j.method)):
@@ -100,8 +105,6 @@ def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
 def native_rows(pairs: list[tuple[Job, Job]]) -> list[dict]:
     """Final fitness of each pair and native against line: the gap with Welch's interval,
     the rank test (Holm over the pairs), P(native run > line run) with its interval."""
-    from embedrl.report.summary import finals_of, row_of
-
     rows = []
     for line, native in pairs:
         row = {"arena": line.arena, "method": line.label,
@@ -128,8 +131,6 @@ REFERENCE = "Isomap"
 
 def family_rows(jobs: list[Job]) -> list[dict]:
     """Each family's runs pooled over its conditions, and against Isomap's pooled runs."""
-    from embedrl.report.summary import describe, finals_of, time_to_full
-
     pooled = {}
     for family in sorted({j.family for j in jobs}):
         mine = [j for j in jobs if j.family == family]
@@ -150,7 +151,6 @@ def family_rows(jobs: list[Job]) -> list[dict]:
 
 
 def family_markdown(rows: list[dict]) -> str:
-    from embedrl.report.summary import ert_text, success_text
     head = ["family", "conditions", "runs", "final fitness, mean (bootstrap 95%)", "median",
             "runs at 5/5 (Wilson 95%)", "ERT to 5/5", "P(> Isomap) (95%)", "rank p (Holm)"]
     return tables.markdown(head, [[
@@ -167,7 +167,6 @@ CORRELATION_COLUMNS = ["measure", "left_out", "conditions", "spearman", "p"]
 def correlation_rows(rows: list[dict]) -> list[dict]:
     """Spearman's rank correlation of final fitness with each measure: over every condition
     (``left_out`` empty), then without each family's conditions in turn."""
-    from scipy import stats as scipy_stats
     out = []
     for measure in ("trustworthiness", "continuity"):
         for left_out in [None, *sorted({r["family"] for r in rows})]:
@@ -198,9 +197,7 @@ def native_markdown(rows: list[dict]) -> str:
 
 def native_figure(pairs: list[tuple[Job, Job]]):
     """Best so far of each pair: the translation solid, the native map dashed."""
-    import matplotlib.pyplot as plt
 
-    from embedrl.report.curves import SENSOR_COLORS, curve
 
     arenas = sorted({line.arena for line, _ in pairs})
     fig, axes = plt.subplots(1, len(arenas), figsize=(6 * len(arenas), 4.2), squeeze=False)
@@ -224,7 +221,6 @@ def native_figure(pairs: list[tuple[Job, Job]]):
 
 
 def to_markdown(rows: list[dict]) -> str:
-    from embedrl.report.summary import ert_text, success_text
     head = ["arena", "method", "runs", "evals", "final fitness, mean (bootstrap 95%)",
             "median", "runs at 5/5 (Wilson 95%)", "ERT to 5/5", "trustworthiness",
             "continuity", "reconstruction MSE", "fit (s)", "native vs line (mean)"]
@@ -239,9 +235,6 @@ def to_markdown(rows: list[dict]) -> str:
 
 def scatter_figure(rows: list[dict]):
     """Final fitness (mean, 95 % interval) against trustworthiness, a point per condition."""
-    import matplotlib.pyplot as plt
-    from scipy import stats
-
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
     families = sorted({r["family"] for r in rows})
     colors = {f: plt.cm.tab10(i % 10) for i, f in enumerate(families)}
@@ -252,7 +245,7 @@ def scatter_figure(rows: list[dict]):
             low, high = r["final_mean"] - r["boot_low"], r["boot_high"] - r["final_mean"]
             ax.errorbar(r[measure], r["final_mean"], yerr=[[low], [high]],
                         fmt=marker, color=colors[r["family"]], mfc=face, ms=7, capsize=2)
-        rho = stats.spearmanr([r[measure] for r in rows], [r["final_mean"] for r in rows])
+        rho = scipy_stats.spearmanr([r[measure] for r in rows], [r["final_mean"] for r in rows])
         ax.set_title(f"Spearman's rank correlation {rho.statistic:+.2f} (p = "
                      f"{rho.pvalue:.2g}) over {len(rows)} conditions", fontsize=9)
         ax.set_xlabel(f"{measure} of the fit (k = 10)")
@@ -276,8 +269,6 @@ def main(argv: list[str]) -> None:
     if not jobs:
         raise UserError(f"no job reducing 72 or 24 sonars to 2 dims in {', '.join(ARENAS)} "
                         f"under {' '.join(map(str, args.folders))}")
-    from embedrl.report.curves import arena_figure
-    from embedrl.report.draw import save
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -296,6 +287,7 @@ def main(argv: list[str]) -> None:
     (out / "families.md").write_text(family_markdown(families))
     (out / "correlation.csv").write_text(tables.write_csv(
         correlation_rows(rows), CORRELATION_COLUMNS, {"p": ".4g"}))
+    # lazy: report.embedding_plot loads numba; this module does not
     from embedrl.report.embedding_plot import embedding_pictures
     embedding_pictures(jobs, out / "embeddings")
     if pairs:

@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 
 from embedrl.config import UserError, run_cli
+from embedrl.report import stats, tables
 
 COLUMNS = ["file", "row", "label", "column", "p", "p_holm_file", "p_holm_page"]
 
@@ -64,7 +65,6 @@ def tests_of(path: Path, column: str, keys: list[str] | None = None) -> list[dic
 
 def page_rows(arguments: list[str]) -> list[dict]:
     """Every test the arguments name, with Holm's adjustment over all of them."""
-    from embedrl.report import stats
     rows = []
     for arg in arguments:
         name, _, rest = arg.partition(":")
@@ -78,7 +78,6 @@ def page_rows(arguments: list[str]) -> list[dict]:
 
 
 def main(argv: list[str]) -> None:
-    from embedrl.report import tables
     parser = argparse.ArgumentParser(prog="python -m embedrl.report.holm",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("files", nargs="+", help="FILE or FILE:COLUMN of raw p-values")

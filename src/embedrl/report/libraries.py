@@ -23,10 +23,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
+from embedrl.report.collect_runs import find_jobs
 from embedrl.report.compare import (
     Runs,
     common_grid,
@@ -37,6 +39,7 @@ from embedrl.report.compare import (
     load_learner,
     value_at,
 )
+from embedrl.report.draw import save
 
 PREFIXES = {"PPO.": "PPO", "SB3PPO.": "SB3 PPO"}
 COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red", "SB3 PPO": "tab:green"}
@@ -48,7 +51,6 @@ CONTRAST_COLUMNS = ["arena", "method", "axis", "budget", "learner", "against", "
 
 def learners(rl_folder: Path, es_folder: Path) -> dict[tuple[str, str], dict[str, Runs]]:
     """(arena, input) -> learner -> Runs, for every input that SB3's PPO ran."""
-    from embedrl.report.collect_runs import find_jobs
     found: dict[tuple[str, str], dict[str, Runs]] = {}
     for job in find_jobs(rl_folder):
         for prefix, learner in PREFIXES.items():
@@ -121,7 +123,6 @@ def tables_of(found) -> tuple[list[dict], list[dict]]:
 
 
 def figure(arena: str, found):
-    import matplotlib.pyplot as plt
     inputs = sorted(m for a, m in found if a == arena)
     fig, axes = plt.subplots(1, len(inputs), figsize=(3.6 * len(inputs), 3.4), squeeze=False,
                              sharey=True)
@@ -170,7 +171,6 @@ def markdown(rows: list[dict], contrasts: list[dict]) -> str:
 
 
 def main(argv: list[str]) -> None:
-    from embedrl.report.draw import save
     args = folder_args("python -m embedrl.report.libraries", __doc__,
                        "PPO runs of both libraries (python -m embedrl.rl, rl=sb3)", "libraries",
                        argv)

@@ -22,13 +22,18 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import matplotlib.pyplot as plt
+
 from embedrl.config import UserError, run_cli
 from embedrl.evolution.optimizers import KINDS, es_kind
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
+from embedrl.report.curves import curve
+from embedrl.report.draw import save
 from embedrl.report.select import comparison_args, first_of_each
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
+from embedrl.report.summary import ert_text, finals_of, row_of, success_text
 
 ARENAS = ("one_obstacle", "two_obstacles")
 INPUTS = ("IBP.72", "IBP.24", "IBP.6", "Isomap.72.2")
@@ -65,7 +70,6 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
 
 
 def rows_of(picked, roots: list[Path]) -> list[dict]:
-    from embedrl.report.summary import finals_of, row_of
     rows, finals = [], {}
     for inp, es, j in picked:
         root = next((r for r in roots if r in j.path.resolve().parents), j.path)
@@ -97,7 +101,6 @@ def _gap_text(r: dict, against: str) -> str:
 
 
 def to_markdown(rows: list[dict]) -> str:
-    from embedrl.report.summary import ert_text, success_text
     head = ["arena", "input", "es", "runs", "evals", "final fitness, mean (bootstrap 95%)",
             "median", "runs at 5/5 (Wilson 95%)", "ERT to 5/5",
             "P(> Isomap.72.2, same es); rank p (Holm)", "P(> same input, cma); rank p (Holm)"]
@@ -109,9 +112,7 @@ def to_markdown(rows: list[dict]) -> str:
 
 
 def curves_figure(arena: str, picked):
-    import matplotlib.pyplot as plt
 
-    from embedrl.report.curves import curve
     fig, axes = plt.subplots(1, len(INPUTS), figsize=(4.2 * len(INPUTS), 3.4), sharey=True)
     for ax, inp in zip(axes, INPUTS, strict=True):
         for _, es, j in sorted((p for p in picked if p[2].arena == arena and p[0] == inp),
@@ -135,7 +136,6 @@ def curves_figure(arena: str, picked):
 
 
 def gap_figure(rows: list[dict]):
-    import matplotlib.pyplot as plt
     arenas = [a for a in ARENAS if any(r["arena"] == a for r in rows)]
     fig, axes = plt.subplots(1, len(arenas), figsize=(6.5 * len(arenas), 4), sharey=True,
                              squeeze=False)
@@ -167,7 +167,6 @@ def main(argv: list[str]) -> None:
     if not picked:
         raise UserError(f"no job of {', '.join(INPUTS)} in {', '.join(ARENAS)} under "
                         f"{' '.join(map(str, args.folders))}")
-    from embedrl.report.draw import save
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     rows = rows_of(picked, [f.resolve() for f in args.folders])

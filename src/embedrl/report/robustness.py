@@ -18,6 +18,7 @@ import csv
 import sys
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from embedrl.config import UserError, run_cli
@@ -161,7 +162,6 @@ def robustness_figure(rows: list[dict], kind: str):
     """Fitness against level, a line per method with its bootstrap 95 % band, a panel per
     arena; with
     more than eight methods, a row of panels per family (IBP, Isomap, ...) keeps it legible."""
-    import matplotlib.pyplot as plt
     table = summarise(rows)
     arenas = sorted({a for a, _, _ in table})
     methods = sorted({m for _, m, _ in table})

@@ -9,6 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
+from embedrl.evolution.state import any_unrecorded
+from embedrl.evolution.validate import online_mode
 from embedrl.report.draw import save, trajectory_figure
 
 
@@ -57,8 +59,6 @@ def write_run_pictures(cfg, result) -> None:
     title = f"{cfg.method} in '{cfg.arena.name}'"
     save(learning_curve_figure(metrics, title), folder.path / "learning_curve.png")
 
-    from embedrl.evolution.state import any_unrecorded
-    from embedrl.evolution.validate import online_mode
     kept = result.best_embeddings
     if online_mode(cfg) != "off" and (kept is None or any_unrecorded(kept)):
         return      # the embedding its best genome scored under is lost: no true picture

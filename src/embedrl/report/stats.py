@@ -115,6 +115,7 @@ def boot_band(ys, seed: int | None = None, level: float = LEVEL) -> tuple[np.nda
 
 def iqm(values) -> float:
     """Interquartile mean: the mean of the middle 50 % of the runs (rliable)."""
+    # lazy: rliable, loaded only here
     from rliable import metrics
     return float(metrics.aggregate_iqm(np.asarray(values, dtype=float)[:, None]))
 
@@ -178,6 +179,7 @@ def prob_improvement(a, b, seed: int | None = None,
     ``probability_of_improvement``), and its percentile bootstrap interval, each set
     resampled on its own (scipy: rliable's own bootstrap calls the rank test once a
     resample, 2 s a pair, and draws from numpy's global generator)."""
+    # lazy: rliable, loaded only here
     from rliable import metrics
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     point = float(metrics.probability_of_improvement(x[:, None], y[:, None]))
@@ -191,6 +193,7 @@ def prob_improvement(a, b, seed: int | None = None,
 def logrank(spent_a, success_a, spent_b, success_b) -> float:
     """Log-rank test (lifelines) of the evaluations to the first 5 of 5 of two sets, runs
     without one censored at what they spent; None where neither set has a success."""
+    # lazy: lifelines, loaded only here
     from lifelines.statistics import logrank_test
     if not (np.any(success_a) or np.any(success_b)):
         return None
@@ -204,6 +207,7 @@ def logrank(spent_a, success_a, spent_b, success_b) -> float:
 def holm(pvalues: list) -> list:
     """Holm's step-down adjustment (statsmodels) of the p-values that are there; a missing
     one (None) stays missing and does not count in the family."""
+    # lazy: statsmodels, loaded only here
     from statsmodels.stats.multitest import multipletests
     present = [i for i, p in enumerate(pvalues) if p is not None]
     out: list = [None] * len(pvalues)

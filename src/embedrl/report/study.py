@@ -15,6 +15,7 @@ import warnings
 from pathlib import Path
 
 from embedrl.config import UserError, run_cli
+from embedrl.report import tables
 
 
 def main(argv: list[str]) -> None:
@@ -26,16 +27,19 @@ def main(argv: list[str]) -> None:
     db = args.folder / "optuna.db"
     if not db.is_file():
         raise UserError(f"{db} not found: a study kept by hydra/sweeper=optuna_resumable")
+    # lazy: matplotlib, loaded only here
     import matplotlib
     matplotlib.use("Agg")
     if not hasattr(matplotlib.cm, "get_cmap"):
         # optuna 2.10's importance plot calls matplotlib.cm.get_cmap, gone since matplotlib
         # 3.9; the registry's lookup is the same function
         matplotlib.cm.get_cmap = matplotlib.colormaps.get_cmap
+    # lazy: optuna comes with the tune extra
     import optuna
     from optuna.importance import MeanDecreaseImpurityImportanceEvaluator
     from optuna.visualization import matplotlib as ovm
 
+    # lazy: report.draw loads matplotlib, torch; this module does not
     from embedrl.report.draw import save
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
@@ -59,7 +63,6 @@ def main(argv: list[str]) -> None:
         save(fig, out / f"{stem}.png")
     trials = [t for t in study.trials if t.value is not None]
     params = sorted({p for t in trials for p in t.params})
-    from embedrl.report import tables
     rows = [[str(t.number), tables.num(t.value, ".4f")] + [
         tables.num(t.params.get(p), ".4g") if isinstance(t.params.get(p), float)
         else str(t.params.get(p, tables.MISSING_MD)) for p in params]

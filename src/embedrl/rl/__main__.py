@@ -16,7 +16,10 @@ import sys
 from pathlib import Path
 
 import hydra
+from hydra import compose, initialize_config_dir
 from hydra.core.hydra_config import HydraConfig
+from hydra.core.hydra_config import HydraConfig as H
+from hydra.errors import HydraException
 from omegaconf import DictConfig
 
 from embedrl.app.help import print_help
@@ -28,8 +31,8 @@ from embedrl.rl.validate import validate_rl
 
 @hydra.main(config_path=str(conf_dir()), config_name="ppo", version_base="1.3")
 def app(cfg: DictConfig):
-    # the run's module loads torch and torchrl: here, so that --help and a bad value's line
-    # come without them
+    # lazy: the job's modules load torch and torchrl; --help and a bad value's line come
+    # without them
     import torch
 
     from embedrl.rl.run import train
@@ -47,9 +50,6 @@ def app(cfg: DictConfig):
 
 def check_command_line(argv: list[str]) -> None:
     """Bad values before Hydra starts: one line, exit status 2, nothing written."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.hydra_config import HydraConfig as H
-    from hydra.errors import HydraException
     overrides = [a for a in argv if not a.startswith("-")]
     try:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass, field
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import NormalParamExtractor, TensorDictModule
 from torch import nn
 from torchrl.collectors import Collector
@@ -71,7 +71,6 @@ class Agent:
         transforms do not depend on the observation; they are taken from the actor once."""
         with torch.no_grad():
             if self._transforms is None:
-                from tensordict import TensorDict
                 with set_exploration_type(ExplorationType.DETERMINISTIC):
                     self._transforms = list(self.actor.get_dist(TensorDict(
                         {self.obs_key: observation[:1]}, batch_size=[1])).transforms)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import logging
+import os
 from pathlib import Path
 
 import torch
@@ -19,9 +20,11 @@ from embedrl.evolution.checkpoint import COLUMNS, fmt
 from embedrl.evolution.loggers import close_logger, make_logger
 from embedrl.evolution.optimizers import run_seed
 from embedrl.evolution.validate import validate
+from embedrl.gym import SonarVectorEnv
 from embedrl.report.draw import save
 from embedrl.report.run_plots import learning_curve_figure, read_metrics
-from embedrl.rl.ppo import fitness_of
+from embedrl.rl.ppo import Trainer, fitness_of, make_agent, make_env
+from embedrl.rl.sb3 import SB3Trainer, SB3VecEnv
 from embedrl.rl.validate import validate_rl
 from embedrl.sim import Arena
 
@@ -106,14 +109,11 @@ def _trainer(cfg: DictConfig, arena, physics, embedding, device, run: int):
     (rl/sb3.py, on embedrl.gym's vector env)."""
     rl = cfg.rl
     if rl.library == "sb3":
-        from embedrl.gym import SonarVectorEnv
-        from embedrl.rl.sb3 import SB3Trainer, SB3VecEnv
         envs = SonarVectorEnv(num_envs=int(rl.envs), arena=arena, sensors=int(cfg.sensors),
                               embedding=embedding, reward=str(rl.reward),
                               progress=float(rl.progress), physics=physics, device=str(device),
                               collect_sensors=int(cfg.collect.sensors))
         return SB3Trainer(SB3VecEnv(envs), rl, seed=int(cfg.seed) * 1000 + run)
-    from embedrl.rl.ppo import Trainer, make_agent, make_env
     env, obs_key = make_env(arena, int(cfg.sensors), int(rl.envs), physics, embedding,
                             str(rl.reward), float(rl.progress), device,
                             collect_sensors=int(cfg.collect.sensors))
@@ -137,7 +137,6 @@ def _row_bytes(path: Path, row: dict) -> bytes:
 
 
 def _append(path: Path, text: bytes) -> None:
-    import os
     with open(path, "ab") as f:
         f.write(text)
         f.flush()

@@ -157,5 +157,6 @@ def _quiet(model) -> None:
     """A logger that writes nowhere: without one, each ``learn`` call (one an update here)
     makes SB3 configure its own, which creates an empty SB3-<time> folder in the system's
     temporary folder (thousands in a run). The run's numbers go to its metrics.csv."""
+    # lazy: stable_baselines3 comes with the sb3 extra
     from stable_baselines3.common.logger import Logger
     model.set_logger(Logger(folder=None, output_formats=[]))

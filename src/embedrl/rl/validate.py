@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 from omegaconf import DictConfig
 
 from embedrl.config import UserError
@@ -32,7 +34,6 @@ def validate_rl(cfg: DictConfig) -> None:
         raise UserError(f"rl.library = {rl.get('library')!r}: expected one of "
                         f"{', '.join(LIBRARIES)} (rl=sb3 selects Stable-Baselines3)")
     if rl.library == "sb3":
-        import importlib.util
         if importlib.util.find_spec("stable_baselines3") is None:
             raise UserError("rl=sb3: stable-baselines3 is not installed "
                             "(pip install -e \".[sb3]\")")

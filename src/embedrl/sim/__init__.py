@@ -1,5 +1,7 @@
 """The 2D sonar world: arenas, ray casting, motion, episodes, and a torchrl env."""
 
+import importlib
+
 # The names below load on first use (PEP 562), not with the package: the command line is
 # checked by this package's plain-Python modules (``physics``, ``arena_file``, ``faults``,
 # ``generate``) before torch loads; and ``SonarEnv`` pulls in torchrl and tensordict (over a
@@ -24,7 +26,6 @@ __all__ = sorted(_EXPORTS)
 def __getattr__(name):
     if name not in _EXPORTS:
         raise AttributeError(f"module 'embedrl.sim' has no attribute {name!r}")
-    import importlib
     return getattr(importlib.import_module(_EXPORTS[name]), name)
 
 

@@ -6,9 +6,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import torch
+from omegaconf import OmegaConf
 
+from embedrl.config import compose
 from embedrl.paths import conf_dir
 from embedrl.sim.arena_file import ArenaError, arena_names, check_arena, read_arena_file
+from embedrl.sim.generate import WorldSpec, generate
 
 __all__ = ["Arena", "ArenaError"]
 
@@ -68,14 +71,12 @@ class Arena:
         path, data = read_arena_file(name_or_path)
         if isinstance(data, dict) and "defaults" in data and path.parent == conf_dir() / "arena":
             # a config built on another (generated_k4): Hydra composes it
-            from embedrl.config import compose
             return cls.from_config(compose([f"arena={path.stem}"]).arena, device)
         return cls.from_dict(data, source=str(path)).to(device)
 
     @classmethod
     def from_config(cls, node, device: torch.device | str = "cpu") -> Arena:
         """From the Hydra group ``arena`` (an OmegaConf node holding the YAML's keys)."""
-        from omegaconf import OmegaConf
         data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
         name = data.get("name", "?") if isinstance(data, dict) else "?"
         return cls.from_dict(data, source=f"'{name}'").to(device)
@@ -86,7 +87,6 @@ class Arena:
         """A world drawn from ``seed`` (``sim/generate.py``): the paper's corridor with
         ``obstacles`` blocks, solvable from every start; ``spec``: the other keys of
         ``conf/arena/generated.yaml`` (frame, zone, block_width, ...)."""
-        from embedrl.sim.generate import WorldSpec, generate
         world = generate(WorldSpec.from_dict({"seed": seed, "obstacles": obstacles, **spec}))
         return cls.from_dict(world.data, source=f"'{world.data['name']}'").to(device)
 

@@ -208,6 +208,7 @@ def _starts_clear(spec: WorldSpec, rects) -> bool:
 def path_exists(rects, starts, goal_x: float, clearance: float, grid: float = GRID) -> bool:
     """Whether a disc of radius ``clearance`` can go from every start (x, y, _) to x <=
     ``goal_x`` among ``rects``: the free centres of a ``grid``-metre raster, 4-connected."""
+    # lazy: scipy, loaded only here
     from scipy import ndimage
     r = np.asarray(rects, np.float64)
     x0, y0, x1, y1 = r[:, 0].min(), r[:, 1].min(), r[:, 2].max(), r[:, 3].max()

@@ -11,7 +11,9 @@ are float64 from every optimizer); what costs is the simulation, not these few o
 
 from __future__ import annotations
 
+import importlib
 import math
+import sys
 
 import numpy as np
 import torch
@@ -27,8 +29,6 @@ _LOGGER_MODULES = ("mlflow", "wandb", "neptune", "sacred")
 def _functional():
     """``evotorch.algorithms.functional``, imported without EvoTorch's logger back-ends
     (imported here, not above: checking a command line need not load EvoTorch)."""
-    import importlib
-    import sys
     blocked = [] if "evotorch" in sys.modules else [m for m in _LOGGER_MODULES
                                                      if m not in sys.modules]
     sys.modules.update(dict.fromkeys(blocked))           # None: "import mlflow" fails

@@ -26,6 +26,7 @@ class _Nevergrad(Optimizer):
             check_integer("es.budget", budget, low=1, what=" (or null: no budget)")
 
     def start(self, n: int, seed: int, runs: int) -> dict:
+        # lazy: nevergrad comes with the optimizers extra
         import nevergrad as ng
         popsize = self.popsize(n)
         runs_ = []

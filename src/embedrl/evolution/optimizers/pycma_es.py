@@ -36,6 +36,7 @@ class CMA(Optimizer):
     def strategy(self, n: int, seed: int, run: int):
         """Run ``run``'s ``cma.CMAEvolutionStrategy``."""
         # imported here, not above: checking a command line need not load pycma (2 s)
+        # lazy: cma, loaded only here
         import cma
 
         stream = run_seed(seed, run)
