@@ -32,7 +32,9 @@ os.environ.pop("EMBEDRL_PLUGIN_PATH", None)
 
 # Generated cases are the same on every run (derandomized, no example database), bounded
 # in number and not timed: CI's count of cases is the same each time.
-from budget import EXAMPLES  # noqa: E402  (tests/ on the path above)
+import budget  # noqa: E402  (tests/ on the path above)
+import counts  # noqa: E402
+from budget import EXAMPLES  # noqa: E402
 
 settings.register_profile("ci", derandomize=True, database=None, deadline=None,
                           max_examples=EXAMPLES,
@@ -126,6 +128,21 @@ def pytest_sessionfinish(session):
     # an xdist worker hands its counts to the controller, which prints them all
     if hasattr(session.config, "workeroutput"):
         session.config.workeroutput["tally"] = dict(_TALLY)
+    elif session.exitstatus == 0 and _whole_run(session.config):
+        # docs/reliability.md's counts: this run's (tests/counts.py)
+        differs = counts.check(dict(_TALLY), write=bool(os.environ.get("EMBEDRL_WRITE_COUNTS")))
+        if differs:
+            print("\ndocs/reliability.md's counts are not this run's (EMBEDRL_WRITE_COUNTS=1 "
+                  "make test writes them):\n" + "\n".join(differs))
+            session.exitstatus = 1
+
+
+def _whole_run(config) -> bool:
+    """Every test at the default budget: no paths, -k, -m, --deselect or --lf."""
+    return (config.args_source == pytest.Config.ArgsSource.TESTPATHS
+            and not config.option.keyword and not config.option.markexpr
+            and not config.getoption("deselect", None) and not config.getoption("lf", False)
+            and budget.EXAMPLES == budget.DEFAULT)
 
 
 @pytest.hookimpl(optionalhook=True)
