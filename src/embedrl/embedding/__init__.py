@@ -5,7 +5,7 @@
     y = emb.transform(new_readings)                      # [B, D] -> [B, 2]
 """
 
-import importlib
+from embedrl.lazy import exports
 
 # The names below load on first use (PEP 562), not with the package: composing a config reads
 # the plugins' search path (``embedding.plugins``), and the command line is checked before
@@ -21,13 +21,4 @@ _EXPORTS = {
     "register": "embedrl.embedding.registry",
 }
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'embedrl.embedding' has no attribute {name!r}")
-    return getattr(importlib.import_module(_EXPORTS[name]), name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__ = exports(__name__, _EXPORTS)

@@ -1,6 +1,6 @@
 """The 2D sonar world: arenas, ray casting, motion, episodes, and a torchrl env."""
 
-import importlib
+from embedrl.lazy import exports
 
 # The names below load on first use (PEP 562), not with the package: the command line is
 # checked by this package's plain-Python modules (``physics``, ``arena_file``, ``faults``,
@@ -21,13 +21,4 @@ _EXPORTS = {
     "SonarEnv": "embedrl.sim.env",
 }
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'embedrl.sim' has no attribute {name!r}")
-    return getattr(importlib.import_module(_EXPORTS[name]), name)
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__ = exports(__name__, _EXPORTS)
