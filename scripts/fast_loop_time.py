@@ -14,7 +14,6 @@ import sys
 import time
 
 from embedrl.config import compose
-from embedrl.embedding.stage import fitted_embedding, physics_of
 from embedrl.evolution.evaluate import evaluate
 from embedrl.evolution.loop import first_population
 from embedrl.policy import IBP
@@ -27,8 +26,14 @@ if "--condition" in sys.argv:
     sensors, dim = int(sensors), int(dim)
 cfg = compose(["arena=one_obstacle", f"embedding={name}", f"sensors={sensors}", f"dim={dim}",
                "runs=20"])
-emb, _ = fitted_embedding(cfg)
-policy, arena, physics = IBP(5, emb.dim), Arena.from_config(cfg.arena), physics_of(cfg)
+try:                                        # this checkout: the run spec
+    from embedrl.evolution.spec import RunSpec
+    spec = RunSpec.from_config(cfg)
+    (emb, _), physics = spec.fitted_embedding(), spec.sim
+except ImportError:                         # an older one (--old): stage took the config
+    from embedrl.embedding.stage import fitted_embedding, physics_of
+    emb, physics = fitted_embedding(cfg)[0], physics_of(cfg)
+policy, arena = IBP(5, emb.dim), Arena.from_config(cfg.arena)
 _, flat = first_population(cfg.es, policy.n_params, 0, 20)
 
 

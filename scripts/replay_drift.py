@@ -23,18 +23,19 @@ from embedrl.evolution.legacy import read_config  # noqa: E402
 from embedrl.evolution.loop import replay  # noqa: E402
 from embedrl.evolution.optimizers import make_optimizer  # noqa: E402
 from embedrl.evolution.rebuild import best_genomes  # noqa: E402
+from embedrl.evolution.spec import RunSpec  # noqa: E402
 from embedrl.evolution.state import RunState  # noqa: E402
 
 for name in FOLDERS:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "job"
         shutil.copytree(ROOT / "results" / name / "seed0", folder)
-        cfg = read_config(folder / "config.yaml")
-        optimizer = make_optimizer(cfg.es)
-        n = _n_params(cfg)
-        state = RunState.start(strategies=optimizer.start(n, int(cfg.seed), int(cfg.runs)),
-                               runs=int(cfg.runs), n_params=n, x0=float(cfg.es.x0))
-        replay(optimizer, state, RunFolder(folder).fitness_record(), cfg, RunFolder(folder))
+        spec = RunSpec.from_config(read_config(folder / "config.yaml"), process=False)
+        optimizer = make_optimizer(spec.es)
+        n = _n_params(spec)
+        state = RunState.start(strategies=optimizer.start(n, spec.seed, spec.runs),
+                               runs=spec.runs, n_params=n, x0=float(spec.es["x0"]))
+        replay(optimizer, state, RunFolder(folder).fitness_record(), spec, RunFolder(folder))
         _, genomes = best_genomes(ROOT / "results" / name / "seed0")
         drift = float(np.abs(np.stack(state.best_genome) - genomes).max())
         print(f"{name}: {drift:.1e} (portable {portable.active()}, "

@@ -21,13 +21,13 @@ import reference
 import torch
 
 from embedrl.config import compose
-from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate
 from embedrl.evolution.loop import first_population
 from embedrl.evolution.numba_backend.episodes import run_episodes_fast, supports
 from embedrl.evolution.numba_backend.incremental import brute_nearest_two
 from embedrl.evolution.numba_backend.search import IncrementalNearestTwo
+from embedrl.evolution.spec import RunSpec
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 
@@ -95,7 +95,7 @@ def test_adopted_kept_sets_stay_exact(D, K, speed):
 def _setup(arena, embedding, sensors, dim=2, runs=6, collected=72):
     cfg = compose([f"arena={arena}", f"embedding={embedding}", f"sensors={sensors}",
                    f"dim={dim}", f"runs={runs}", f"collect.sensors={collected}", *SMALL])
-    emb, _ = fitted_embedding(cfg)
+    emb, _ = RunSpec.from_config(cfg).fitted_embedding()
     policy = IBP(5, emb.dim)
     _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, runs)
     return Arena.from_config(cfg.arena), emb, policy, genomes, cfg
@@ -159,7 +159,7 @@ def test_recorded_paths_follow_the_reference():
 def test_constant_action_matches_the_float64_reference(arena, action):
     arena_ = Arena.load(arena)
     cfg = compose(["embedding=identity", "sensors=6", *SMALL])
-    emb, _ = fitted_embedding(cfg)
+    emb, _ = RunSpec.from_config(cfg).fitted_embedding()
     policy = IBP(5, 6)
     genome = torch.tensor([[0.5] * 6 + [action]] * 5, dtype=torch.float32).reshape(1, -1)
     physics = Physics(max_steps=1200)

@@ -10,10 +10,10 @@ import pytest
 import torch
 
 from embedrl.config import compose
-from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate, fault_keys
 from embedrl.evolution.loop import first_population
+from embedrl.evolution.spec import RunSpec
 from embedrl.policy import IBP
 from embedrl.sim import Arena, Physics
 from embedrl.sim import fault_draws as F
@@ -122,7 +122,7 @@ def test_fault_rates_and_persistence():
 def _setup(arena, embedding, sensors, runs=3):
     cfg = compose([f"arena={arena}", f"embedding={embedding}", f"sensors={sensors}", "dim=2",
                    f"runs={runs}", *SMALL])
-    emb, _ = fitted_embedding(cfg)
+    emb, _ = RunSpec.from_config(cfg).fitted_embedding()
     policy = IBP(5, emb.dim)
     _, genomes = first_population(cfg.es, policy.n_params, cfg.seed, runs)
     return Arena.from_config(cfg.arena), emb, policy, genomes, genomes.shape[0] // runs

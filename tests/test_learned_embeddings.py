@@ -97,17 +97,17 @@ class _EncoderByHand(Embedding):
 
 
 def test_native_runs_on_the_reference_loop_and_gives_the_encoders_fitness():
-    from embedrl.embedding.stage import fitted_embedding
     from embedrl.evolution.engine import Engine
     from embedrl.evolution.evaluate import evaluate
     from embedrl.evolution.loop import first_population
+    from embedrl.evolution.spec import RunSpec
     from embedrl.policy import IBP
     from embedrl.sim import Arena, Physics
 
     cfg = compose(["embedding=autoencoder", "sensors=12", "embedding.projection=native",
                    "embedding.epochs=20", "collect.pool=1000", "collect.n_d=200"])
     validate(cfg)
-    emb, _ = fitted_embedding(cfg)
+    emb, _ = RunSpec.from_config(cfg).fitted_embedding()
     arena = Arena.from_config(cfg.arena)
     physics = Physics(max_steps=150)
     policy = IBP(5, emb.dim)

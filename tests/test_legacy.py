@@ -36,6 +36,7 @@ from embedrl.evolution.legacy import CheckpointUnpickler, read_config, upgrade_c
 from embedrl.evolution.loop import replay
 from embedrl.evolution.optimizers import make_optimizer
 from embedrl.evolution.rebuild import best_genomes
+from embedrl.evolution.spec import RunSpec
 from embedrl.evolution.state import RunState
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
@@ -52,24 +53,24 @@ FOLDERS = {"paper/two_obstacles/IBP.6": 1e-8, "allocation/one_obstacle/Alloc.3":
            "robustness/one_obstacle/IBP.6+noise0.05": None}
 
 
-def _n_params(cfg) -> int:
-    n = int(cfg.policy.n_instances)
-    if cfg.policy.kind == "allocation":
-        return Allocation(int(cfg.policy.k), n).n_params
-    return IBP(n, int(cfg.sensors)).n_params
+def _n_params(spec) -> int:
+    n = spec.policy.n_instances
+    if spec.policy.kind == "allocation":
+        return Allocation(int(spec.policy.k), n).n_params
+    return IBP(n, spec.sensors).n_params
 
 
 @pytest.mark.parametrize("name, close", FOLDERS.items())
 def test_a_committed_folder_replays_to_its_best_genomes(name, close, tmp_path):
     folder = tmp_path / "job"
     shutil.copytree(RESULTS / name / "seed0", folder)
-    cfg = read_config(folder / "config.yaml")
-    optimizer = make_optimizer(cfg.es)
-    n = _n_params(cfg)
-    state = RunState.start(strategies=optimizer.start(n, int(cfg.seed), int(cfg.runs)),
-                           runs=int(cfg.runs), n_params=n, x0=float(cfg.es.x0))
+    spec = RunSpec.from_config(read_config(folder / "config.yaml"), process=False)
+    optimizer = make_optimizer(spec.es)
+    n = _n_params(spec)
+    state = RunState.start(strategies=optimizer.start(n, spec.seed, spec.runs),
+                           runs=spec.runs, n_params=n, x0=float(spec.es["x0"]))
     record = RunFolder(folder).fitness_record()
-    replay(optimizer, state, record, cfg, RunFolder(folder))
+    replay(optimizer, state, record, spec, RunFolder(folder))
     fitness, genomes = best_genomes(RESULTS / name / "seed0")
     assert state.generation == record.shape[0]
     assert np.array_equal(np.array(state.best_so_far), fitness)

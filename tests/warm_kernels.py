@@ -6,10 +6,10 @@ projection, faults, recorded paths, lap skipping on and off, an evolved allocati
 
 
 from embedrl.config import compose
-from embedrl.embedding.stage import fitted_embedding
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.evaluate import evaluate, fault_keys
 from embedrl.evolution.loop import first_population
+from embedrl.evolution.spec import RunSpec
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
@@ -19,7 +19,7 @@ SMALL = ["arena=one_obstacle", "dim=2", "collect.pool=1000", "collect.n_d=100"]
 physics = Physics(max_steps=40)
 for name, sensors in (("identity", 6), ("isomap", 6)):
     cfg = compose([f"embedding={name}", f"sensors={sensors}", *SMALL])
-    emb, _ = fitted_embedding(cfg)
+    emb, _ = RunSpec.from_config(cfg).fitted_embedding()
     arena = Arena.from_config(cfg.arena)
     policy = IBP(5, emb.dim)
     _, genomes = first_population(cfg.es, policy.n_params, 0, 1)

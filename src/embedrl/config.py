@@ -11,7 +11,7 @@ import math
 import sys
 from collections.abc import Sequence
 
-from omegaconf import DictConfig, open_dict
+from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from embedrl.paths import conf_dir
@@ -136,3 +136,33 @@ def embedding_name(cfg: DictConfig) -> str:
     if HydraConfig.initialized():
         return HydraConfig.get().runtime.choices.get("embedding", "embedding")
     return str(cfg.get("embedding_name", "embedding"))
+
+
+def plain(node):
+    """A config (or one of its groups) as plain dicts and lists, every interpolation
+    resolved; a plain value as it is.  The one place below the app where OmegaConf's nodes
+    turn into what the run spec (``evolution/spec.py``) and the layers below it take."""
+    if OmegaConf.is_config(node):
+        return OmegaConf.to_container(node, resolve=True)
+    return node
+
+
+def plain_config(cfg) -> dict:
+    """A composed config (or a folder's) as a plain dict, ``hydra`` left out; a value that
+    cannot be resolved is a UserError naming its key."""
+    try:
+        return {key: plain(cfg[key]) for key in cfg if key != "hydra"}
+    except OmegaConfBaseException as exc:
+        raise UserError(_first_line(exc)) from None
+
+
+def config_yaml(config: dict) -> str:
+    """A run folder's ``config.yaml`` text of a plain config (OmegaConf's layout, as
+    every committed folder has it)."""
+    return OmegaConf.to_yaml(OmegaConf.create(config))
+
+
+def read_yaml_config(path) -> dict:
+    """A YAML config file as OmegaConf reads it (``1e-3`` a float, as in Hydra's groups),
+    interpolations kept as written; an ``OSError`` or a YAML error as they come."""
+    return OmegaConf.to_container(OmegaConf.load(path), resolve=False)

@@ -18,8 +18,7 @@ from torchrl.envs.transforms import ObservationTransform
 
 from embedrl.config import UserError, compose
 from embedrl.embedding import Embedding
-from embedrl.embedding.stage import fitted_embedding
-from embedrl.evolution.validate import validate
+from embedrl.evolution.spec import RunSpec
 from embedrl.sim import SonarEnv
 
 __all__ = ["EmbedReadings", "SonarEnv"]
@@ -68,8 +67,7 @@ class EmbedReadings(ObservationTransform):
         collected readings and fit, from the cache like any run's): one call."""
         cfg = compose([f"embedding={embedding}", f"sensors={sensors}", f"dim={dim}",
                        *overrides])
-        validate(cfg, embedding)
-        return cls(fitted_embedding(cfg)[0], **kw)
+        return cls(RunSpec.from_config(cfg, embedding).fitted_embedding()[0], **kw)
 
     @property
     def width(self) -> int:

@@ -85,12 +85,21 @@ def _register_resolvers() -> None:
     OmegaConf.register_new_resolver(
         "method", lambda e, s, d, policy="ibp", k=0, online="off", fault="none", p=0, fk=None,
         sigma=0, projection="line", optimizer="cma", collection=0, full=72: method_name(
-            str(e), int(s), int(d), str(policy), k, str(online), fault, p, fk, sigma,
+            str(e), _as_int(s), _as_int(d), str(policy), k, str(online), fault, p, fk, sigma,
             str(projection), str(optimizer), collection, full),
         replace=True)
     OmegaConf.register_new_resolver(
         "world_name", lambda o, s, k=0: _world_name(o, s, k), replace=True)
     OmegaConf.register_new_resolver("arena_folder", _arena_folder, replace=True)
+
+
+def _as_int(value):
+    """An int where ``value`` is one; a bad ``sensors`` or ``dim`` as it is (validate names
+    it, before any run: resolving a config to check it must not fail first)."""
+    try:
+        return int(value)
+    except (TypeError, ValueError):
+        return value
 
 
 def _world_name(obstacles, seed, per_generation) -> str:

@@ -24,7 +24,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from embedrl.config import UserError, compose, integer_option, run_cli
-from embedrl.evolution.validate import validate
+from embedrl.evolution.spec import RunSpec
 
 FOLDER_OPTIONS = {"animate": "true or false", "fps": "an integer >= 1",
                   "stride": "an integer >= 1 (steps a frame)", "format": "gif or mp4",
@@ -48,7 +48,7 @@ def main(argv: list[str]) -> None:
         else:
             rest.append(a)
     cfg = compose(rest)
-    validate(cfg)
+    RunSpec.from_config(cfg)            # every value checked
     # lazy: the drawings load matplotlib and torch; --help and a bad value's line come
     # without them
     from embedrl.report.draw import arena_figure, save

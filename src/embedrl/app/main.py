@@ -185,7 +185,7 @@ def check_command_line(argv: list[str]) -> list[str]:
         if _skip_reason(cfg, name, sweeping):  # the job would end at once: nothing to check
             continue
         check_without_torch(cfg, name)
-        checked.append(cfg)
+        checked.append((cfg, name))
         check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
         if sweeping and not optimizing:     # an optimizer's trials each have a folder
@@ -194,8 +194,8 @@ def check_command_line(argv: list[str]) -> list[str]:
                 base_job = job
             elif base_job is not None:
                 _check_not_shared(base_job, job, *change)
-    for cfg_ in checked:        # then what loads the embeddings' classes (and torch)
-        check_embedding(cfg_)
+    for job, name in checked:   # then what loads the embeddings' classes (and torch)
+        check_embedding(job, name)
     own_subdir = any(o.get_key_element() == "hydra.sweep.subdir" for o in parsed)
     if optimizing and not own_subdir and "job.num" not in _unresolved_subdir(cfg):
         return [f"hydra.sweep.subdir='{TRIAL_SUBDIR}'"]

@@ -38,6 +38,7 @@ from embedrl.cache import cached, csv_text
 from embedrl.config import UserError, compose
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.optimizers import make_optimizer
+from embedrl.evolution.spec import RunSpec
 from embedrl.paths import code_version
 
 SENSORS = (6, 24, 72, 120, 360)
@@ -68,10 +69,10 @@ def child(task: dict) -> dict:
         # lazy: these load torch, numba, scipy; this module does not
         from embedrl.embedding.collect import collect_readings, readings_for
         from embedrl.embedding.fitted import key_parts, readings_digest
-        from embedrl.embedding.stage import build_embedding, physics_of
-        readings = readings_for(collect_readings(cfg.collect, physics_of(cfg)),
-                                int(cfg.sensors))
-        embedding = build_embedding(cfg).fit(readings)
+        from embedrl.embedding.stage import build_embedding
+        spec = RunSpec.from_config(cfg)
+        readings = readings_for(collect_readings(spec.collect, spec.sim), spec.sensors)
+        embedding = build_embedding(spec.embedding, spec.source).fit(readings)
         parts = key_parts(embedding, readings_digest(readings), list(readings.shape))
         cached("embeddings", parts, lambda: embedding)
         return {"fit_s": float(embedding.fit_seconds_)}

@@ -8,10 +8,10 @@ dropped anyway.  Always on CPU with a seeded generator, so the data repeat bit f
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict
 
 import torch
-from omegaconf import DictConfig, OmegaConf
 
 from embedrl.cache import cached
 from embedrl.config import UserError
@@ -55,11 +55,11 @@ def wander(arena: Arena, physics: Physics, robots: int = 64, pool: int = 30_000,
     return torch.cat(kept)
 
 
-def collect_readings(cfg: DictConfig | dict, physics: Physics) -> torch.Tensor:
+def collect_readings(collect: Mapping, physics: Physics) -> torch.Tensor:
     """The n_d chosen readings [n_d, collect.sensors], scaled to [0, 1]; cached on disk.
 
-    ``cfg`` is the ``collect`` config group."""
-    cfg = OmegaConf.to_container(cfg, resolve=True) if OmegaConf.is_config(cfg) else dict(cfg)
+    ``collect`` is the ``collect`` group's keys (a run spec's ``collect``)."""
+    cfg = {key: collect[key] for key in collect}
     cfg.setdefault("sensors", N_SENSORS_FULL)
     arena = Arena.load(cfg["arena"])
     # the 72-sonar collections keep the cache keys they had before collect.sensors existed

@@ -19,15 +19,16 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 from sklearn.manifold import trustworthiness
 
 from embedrl.cache import cached
 from embedrl.embedding.base import Embedding
 from embedrl.embedding.fitted import key_parts, readings_digest
+from embedrl.sim.physics import Physics
 
 MEASURES_VERSION = 1
 N_NEIGHBORS = 10          # of trustworthiness and continuity
@@ -62,20 +63,17 @@ def measure_fit(embedding: Embedding, readings: torch.Tensor,
     return out
 
 
-def measures_for(cfg, embedding: Embedding | None = None,
-                 readings: torch.Tensor | None = None) -> dict:
-    """The measures of ``cfg``'s fitted embedding (a composed app config), cached; pass
-    ``embedding`` and its training ``readings`` where the caller has them already."""
-
-    # lazy: these load numba; this module does not
+def measures_for(embedding: Embedding, readings: torch.Tensor, *, collect: Mapping,
+                 physics: Physics, sensors: int) -> dict:
+    """The measures of a fitted ``embedding`` (trained on ``readings``), cached; the held-out
+    readings are a second collection of the ``collect`` group (its seed + 1) seen by
+    ``sensors`` sonars (a run spec's parts: ``RunSpec.fitted_embedding`` gives the first
+    two)."""
+    # lazy: the collection loads numba; this module does not
     from embedrl.embedding.collect import collect_readings, readings_for
-    from embedrl.embedding.stage import fitted_embedding, physics_of
-
-    if embedding is None or readings is None:
-        embedding, readings = fitted_embedding(cfg)
-    collect = OmegaConf.to_container(cfg.collect, resolve=True)
-    collect["seed"] = int(collect["seed"]) + 1
-    held_out = readings_for(collect_readings(collect, physics_of(cfg)), int(cfg.sensors))
+    held = {key: collect[key] for key in collect}
+    held["seed"] = int(held["seed"]) + 1
+    held_out = readings_for(collect_readings(held, physics), int(sensors))
     parts = {"version": MEASURES_VERSION, "n_neighbors": N_NEIGHBORS,
              "fit": key_parts(embedding, readings_digest(readings), list(readings.shape)),
              "held_out": readings_digest(held_out)}

@@ -5,8 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
+from embedrl.config import read_yaml_config
 from embedrl.embedding.base import Embedding
 from embedrl.embedding.plugins import PluginError, activate, config_files, entry_point_classes
 
@@ -49,12 +48,12 @@ def config_of(name: str) -> dict:
 
 def load_config(path: Path) -> dict:
     try:
-        cfg = OmegaConf.load(path)
+        cfg = read_yaml_config(path)
     except Exception as exc:  # yaml's and omegaconf's errors alike
         raise PluginError(f"embedding config {path}: broken YAML ({_short(exc)})") from None
-    if not OmegaConf.is_dict(cfg) or "_target_" not in cfg:
+    if not isinstance(cfg, dict) or "_target_" not in cfg:
         raise PluginError(f"embedding config {path}: needs a '_target_: module.Class' key")
-    return OmegaConf.to_container(cfg, resolve=False)
+    return cfg
 
 
 def make_embedding(name: str, dim: int | None = 2, **params) -> Embedding:

@@ -26,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from embedrl.cache import atomic_write_bytes, csv_text
@@ -35,7 +34,6 @@ from embedrl.evaluate import parse_folder_options
 from embedrl.evolution.optimizers import make_optimizer
 from embedrl.evolution.rebuild import condition_of
 from embedrl.report.collect_runs import read_steps
-from embedrl.sim.faults import faults_of
 
 COLUMNS = ["run", "generation", "evaluations", "robot_steps"]
 _KEYS = {"runs", "max_evals", "methods", "arenas"}
@@ -49,30 +47,30 @@ def count_job(folder: Path, runs: int, max_evals: int, show: bool | None = None
     # lazy: evolution.evaluate loads numba, scipy; this module does not
     from embedrl.evolution.evaluate import fault_keys
     condition = condition_of(folder)
-    cfg = OmegaConf.create(condition.config)
+    spec = condition.spec
     if not (folder / "fitness.npy").is_file():
         raise UserError(f"{folder} has no fitness.npy: only a run that records its fitness "
                         "can be run again")
     record = np.load(folder / "fitness.npy")                 # [generations, runs, popsize]
     runs = min(runs, record.shape[1])
-    optimizer = make_optimizer(cfg.es)
-    strategies = optimizer.start(condition.policy.n_params, int(cfg.seed), runs)
+    optimizer = make_optimizer(spec.es)
+    strategies = optimizer.start(condition.policy.n_params, spec.seed, runs)
     popsize, S = optimizer.popsize(condition.policy.n_params), condition.arena.starts.shape[0]
     if record.shape[2] != popsize:
         raise UserError(f"{folder}/fitness.npy has populations of {record.shape[2]}, its "
                         f"config.yaml gives {popsize}")
     generations = min(len(record), math.ceil(max_evals / popsize))
-    faults = faults_of(cfg) if "faults" in cfg else None
+    faults = spec.faults if "faults" in spec.config else None
     totals = np.zeros(runs, dtype=np.int64)
     rows = []
-    bar = tqdm(range(generations), desc=f"{cfg.arena.name} {cfg.method}", leave=False,
+    bar = tqdm(range(generations), desc=f"{condition.arena.name} {spec.method}", leave=False,
                disable=not sys.stderr.isatty() if show is None else not show)
     for g in bar:
         genomes = optimizer.ask(strategies)                             # [runs, popsize, n]
         flat = torch.as_tensor(genomes.reshape(runs * popsize, -1), dtype=torch.float32)
         kw = {}
         if faults is not None and faults.active:
-            kw = {"faults": faults, "fault_keys": fault_keys(int(cfg.seed), g + 1, runs,
+            kw = {"faults": faults, "fault_keys": fault_keys(spec.seed, g + 1, runs,
                                                              popsize, S)}
         ev = condition.evaluate(flat, **kw)
         fitness = ev.fitness.numpy().reshape(runs, popsize)

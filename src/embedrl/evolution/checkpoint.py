@@ -25,14 +25,14 @@ import csv
 import io
 import json
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from omegaconf import DictConfig, OmegaConf
 
 from embedrl import portable
 from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads
-from embedrl.config import UserError
+from embedrl.config import UserError, config_yaml, read_yaml_config
 from embedrl.evolution.legacy import (
     CheckpointUnpickler,
     upgrade_config,
@@ -86,8 +86,9 @@ class RunFolder:
         self.fitness = self.path / "fitness.npy"
         self.provenance = self.path / "provenance.csv"
 
-    def prepare(self, cfg: DictConfig) -> None:
-        """Create the folder (or check it can be written) and check a resumed config."""
+    def prepare(self, config: Mapping) -> None:
+        """Create the folder (or check it can be written), check a resumed folder's config
+        against ``config`` (a run spec's, resolved) and write it."""
         try:
             self.path.mkdir(parents=True, exist_ok=True)
             probe = self.path / ".write-test"
@@ -96,15 +97,15 @@ class RunFolder:
         except OSError as exc:
             raise UserError(f"output folder {self.path} is not writable ({exc.strerror}); "
                             "choose another with hydra.run.dir=PATH") from None
-        resolved = OmegaConf.to_container(cfg, resolve=True)
+        resolved = dict(config)
         if self.config.is_file() and (self.checkpoint.is_file() or self.fitness.is_file()):
-            old = OmegaConf.to_container(OmegaConf.load(self.config), resolve=True)
+            old = read_yaml_config(self.config)
             diff = config_difference(old, resolved)
             if diff:
                 raise UserError(f"output folder {self.path} holds a run of another config "
                                 f"(differs in: {', '.join(diff)}); resume it with its own "
                                 "settings, or choose another folder with hydra.run.dir=PATH")
-        atomic_write_bytes(self.config, OmegaConf.to_yaml(resolved).encode())
+        atomic_write_bytes(self.config, config_yaml(resolved).encode())
 
     @contextlib.contextmanager
     def locked(self):

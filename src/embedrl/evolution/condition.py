@@ -14,10 +14,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import torch
-from omegaconf import OmegaConf
 
 from embedrl.embedding import Embedding
 from embedrl.evolution.engine import Engine
+from embedrl.evolution.spec import RunSpec
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Physics
@@ -28,7 +28,7 @@ from embedrl.sim.generate import training_seeds
 class Condition:
     """What a genome is evaluated in.
 
-    config : the config it was built from (the app's DictConfig, or a folder's dict)
+    spec : the run it belongs to (``evolution/spec.py``)
     embedding : the fitted embedding (None: raw readings, for an evolved allocation)
     policy : ``IBP`` or ``Allocation``, the genome's layout
     arena, physics : the world and the robot
@@ -36,7 +36,7 @@ class Condition:
     engine : the loop that runs the episodes, and its settings
     """
 
-    config: Mapping
+    spec: RunSpec
     embedding: Embedding | None
     policy: IBP | Allocation
     arena: Arena
@@ -47,24 +47,27 @@ class Condition:
     @classmethod
     def from_config(cls, cfg, *, device: torch.device | str | None = None,
                     source: str | None = None) -> Condition:
-        """The condition of a composed config ``cfg`` (or a run folder's, as an OmegaConf
-        node): stage 1 and 2 (readings, fitted embedding) through the cache, so the same
-        config gives the same embedding.  ``device`` defaults to ``cfg.device``; ``source``
-        names the config in error messages (default: its embedding option)."""
-        # lazy: embedding.stage loads numba, scipy; this module does not
-        from embedrl.embedding.stage import fitted_embedding, physics_of
-        physics = physics_of(cfg)
-        arena = Arena.from_config(cfg.arena, torch.device(device or cfg.get("device", "cpu")))
-        engine = Engine.from_config(cfg.get("engine"))
-        n_instances = int(cfg.policy.n_instances)
-        if cfg.policy.get("kind", "ibp") == "allocation":
+        """The condition of a run spec, or of a config it is built from (``RunSpec.
+        from_config``: a composed config, or a run folder's): stage 1 and 2 (readings,
+        fitted embedding) through the cache, so the same run gives the same embedding.
+        ``device`` defaults to the spec's; ``source`` names it in error messages (default:
+        its embedding option)."""
+        spec = RunSpec.from_config(cfg, process=False)   # a spec passes through as it is
+        arena = Arena.from_config(spec.arena, torch.device(device or spec.device))
+        if spec.policy.kind == "allocation":
             # evolved sensor directions over raw readings: no collection, no embedding
-            k = int(cfg.policy.k)
-            return cls(config=cfg, embedding=None, policy=Allocation(k, n_instances),
-                       arena=arena, physics=physics, sensors=k, engine=engine)
-        embedding, _ = fitted_embedding(cfg, source=source)
-        return cls(config=cfg, embedding=embedding, policy=IBP(n_instances, embedding.dim),
-                   arena=arena, physics=physics, sensors=int(cfg.sensors), engine=engine)
+            k = int(spec.policy.k)
+            return cls(spec=spec, embedding=None, policy=Allocation(k, spec.policy.n_instances),
+                       arena=arena, physics=spec.sim, sensors=k, engine=spec.engine)
+        embedding, _ = spec.fitted_embedding(source)
+        return cls(spec=spec, embedding=embedding,
+                   policy=IBP(spec.policy.n_instances, embedding.dim), arena=arena,
+                   physics=spec.sim, sensors=spec.sensors, engine=spec.engine)
+
+    @property
+    def config(self) -> Mapping:
+        """The resolved config of its run (``spec.config``)."""
+        return self.spec.config
 
     def with_embedding(self, embedding: Embedding) -> Condition:
         """This condition with another fitted embedding (a run's, after online refits)."""
@@ -78,17 +81,14 @@ class Condition:
         """The worlds generation ``generation`` (1, 2, ...) is evaluated in: this condition's
         arena, or with ``arena.per_generation`` k > 0 (``arena=generated``) k worlds drawn
         for that generation (``generate.training_seeds``), the same for every run."""
-        spec = self.config.get("arena")
-        k = int(spec.get("per_generation", 0) or 0) if spec is not None else 0
+        world = self.spec.arena
+        k = int(world.get("per_generation", 0) or 0)
         if k == 0:
             return [self.arena]
-
-        spec = OmegaConf.to_container(spec, resolve=True) if OmegaConf.is_config(spec) \
-            else dict(spec)
-        keep = {key: v for key, v in spec.items()
+        keep = {key: v for key, v in world.items()
                 if key not in ("name", "folder", "seed", "per_generation")}
         return [Arena.generate(int(s), device=self.arena.device, **keep)
-                for s in training_seeds(int(spec["seed"]), generation, k)]
+                for s in training_seeds(int(world["seed"]), generation, k)]
 
     def evaluate(self, genomes: torch.Tensor, *, engine: Engine | None = None, **kw):
         """``evolution.evaluate`` of ``genomes`` [G, n] in this condition, with its engine

@@ -16,7 +16,6 @@ import pickle
 from pathlib import Path
 
 import yaml
-from omegaconf import OmegaConf
 
 from embedrl.config import off_as_string
 from embedrl.evolution.state import UNRECORDED, RunState
@@ -62,9 +61,9 @@ def upgrade_config(config: dict) -> dict:
     return config
 
 
-def read_config(path: Path):
-    """A run folder's ``config.yaml``, upgraded, as an OmegaConf node."""
-    return OmegaConf.create(upgrade_config(yaml.safe_load(Path(path).read_text())))
+def read_config(path: Path) -> dict:
+    """A run folder's ``config.yaml``, upgraded (``RunSpec.from_config`` reads it)."""
+    return upgrade_config(yaml.safe_load(Path(path).read_text()))
 
 
 def upgrade_provenance(rows: list[dict]) -> list[dict]:

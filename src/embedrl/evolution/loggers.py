@@ -7,9 +7,8 @@ whole config goes in as hyperparameters once."""
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
-
-from omegaconf import DictConfig, OmegaConf
 
 from embedrl.config import UserError
 
@@ -25,16 +24,17 @@ def check_logger(node) -> None:
                         "with logger=...)")
 
 
-def make_logger(cfg: DictConfig, folder: Path):
-    """torchrl's logger for ``cfg.logger`` writing below the run folder (None: none)."""
-    node = cfg.get("logger") or {"kind": "none"}
+def make_logger(node: Mapping, config: Mapping, folder: Path):
+    """torchrl's logger for the ``logger`` group ``node`` writing below the run folder (None:
+    none), the run's resolved ``config`` logged as its hyperparameters."""
+    node = node or {"kind": "none"}
     check_logger(node)
     kind = str(node.get("kind", "none"))
     if kind == "none":
         return None
     # lazy: torchrl, loaded only here
     from torchrl.record.loggers import get_logger
-    name = f"{cfg.get('method', 'embedrl')}"
+    name = f"{config.get('method', 'embedrl')}"
     try:
         if kind in ("csv", "tensorboard"):
             logger = get_logger(kind, str(folder / str(node.get("dir", "logs"))), name)
@@ -53,7 +53,7 @@ def make_logger(cfg: DictConfig, folder: Path):
     except ImportError as exc:
         raise UserError(f"logger={kind} needs its package ({exc.name}): pip install "
                         "'embedrl[loggers]'") from None
-    logger.log_hparams(flat_config(OmegaConf.to_container(cfg, resolve=True)))
+    logger.log_hparams(flat_config(dict(config)))
     return logger
 
 

@@ -20,20 +20,18 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import DictConfig
 from tqdm import tqdm
 
-from embedrl.config import UserError, embedding_name
+from embedrl.config import UserError
 from embedrl.evolution.checkpoint import RunFolder, fmt
 from embedrl.evolution.condition import Condition
 from embedrl.evolution.evaluate import fault_keys
 from embedrl.evolution.loggers import close_logger, log_generation, make_logger
 from embedrl.evolution.online import refit, refit_stream, sample_readings
 from embedrl.evolution.optimizers import Optimizer, make_optimizer
+from embedrl.evolution.spec import RunSpec
 from embedrl.evolution.state import RunState
-from embedrl.evolution.validate import online_mode, validate
 from embedrl.paths import code_version
-from embedrl.sim.faults import faults_of
 
 log = logging.getLogger("embedrl")
 
@@ -48,7 +46,7 @@ def ask_genomes(optimizer: Optimizer, strategies, device: torch.device
     return genomes, flat
 
 
-def first_population(es: DictConfig, n: int, seed: int, runs: int,
+def first_population(es, n: int, seed: int, runs: int,
                      device: torch.device | str = "cpu") -> tuple[np.ndarray, torch.Tensor]:
     """What a fresh start of ``es`` asks first: ``ask_genomes`` of a new state."""
     optimizer = make_optimizer(es)
@@ -71,18 +69,19 @@ class Result:
     generations_run: int = 0             # of them, evaluated by this call (0: it was done)
 
 
-def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) -> Result:
-    """Evolve ``cfg.runs`` runs of one condition into the run folder ``out_dir``.
+def evolve(cfg, out_dir: Path, show_progress: bool | None = None) -> Result:
+    """Evolve ``runs`` runs of one condition into the run folder ``out_dir``.
 
     Collects the readings and fits the embedding (through the cache), then runs the
     generations from the folder's checkpoint, or from its fitness record, or from the start,
-    until every run has ``cfg.max_evals`` evaluations; a folder that has them returns at once.
+    until every run has ``max_evals`` evaluations; a folder that has them returns at once.
 
     Parameters
     ----------
-    cfg : DictConfig
-        The app's config (``embedrl.config.compose([...])``, or Hydra's in ``python -m
-        embedrl``); checked first, a ``UserError`` naming a bad value.
+    cfg : RunSpec, or a config it is built from
+        The run (``evolution.spec.RunSpec``), or the app's config it is built from
+        (``embedrl.config.compose([...])``, or Hydra's in ``python -m embedrl``): checked
+        first, a ``UserError`` naming a bad value.
     out_dir : Path
         The run folder: ``metrics.csv``, ``fitness.npy``, ``best_genomes.csv``, the
         checkpoint (docs/run_folders.md). Locked while it runs.
@@ -93,62 +92,63 @@ def evolve(cfg: DictConfig, out_dir: Path, show_progress: bool | None = None) ->
     -------
     Result
     """
-    validate(cfg, embedding_name(cfg))
-    condition = Condition.from_config(cfg)     # stage 1 and 2, shared through the cache
+    spec = RunSpec.from_config(cfg)            # every value checked, the config read once
+    condition = Condition.from_config(spec)    # stage 1 and 2, shared through the cache
     folder = RunFolder(out_dir)
     with folder.locked():
-        folder.prepare(cfg)
-        return run_generations(cfg, folder, condition, show_progress)
+        folder.prepare(spec.config)
+        return run_generations(spec, folder, condition, show_progress)
 
 
-def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
+def run_generations(spec: RunSpec, folder: RunFolder, condition: Condition,
                     show_progress: bool | None) -> Result:
     """From the folder's checkpoint (or the start) until every run has ``max_evals``."""
-    device, policy, embedding = torch.device(cfg.device), condition.policy, condition.embedding
-    optimizer = make_optimizer(cfg.es)
+    device, policy, embedding = torch.device(spec.device), condition.policy, condition.embedding
+    runs, max_evals, online = spec.runs, spec.max_evals, spec.online.mode
+    optimizer = make_optimizer(spec.es)
     state = folder.load()                  # the last checkpoint, if any
     if state is None:
         recorded = folder.fitness_record()  # a committed round keeps only this
         if recorded is None:
             folder.forget_metrics()
-        strategies = optimizer.start(policy.n_params, cfg.seed, cfg.runs)
-        state = RunState.start(strategies=strategies, runs=cfg.runs, n_params=policy.n_params,
-                               x0=cfg.es.x0)
+        strategies = optimizer.start(policy.n_params, spec.seed, runs)
+        state = RunState.start(strategies=strategies, runs=runs, n_params=policy.n_params,
+                               x0=spec.es["x0"])
         if recorded is not None:
-            replay(optimizer, state, recorded, cfg, folder)
-    wanted = bool(cfg.get("portable", False))
+            replay(optimizer, state, recorded, spec, folder)
+    wanted = spec.portable
     made_by = {"commit": code_version(), "laps": condition.engine.laps,
                "portable": "true" if wanted else "false"}
     note = folder.check_portable(state.provenance, wanted)
-    if note and state.evaluations < cfg.max_evals:
+    if note and state.evaluations < max_evals:
         log.warning(note)
-    logger = make_logger(cfg, folder.path) if state.evaluations < cfg.max_evals else None
+    logger = make_logger(spec.logger, spec.config, folder.path) \
+        if state.evaluations < max_evals else None
     popsize = optimizer.popsize(policy.n_params)
-    total_generations = math.ceil(cfg.max_evals / popsize)
+    total_generations = math.ceil(max_evals / popsize)
     progress = Progress(total_generations, state.generation, show_progress)
     started_at = state.generation
-    online = online_mode(cfg)
     if online != "off" and state.best_embeddings is None:
-        state.best_embeddings = [None] * cfg.runs   # every best so far: the fitted embedding
-    if state.evaluations < cfg.max_evals:
+        state.best_embeddings = [None] * runs   # every best so far: the fitted embedding
+    if state.evaluations < max_evals:
         folder.note_machine(state.generation + 1)   # which machine computes from here on
 
-    while state.evaluations < cfg.max_evals:
+    while state.evaluations < max_evals:
         t0 = time.perf_counter()
         genomes, flat = ask_genomes(optimizer, state.strategies, device)
-        refit_now = online != "off" and (state.generation + 1) % cfg.online.every == 0
+        refit_now = online != "off" and (state.generation + 1) % spec.online.every == 0
         worlds = condition.arenas(state.generation + 1)     # one, or k drawn for it
         results = [evaluate_runs(flat, state.embeddings or [embedding],
-                                 condition.with_arena(arena), cfg, refit_now,
+                                 condition.with_arena(arena), spec, refit_now,
                                  state.generation + 1) for arena in worlds]
         fitness = _summed([torch.cat([r.fitness for r in world]).numpy().reshape(
-            cfg.runs, popsize) for world in results])       # summed over worlds and starts
+            runs, popsize) for world in results])       # summed over worlds and starts
         successes = _summed([torch.cat([r.reached for r in world]).sum(dim=1).numpy().reshape(
-            cfg.runs, popsize) for world in results])
+            runs, popsize) for world in results])
 
         rows = []
         sigmas = tell(optimizer, state, genomes, fitness)
-        for r in range(cfg.runs):
+        for r in range(runs):
             best = int(np.argmax(fitness[r]))
             rows.append({"run": r, "generation": state.generation,
                          "evaluations": state.evaluations, "best": fmt(fitness[r, best]),
@@ -158,8 +158,8 @@ def run_generations(cfg: DictConfig, folder: RunFolder, condition: Condition,
         note_provenance(state.provenance, state.generation, made_by)
         if refit_now:
             state.embeddings = refit_runs(list(zip(worlds, results, strict=True)),
-                                          state.embeddings or [embedding] * cfg.runs,
-                                          state, condition, cfg, online)
+                                          state.embeddings or [embedding] * runs,
+                                          state, condition, spec, online)
         state.csv_bytes = folder.append_rows(rows)
         folder.save(state)
         steps_per_s = sum(r.episodes.robot_steps for world in results for r in world) / (
@@ -211,7 +211,7 @@ def tell(optimizer: Optimizer, state: RunState, genomes: np.ndarray, fitness: np
     return optimizer.sigma(state.strategies)
 
 
-def replay(optimizer: Optimizer, state: RunState, recorded: np.ndarray, cfg: DictConfig,
+def replay(optimizer: Optimizer, state: RunState, recorded: np.ndarray, spec: RunSpec,
            folder: RunFolder) -> None:
     """Rebuild a run's state from its fitness record [generations, runs, popsize] alone:
     ask each generation's genomes, tell the recorded fitness (no simulation; every optimizer
@@ -220,30 +220,30 @@ def replay(optimizer: Optimizer, state: RunState, recorded: np.ndarray, cfg: Dic
     popsize = optimizer.popsize(len(state.best_genome[0]))
     # A finished online run (a committed round keeps no checkpoint) needs no embedding to
     # go on with: its record alone gives its best genomes back.
-    if online_mode(cfg) != "off" and len(recorded) * popsize < cfg.max_evals:
-        raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={cfg.online.mode}"
+    if spec.online.mode != "off" and len(recorded) * popsize < spec.max_evals:
+        raise UserError(f"{folder.path} has no checkpoint.pkl: a run with online={spec.online.mode}"
                         " refits its embeddings from its robots' paths and cannot be continued "
                         "from fitness.npy")
-    if recorded.shape[1:] != (cfg.runs, popsize):
+    if recorded.shape[1:] != (spec.runs, popsize):
         raise UserError(f"{folder.fitness} records {recorded.shape[1]} runs of population "
-                        f"{recorded.shape[2]}, but the config asks for {cfg.runs} of {popsize}")
+                        f"{recorded.shape[2]}, but the config asks for {spec.runs} of {popsize}")
     for fitness in recorded:
         tell(optimizer, state, optimizer.ask(state.strategies), fitness)
-    state.csv_bytes = folder.cut_metrics(len(recorded) * cfg.runs)
+    state.csv_bytes = folder.cut_metrics(len(recorded) * spec.runs)
     state.provenance = folder.read_provenance(len(recorded))
     log.info("replayed %d generations from %s", len(recorded), folder.fitness.name)
 
 
-def evaluate_runs(flat, embeddings, condition, cfg, record, generation):
+def evaluate_runs(flat, embeddings, condition, spec: RunSpec, record, generation):
     """One batch while the runs share an embedding; one per run once online refits gave
     each its own.  ``record`` keeps the poses (the refits sample readings from them); the
-    sonar faults of ``cfg.faults`` are drawn from each episode's indices (``generation``:
+    sonar faults of ``spec.faults`` are drawn from each episode's indices (``generation``:
     the one being evaluated)."""
-    faults = faults_of(cfg)
+    faults = spec.faults
     keys = None
     S = condition.arena.starts.shape[0]
     if faults.active:
-        keys = fault_keys(int(cfg.seed), generation, cfg.runs, flat.shape[0] // cfg.runs, S,
+        keys = fault_keys(spec.seed, generation, spec.runs, flat.shape[0] // spec.runs, S,
                           flat.device)
     if len(embeddings) == 1:
         return [condition.with_embedding(embeddings[0]).evaluate(
@@ -256,22 +256,22 @@ def evaluate_runs(flat, embeddings, condition, cfg, record, generation):
             for r, emb in enumerate(embeddings)]
 
 
-def refit_runs(worlds, embeddings, state, condition, cfg, mode):
+def refit_runs(worlds, embeddings, state, condition, spec: RunSpec, mode):
     """Each run's embedding refitted on readings its robots saw this generation; worlds:
     (arena, its evaluations) of each world the generation ran in, which give the fresh
     readings in equal shares (the first the remainder), each cast in its own world."""
-    fresh_total = int(cfg.online.fresh)
+    fresh_total = int(spec.online.fresh)
     shares = [fresh_total // len(worlds)] * len(worlds)
     shares[0] += fresh_total - sum(shares)
     paths = [_per_run_paths(results, len(embeddings)) for _, results in worlds]
     new = []
     for r, emb in enumerate(embeddings):
-        draw = np.random.default_rng(refit_stream(cfg.seed, r, state.generation, 0))
-        fresh = torch.cat([sample_readings(trajectory, steps, arena, int(cfg.sensors),
+        draw = np.random.default_rng(refit_stream(spec.seed, r, state.generation, 0))
+        fresh = torch.cat([sample_readings(trajectory, steps, arena, spec.sensors,
                                            condition.physics, share, draw)
                            for (arena, _), (trajectory, steps), share
                            in zip(worlds, [p[r] for p in paths], shares, strict=True)])
-        done = refit(emb, fresh, mode, refit_stream(cfg.seed, r, state.generation, 1))
+        done = refit(emb, fresh, mode, refit_stream(spec.seed, r, state.generation, 1))
         new.append(done.embedding)
         state.online_rows.append({"run": r, "generation": state.generation, **done.row})
         log.info("refit run %d after generation %d: %d fresh readings, images moved %.4f "

@@ -24,7 +24,7 @@ def condition_of(folder: Path, refitted: bool = False) -> Condition:
     ``refitted``: the caller gives each run of an online run its own embedding
     (``run_embeddings``); otherwise such a run is refused."""
     config = read_config(Path(folder) / "config.yaml")
-    if config.online.mode != "off" and not refitted:
+    if online_mode(config) != "off" and not refitted:
         raise UserError(f"{folder}: its runs refitted their embeddings online, and only its "
                         "checkpoint holds them; evaluate runs with online=off")
     return Condition.from_config(config, device="cpu", source=str(folder))

@@ -14,11 +14,17 @@ modules load torch.
 from __future__ import annotations
 
 import re
-
-from omegaconf import DictConfig, OmegaConf
+from collections.abc import Mapping
 
 from embedrl import portable
-from embedrl.config import UserError, check_integer, check_number, off_as_string
+from embedrl.config import (
+    UserError,
+    check_integer,
+    check_number,
+    embedding_name,
+    off_as_string,
+    plain_config,
+)
 from embedrl.evolution.engine import Engine
 from embedrl.evolution.loggers import check_logger
 from embedrl.evolution.optimizers import make_optimizer
@@ -31,17 +37,25 @@ from embedrl.sim.physics import N_SENSORS_FULL, Physics, check_sensors
 ONLINE_MODES = ("off", "align", "raw")
 
 
-def validate(cfg: DictConfig, embedding: str | None = None) -> None:
-    """``embedding``: the chosen option; identity ignores ``dim`` (it keeps every sensor)."""
-    check_without_torch(cfg, embedding)
-    check_embedding(cfg)
+def validate(cfg: Mapping, embedding: str | None = None, *, process: bool = True) -> None:
+    """``cfg``: a composed config, or one as plain dicts (a folder's); ``embedding``: the
+    chosen option (default: Hydra's choice; identity ignores ``dim``: it keeps every
+    sensor); ``process``: check this process's mode too (``portable``: a run's, not a
+    folder read back's)."""
+    embedding = embedding or embedding_name(cfg)
+    cfg = plain_config(cfg)
+    check_without_torch(cfg, embedding, process=process)
+    check_embedding(cfg, embedding)
 
 
-def check_without_torch(cfg: DictConfig, embedding: str | None = None) -> None:
+def check_without_torch(cfg: Mapping, embedding: str | None = None, *,
+                        process: bool = True) -> None:
     """Every check that needs neither torch nor the embedding's class (a sweep's command
     line runs these for every job first, then ``check_embedding``)."""
+    embedding = embedding or embedding_name(cfg)
+    cfg = plain_config(cfg)
     # collect.sensors is checked here, not with collect: sensors is checked against it
-    full = OmegaConf.select(cfg, "collect.sensors", default=N_SENSORS_FULL)
+    full = (cfg.get("collect") or {}).get("sensors", N_SENSORS_FULL)
     check_integer("collect.sensors", full, low=1)
     sensors = cfg.get("sensors")
     check_sensors(sensors, full, None if full == N_SENSORS_FULL else "collect.sensors")
@@ -58,7 +72,7 @@ def check_without_torch(cfg: DictConfig, embedding: str | None = None) -> None:
         if not isinstance(cfg.get(key, False), bool):
             raise UserError(f"{key} = {cfg.get(key)!r}: expected true or false")
     # a config that has the key (the app's; rl's has none) asks for this process's mode
-    refused = portable.check(cfg.portable) if "portable" in cfg else None
+    refused = portable.check(cfg["portable"]) if process and "portable" in cfg else None
     if refused:
         raise UserError(refused)
     _check_device(str(cfg.get("device", "cpu")))
@@ -75,50 +89,52 @@ def _check_device(device: str) -> None:
             raise UserError(f"device = {device!r}: CUDA is not available here; use device=cpu")
 
 
-def _check_plain_groups(cfg: DictConfig, sensors: int) -> None:
+def _check_plain_groups(cfg: Mapping, sensors: int) -> None:
     """The groups whose checks need neither torch nor an embedding."""
     if "sim" in cfg:
         try:
-            Physics(**OmegaConf.to_container(cfg.sim, resolve=True))
+            Physics(**cfg["sim"])
         except TypeError as exc:
             raise UserError(f"sim: {exc}") from None
-    if "arena" in cfg and "obstacles" in cfg.arena:   # a generated world: its keys, no draw
-        WorldSpec.from_dict(OmegaConf.to_container(cfg.arena, resolve=True))
+    if "arena" in cfg and "obstacles" in cfg["arena"]:   # a generated world: its keys, no draw
+        WorldSpec.from_dict(dict(cfg["arena"]))
     allocation = _allocation(cfg)
     if "es" in cfg:
-        make_optimizer(cfg.es)                    # no work: checks its keys
+        make_optimizer(cfg["es"])                    # no work: checks its keys
     if "collect" in cfg:
-        _check_collect(cfg.collect)
+        _check_collect(cfg["collect"])
     if "faults" in cfg:
-        faults_of(cfg).check_sensors(int(cfg.policy.k) if allocation else sensors)
+        faults_of(cfg).check_sensors(int(cfg["policy"]["k"]) if allocation else sensors)
     if "logger" in cfg:
-        check_logger(cfg.logger)
+        check_logger(cfg["logger"])
     if "online" in cfg:
         _check_online_keys(cfg)
     if "engine" in cfg:
-        engine = Engine.from_config(cfg.engine)
+        engine = Engine.from_config(cfg["engine"])
         if "sim" in cfg:
-            engine.fire_margin(float(cfg.sim.max_range))
+            engine.fire_margin(float(cfg["sim"]["max_range"]))
 
 
-def _allocation(cfg: DictConfig) -> bool:
-    return check_policy(cfg.policy) == "allocation" if "policy" in cfg else False
+def _allocation(cfg: Mapping) -> bool:
+    return check_policy(cfg["policy"]) == "allocation" if "policy" in cfg else False
 
 
-def check_embedding(cfg: DictConfig) -> None:
+def check_embedding(cfg: Mapping, embedding: str | None = None) -> None:
     """The embedding built (no fit), its parameters against the sensors and the readings it
     will be fitted on, ``online`` against it, and the loop ``engine`` takes for it; after
     ``check_without_torch`` (which this trusts)."""
+    embedding = embedding or embedding_name(cfg)
+    cfg = plain_config(cfg)
     sensors, allocation = cfg.get("sensors"), _allocation(cfg)
-    engine = Engine.from_config(cfg.engine) if "engine" in cfg else None
+    engine = Engine.from_config(cfg["engine"]) if "engine" in cfg else None
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
         # lazy: the embedding's class loads torch (checked after everything plain)
         from embedrl.embedding.stage import build_embedding
-        emb = build_embedding(cfg)
+        emb = build_embedding(cfg["embedding"], f"embedding={embedding}")
         emb._check_params(sensors)
         if "collect" in cfg:
-            emb.check_readings(int(cfg.collect.n_d), "collect.n_d")
+            emb.check_readings(int(cfg["collect"]["n_d"]), "collect.n_d")
     if "online" in cfg and online_mode(cfg) != "off":
         # lazy: embedding.identity loads torch; this module does not
         from embedrl.embedding.identity import Identity
@@ -138,11 +154,11 @@ def check_embedding(cfg: DictConfig) -> None:
 def online_mode(cfg) -> str:
     """``online.mode``: off (also when absent, and where YAML read a bare off as False),
     align or raw."""
-    return off_as_string(cfg.online.get("mode", "off") if "online" in cfg else "off")
+    return off_as_string(cfg["online"].get("mode", "off") if "online" in cfg else "off")
 
 
-def _check_online_keys(cfg: DictConfig) -> None:
-    o = cfg.online
+def _check_online_keys(cfg: Mapping) -> None:
+    o = cfg["online"]
     mode = online_mode(cfg)
     if mode not in ONLINE_MODES:
         raise UserError(f"online.mode = {mode!r}: expected one of {', '.join(ONLINE_MODES)} "
@@ -153,7 +169,7 @@ def _check_online_keys(cfg: DictConfig) -> None:
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise UserError(f"online.every = {every!r}: expected an integer >= 1 (generations "
                         "between refits)")
-    n_d = cfg.collect.n_d if "collect" in cfg else None
+    n_d = cfg["collect"]["n_d"] if "collect" in cfg else None
     top = (n_d - 2) if isinstance(n_d, int) else None
     if isinstance(fresh, bool) or not isinstance(fresh, int) or fresh < 1 \
             or (top is not None and fresh > top):
@@ -165,10 +181,10 @@ def _check_collect(c) -> None:
     """The ``collect`` group (``collect.sensors`` with ``sensors``, above)."""
     for key in ("robots", "pool", "n_d"):
         check_integer(f"collect.{key}", c.get(key), low=2 if key == "n_d" else 1)
-    if c.n_d > c.pool:
-        raise UserError(f"collect.n_d = {c.n_d} is more than collect.pool = {c.pool}")
+    if c["n_d"] > c["pool"]:
+        raise UserError(f"collect.n_d = {c['n_d']} is more than collect.pool = {c['pool']}")
     check_number("collect.hold_min", c.get("hold_min"), low=0, what=" (seconds)")
-    check_number("collect.hold_max", c.get("hold_max"), low=c.hold_min, open_low=False,
+    check_number("collect.hold_max", c.get("hold_max"), low=c["hold_min"], open_low=False,
                  what=" (seconds, at least collect.hold_min)")
     check_integer("collect.seed", c.get("seed"), low=0)
     try:

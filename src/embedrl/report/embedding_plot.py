@@ -8,13 +8,11 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import torch
-from omegaconf import OmegaConf
 
-from embedrl.config import embedding_name
 from embedrl.embedding.collect import collect_readings, readings_for
 from embedrl.embedding.fitted import fit_cached
 from embedrl.embedding.registry import instantiate
-from embedrl.embedding.stage import fitted_embedding, physics_of
+from embedrl.evolution.spec import RunSpec
 from embedrl.report.draw import save
 
 
@@ -65,14 +63,16 @@ def render_embedding(cfg, out: Path | None = None) -> Path:
     # lazy: embedding.measures loads pandas, sklearn; this module does not
     from embedrl.embedding.measures import measures_for
 
-    emb, readings = fitted_embedding(cfg)
-    readings72 = collect_readings(cfg.collect, physics_of(cfg))
-    name = embedding_name(cfg)
-    k = emb.dim
-    title = (f"{name}: {cfg.sensors} sensors -> {k} dims, {emb.X_.shape[0]} readings "
-             f"collected in '{cfg.collect.arena}'" + ("" if k <= 2 else " (first 2 dims)"))
-    path = out or Path("outputs/render") / f"embedding_{name}_{cfg.sensors}_{k}.png"
-    save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
+    spec = RunSpec.from_config(cfg)
+    emb, readings = spec.fitted_embedding()
+    readings72 = collect_readings(spec.collect, spec.sim)
+    name, k = spec.embedding_name, emb.dim
+    title = (f"{name}: {spec.sensors} sensors -> {k} dims, {emb.X_.shape[0]} readings "
+             f"collected in '{spec.collect['arena']}'" + ("" if k <= 2 else " (first 2 dims)"))
+    path = out or Path("outputs/render") / f"embedding_{name}_{spec.sensors}_{k}.png"
+    measures = measures_for(emb, readings, collect=spec.collect, physics=spec.sim,
+                            sensors=spec.sensors)
+    save(embedding_figure(emb.Y_, readings72, title, measures,
                           getattr(emb, "loss_curve_", None)), path)
     return path
 
@@ -89,14 +89,15 @@ def embedding_pictures(jobs, folder: Path) -> list[Path]:
         if j.dim is None or j.family.startswith("PPO.") or (j.family, j.sensors, j.dim) in seen:
             continue
         seen.add((j.family, j.sensors, j.dim))
-        cfg = OmegaConf.create(j.config)
-        readings72 = collect_readings(cfg.collect, physics_of(cfg))
+        spec = RunSpec.from_config(j.config, process=False)
+        readings72 = collect_readings(spec.collect, spec.sim)
         readings = readings_for(readings72, j.sensors)
-        emb = fit_cached(instantiate(OmegaConf.to_container(cfg.embedding), str(j.path)),
-                         readings)
+        emb = fit_cached(instantiate(spec.embedding, str(j.path)), readings)
         path = folder / f"{j.family}.{j.sensors}.{j.dim}.png"
         title = f"{j.family}.{j.sensors}.{j.dim}: images of the collected readings"
-        save(embedding_figure(emb.Y_, readings72, title, measures_for(cfg, emb, readings),
+        measures = measures_for(emb, readings, collect=spec.collect, physics=spec.sim,
+                                sensors=spec.sensors)
+        save(embedding_figure(emb.Y_, readings72, title, measures,
                               getattr(emb, "loss_curve_", None)), path)
         made.append(path)
     return made

@@ -34,10 +34,10 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-from omegaconf import OmegaConf
 from scipy import stats as scipy_stats
 
 from embedrl.config import UserError, run_cli
+from embedrl.evolution.spec import RunSpec
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
 from embedrl.report.curves import SENSOR_COLORS, arena_figure, curve
@@ -77,7 +77,10 @@ def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
     rows = []
     for j in sorted(jobs, key=lambda j: (j.arena, -j.sensors, j.family, j.method)):
         row = row_of(j)
-        measures = measures_for(OmegaConf.create(j.config))
+        spec = RunSpec.from_config(j.config, process=False)
+        emb, readings = spec.fitted_embedding(str(j.path))
+        measures = measures_for(emb, readings, collect=spec.collect, physics=spec.sim,
+                                sensors=spec.sensors)
         root = next((r for r in roots if r in j.path.resolve().parents), j.path)
         row.update(family=j.family, sensors=j.sensors,
                    projection=j.config.get("embedding", {}).get("projection", "line"),

@@ -60,7 +60,7 @@ def check_command_line(argv: list[str]) -> None:
     name = cfg.hydra.runtime.choices.get("embedding")
     check_without_torch(cfg, name)
     validate_rl(cfg)
-    check_embedding(cfg)
+    check_embedding(cfg, name)
 
 
 def cli(argv: list[str] | None = None) -> int:

@@ -15,11 +15,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from embedrl.cache import atomic_write_bytes, csv_text
 from embedrl.config import embedding_name
-from embedrl.embedding.stage import fitted_embedding, physics_of
 from embedrl.evolution.checkpoint import COLUMNS, fmt
 from embedrl.evolution.loggers import close_logger, make_logger
 from embedrl.evolution.optimizers import run_seed
-from embedrl.evolution.validate import validate
+from embedrl.evolution.spec import RunSpec
 from embedrl.gym import SonarVectorEnv
 from embedrl.report.draw import save
 from embedrl.report.run_plots import learning_curve_figure, read_metrics
@@ -35,15 +34,15 @@ PPO_COLUMNS = [*COLUMNS, "robot_steps"]
 def train(cfg: DictConfig, folder: Path) -> float:
     """All of ``cfg.runs`` PPO runs into ``folder``; returns the mean best fitness."""
     name = embedding_name(cfg)
-    validate(cfg, name)
     validate_rl(cfg)
+    spec = RunSpec.from_config(cfg, name)
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(folder / "config.yaml",
                        OmegaConf.to_yaml(OmegaConf.to_container(cfg, resolve=True)).encode())
     device = torch.device(cfg.device)
-    physics = physics_of(cfg)
-    arena = Arena.from_config(cfg.arena, device)
-    embedding = None if name == "identity" else fitted_embedding(cfg)[0]
+    physics = spec.sim
+    arena = Arena.from_config(spec.arena, device)
+    embedding = None if name == "identity" else spec.fitted_embedding()[0]
     metrics, checkpoint = folder / "metrics.csv", folder / "checkpoint.pt"
     state = torch.load(checkpoint, weights_only=False) if checkpoint.is_file() else None
     if state is None and metrics.exists():
@@ -51,7 +50,7 @@ def train(cfg: DictConfig, folder: Path) -> float:
     if state is not None:
         _restore_rows(metrics, state)
     best = state["best"] if state else []
-    logger = make_logger(cfg, folder)
+    logger = make_logger(spec.logger, spec.config, folder)
     for run in range(state["run"] if state else 0, int(cfg.runs)):
         torch.manual_seed(int(run_seed(int(cfg.seed), run).generate_state(1)[0]))
         # training episodes time out at rl.max_steps; the measurement keeps sim.max_steps

@@ -6,9 +6,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
 
-from embedrl.config import compose
+from embedrl.config import compose, plain
 from embedrl.paths import conf_dir
 from embedrl.sim.arena_file import ArenaError, arena_names, check_arena, read_arena_file
 from embedrl.sim.generate import WorldSpec, generate
@@ -76,8 +75,8 @@ class Arena:
 
     @classmethod
     def from_config(cls, node, device: torch.device | str = "cpu") -> Arena:
-        """From the Hydra group ``arena`` (an OmegaConf node holding the YAML's keys)."""
-        data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
+        """From the group ``arena``: a run spec's (the YAML's keys), or a composed config's."""
+        data = plain(node)
         name = data.get("name", "?") if isinstance(data, dict) else "?"
         return cls.from_dict(data, source=f"'{name}'").to(device)
 

@@ -76,5 +76,5 @@ def faults_of(cfg):
     value is a UserError naming it."""
     if "faults" not in cfg:
         return Faults()
-    f = cfg.faults
+    f = cfg["faults"]
     return Faults(str(f.get("kind", "none")), f.get("p", 0.0), f.get("k"), f.get("sigma", 0.0))

@@ -1,6 +1,6 @@
 """Optimizers of the flat genome (config group ``es``), one small interface over libraries.
 
-    optimizer = make_optimizer(cfg.es)             # no work: the config only
+    optimizer = make_optimizer(spec.es)            # no work: the group only
     state = optimizer.start(n, seed, runs)         # run r draws from run_seed(seed, r)
     genomes = optimizer.ask(state)                 # [runs, popsize, n] float64
     state = optimizer.tell(state, genomes, fitness)   # fitness [runs, popsize], maximised
@@ -19,8 +19,7 @@ The algorithms are the libraries' own; this package adapts them: pycma (``cma``,
 from __future__ import annotations
 
 import importlib
-
-from omegaconf import DictConfig
+from collections.abc import Mapping
 
 from embedrl.config import UserError
 from embedrl.evolution.optimizers.base import Optimizer, pycma_popsize, run_seed
@@ -44,12 +43,12 @@ def optimizer_class(kind: str) -> type[Optimizer]:
     return getattr(importlib.import_module(f"{__name__}.{module}"), name)
 
 
-def es_kind(es: DictConfig | dict | None) -> str:
+def es_kind(es: Mapping | None) -> str:
     """``es.kind``; cma where a run folder was written before the group had a kind."""
     return "cma" if es is None else str(es.get("kind", "cma"))
 
 
-def make_optimizer(es: DictConfig) -> Optimizer:
+def make_optimizer(es: Mapping) -> Optimizer:
     """The optimizer ``es`` (the ``es`` group of a composed config) asks for."""
     kind = es_kind(es)
     if kind not in KINDS:

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
-from omegaconf import DictConfig
 
 from embedrl.config import check_integer, check_number
 
@@ -31,7 +31,7 @@ class Optimizer:
     kind = ""
     about = ""
 
-    def __init__(self, es: DictConfig):
+    def __init__(self, es: Mapping):
         self.es = es
         self.x0 = check_number("es.x0", es.get("x0"))
         self.sigma0 = check_number("es.sigma0", es.get("sigma0"), low=0)

@@ -110,11 +110,11 @@ class PGPE(_Functional):
         max_speed = self.es.get("max_speed") or self.sigma0 * math.sqrt(n) / 15
         lr = self.es.get("center_learning_rate") or max_speed / 2
         return pgpe(center_init=center, center_learning_rate=float(lr),
-                    stdev_learning_rate=float(self.es.stdev_learning_rate),
+                    stdev_learning_rate=float(self.es["stdev_learning_rate"]),
                     objective_sense="max", optimizer="clipup",
                     optimizer_config={"max_speed": float(max_speed)},
                     stdev_init=self.sigma0,
-                    stdev_max_change=float(self.es.stdev_max_change))
+                    stdev_max_change=float(self.es["stdev_max_change"]))
 
     def ask_one(self, st, popsize):
         return _functional().pgpe_ask(st, popsize=popsize)
@@ -140,7 +140,7 @@ class CEM(_Functional):
     def new_state(self, center):
         cem = _functional().cem
         change = self.es.get("stdev_max_change")
-        return cem(center_init=center, parenthood_ratio=float(self.es.parenthood_ratio),
+        return cem(center_init=center, parenthood_ratio=float(self.es["parenthood_ratio"]),
                    objective_sense="max", stdev_init=self.sigma0,
                    stdev_max_change=None if change is None else float(change))
 

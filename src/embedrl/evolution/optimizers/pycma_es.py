@@ -46,7 +46,7 @@ class CMA(Optimizer):
                 "tolfun": 0, "tolx": 0, "tolfunhist": 0, "tolstagnation": math.inf,
                 "tolflatfitness": math.inf, **self.extra_options}
         if self.es.get("popsize"):
-            opts["popsize"] = int(self.es.popsize)
+            opts["popsize"] = int(self.es["popsize"])
         return cma.CMAEvolutionStrategy([self.x0] * n, self.sigma0, opts)
 
     def ask(self, state) -> np.ndarray:
