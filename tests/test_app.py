@@ -251,3 +251,19 @@ def test_the_generalization_experiment_has_its_13_jobs():
     assert ("two_obstacles", "Isomap.72.2+align") not in run
     assert all(j.arena.get("per_generation") == 4 for j in jobs
                if j.arena.name.startswith("generated"))
+
+
+def test_help_lists_the_groups_as_hydra_would():
+    # --help is written without Hydra (app/help.py): its groups must be Hydra's own listing
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from embedrl.app.help import config_groups
+    from embedrl.paths import conf_dir
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        loader = GlobalHydra.instance().config_loader()
+        groups = sorted(g for g in loader.list_groups("") if g != "hydra")
+        hydra_listing = "".join(f"{g}: {', '.join(sorted(loader.get_group_options(g)))}\n"
+                                for g in groups)
+    assert config_groups() == hydra_listing
+    assert "embedding: " in hydra_listing and "lle" in hydra_listing   # the plugins' too
