@@ -21,9 +21,9 @@ from omegaconf import DictConfig, OmegaConf
 
 from embedrl.app.help import print_help
 from embedrl.app.objective import check_objective, objective
-from embedrl.config import UserError, compose, embedding_name, run_cli
+from embedrl.config import UserError, compose, embedding_name, plain_config, run_cli
 from embedrl.evolution.checkpoint import config_difference
-from embedrl.evolution.validate import check_embedding, check_without_torch
+from embedrl.evolution.validate import check_embedding_groups, check_without_torch
 from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
 
@@ -184,8 +184,9 @@ def check_command_line(argv: list[str]) -> list[str]:
         name = cfg.hydra.runtime.choices.get("embedding")
         if _skip_reason(cfg, name, sweeping):  # the job would end at once: nothing to check
             continue
-        check_without_torch(cfg, name)
-        checked.append((cfg, name))
+        config = plain_config(cfg)
+        check_without_torch(config, name)
+        checked.append((config, name))
         check_objective(cfg)
         _check_writable(Path(cfg.hydra.sweep.dir if sweeping else cfg.hydra.run.dir))
         if sweeping and not optimizing:     # an optimizer's trials each have a folder
@@ -195,7 +196,7 @@ def check_command_line(argv: list[str]) -> list[str]:
             elif base_job is not None:
                 _check_not_shared(base_job, job, *change)
     for job, name in checked:   # then what loads the embeddings' classes (and torch)
-        check_embedding(job, name)
+        check_embedding_groups(job, name)
     own_subdir = any(o.get_key_element() == "hydra.sweep.subdir" for o in parsed)
     if optimizing and not own_subdir and "job.num" not in _unresolved_subdir(cfg):
         return [f"hydra.sweep.subdir='{TRIAL_SUBDIR}'"]
@@ -215,10 +216,7 @@ def _unresolved_subdir(cfg: DictConfig) -> str:
 
 
 def _folder_and_config(cfg: DictConfig) -> tuple[Path, dict]:
-    folder = Path(cfg.hydra.sweep.dir) / str(cfg.hydra.sweep.subdir)
-    job = {k: OmegaConf.to_container(cfg[k], resolve=True) if OmegaConf.is_config(cfg[k])
-           else cfg[k] for k in cfg if k != "hydra"}
-    return folder, job
+    return Path(cfg.hydra.sweep.dir) / str(cfg.hydra.sweep.subdir), plain_config(cfg)
 
 
 def _check_not_shared(base_job, job, key: str, value: str, base_value: str) -> None:

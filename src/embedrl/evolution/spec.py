@@ -23,9 +23,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from embedrl.config import embedding_name, off_as_string, plain_config
+from embedrl.config import embedding_name, plain_config
 from embedrl.evolution.engine import Engine
-from embedrl.evolution.validate import validate
+from embedrl.evolution.validate import online_mode, validate
 from embedrl.sim.faults import Faults, faults_of
 from embedrl.sim.physics import Physics
 
@@ -112,7 +112,7 @@ class RunSpec:
                           k=policy.get("k") if kind == "allocation" else None),
             es=config.get("es", {}), engine=Engine.from_config(config.get("engine")),
             faults=faults_of(config),
-            online=Online(mode=off_as_string(online.get("mode", "off")),
+            online=Online(mode=online_mode(config),
                           every=online.get("every", 5), fresh=online.get("fresh", 300)),
             logger=config.get("logger") or {"kind": "none"})
 

@@ -45,15 +45,13 @@ def validate(cfg: Mapping, embedding: str | None = None, *, process: bool = True
     embedding = embedding or embedding_name(cfg)
     cfg = plain_config(cfg)
     check_without_torch(cfg, embedding, process=process)
-    check_embedding(cfg, embedding)
+    check_embedding_groups(cfg, embedding)
 
 
-def check_without_torch(cfg: Mapping, embedding: str | None = None, *,
-                        process: bool = True) -> None:
+def check_without_torch(cfg: Mapping, embedding: str, *, process: bool = True) -> None:
     """Every check that needs neither torch nor the embedding's class (a sweep's command
-    line runs these for every job first, then ``check_embedding``)."""
-    embedding = embedding or embedding_name(cfg)
-    cfg = plain_config(cfg)
+    line runs these for every job first, then ``check_embedding_groups``); ``cfg`` as plain
+    dicts (``config.plain_config``)."""
     # collect.sensors is checked here, not with collect: sensors is checked against it
     full = (cfg.get("collect") or {}).get("sensors", N_SENSORS_FULL)
     check_integer("collect.sensors", full, low=1)
@@ -119,12 +117,10 @@ def _allocation(cfg: Mapping) -> bool:
     return check_policy(cfg["policy"]) == "allocation" if "policy" in cfg else False
 
 
-def check_embedding(cfg: Mapping, embedding: str | None = None) -> None:
+def check_embedding_groups(cfg: Mapping, embedding: str) -> None:
     """The embedding built (no fit), its parameters against the sensors and the readings it
     will be fitted on, ``online`` against it, and the loop ``engine`` takes for it; after
-    ``check_without_torch`` (which this trusts)."""
-    embedding = embedding or embedding_name(cfg)
-    cfg = plain_config(cfg)
+    ``check_without_torch`` (which this trusts), on the same plain config."""
     sensors, allocation = cfg.get("sensors"), _allocation(cfg)
     engine = Engine.from_config(cfg["engine"]) if "engine" in cfg else None
     emb = None

@@ -23,8 +23,8 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig
 
 from embedrl.app.help import print_help
-from embedrl.config import UserError, run_cli
-from embedrl.evolution.validate import check_embedding, check_without_torch
+from embedrl.config import UserError, plain_config, run_cli
+from embedrl.evolution.validate import check_embedding_groups, check_without_torch
 from embedrl.paths import conf_dir
 from embedrl.rl.validate import validate_rl
 
@@ -58,9 +58,10 @@ def check_command_line(argv: list[str]) -> None:
         raise UserError(str(exc).strip().splitlines()[0]) from None
     H.instance().set_config(cfg)
     name = cfg.hydra.runtime.choices.get("embedding")
-    check_without_torch(cfg, name)
+    config = plain_config(cfg)
+    check_without_torch(config, name)
     validate_rl(cfg)
-    check_embedding(cfg, name)
+    check_embedding_groups(config, name)
 
 
 def cli(argv: list[str] | None = None) -> int:
