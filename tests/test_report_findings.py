@@ -38,6 +38,28 @@ def test_gap_and_fisher_hand_worked():
     assert row["fisher_p"] == pytest.approx(34 / 70)
 
 
+def test_the_rank_and_log_rank_tests_are_one_holm_family():
+    """Two contrasts, two tests each: four p-values adjusted together (Holm: the i-th
+    smallest times 4 - i, kept monotone), not two families of two."""
+    jobs = [_job("one_obstacle", "IBP.72", [0.5] * 6 + [0.1] * 2, set(range(6))),
+            _job("one_obstacle", "IBP.24", [0.1] * 8, set()),
+            _job("one_obstacle", "Isomap.72.2", [0.1] * 6 + [0.5] * 2, {6, 7})]
+    right = ("Isomap.72.2", ("Isomap.72.2",))
+    rows = contrast_rows(jobs, [Contrast("one_obstacle", "f", ("IBP.72", ("IBP.72",)), right),
+                                Contrast("one_obstacle", "f", ("IBP.24", ("IBP.24",)), right)])
+    raw = [(r, key) for r in rows for key in ("p_rank", "p_logrank")]
+    order = sorted(raw, key=lambda rk: rk[0][rk[1]])
+    running = 0.0
+    for i, (row, key) in enumerate(order):
+        running = max(running, min(1.0, (4 - i) * row[key]))
+        adjusted = row["p_holm" if key == "p_rank" else "p_logrank_holm"]
+        assert adjusted == pytest.approx(running)
+    # IBP.72's runs got to 5 of 5 sooner than chance would give (6 of 8 against 2 of 8, at
+    # the same evaluation): observed 6, expected 8 * 8 / 16 = 4
+    assert rows[0]["logrank_excess"] == pytest.approx(2.0)
+    assert rows[1]["logrank_excess"] == pytest.approx(-1.0)   # 0 observed, 2 * 8 / 16 expected
+
+
 def test_a_set_pools_its_conditions_runs_and_absent_sets_give_no_row():
     jobs = [_job("two_obstacles", "Isomap.72.2", [0.5, 0.5], {0, 1}),
             _job("two_obstacles", "Isomap.24.2", [0.3, 0.3], set()),

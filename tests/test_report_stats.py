@@ -142,6 +142,34 @@ def test_logrank_hand_worked():
     p = stats.logrank([1, 2], [True, True], [3, 4], [True, True])
     assert p == pytest.approx(chi2_dist.sf(chi2, 1))
     assert stats.logrank([5, 5], [False, False], [5, 5], [False, False]) is None
+    # a's successes: 2 observed; expected 1/2 at t=1 (2 of 4 at risk) and 1/3 at t=2
+    assert stats.logrank_excess([1, 2], [True, True], [3, 4], [True, True]) == \
+        pytest.approx(2 - 0.5 - 1 / 3)
+    assert stats.logrank_excess([3, 4], [True, True], [1, 2], [True, True]) == \
+        pytest.approx(-(2 - 0.5 - 1 / 3))
+    assert stats.logrank_excess([5, 5], [False, False], [5, 5], [False, False]) is None
+
+
+def test_logrank_excess_against_scipys_signed_statistic():
+    """scipy's logrank statistic is a's (O - E) / sqrt(V): the same sign on every case,
+    and (O - E)^2 / V the chi-square behind lifelines' p-value."""
+    from scipy.stats import CensoredData, chi2
+    from scipy.stats import logrank as scipy_logrank
+    rng = np.random.default_rng(51)
+    for _ in range(200):
+        na, nb = rng.integers(2, 25, size=2)
+        spent_a = rng.integers(1, 40, na).astype(float)
+        spent_b = rng.integers(1, 40, nb).astype(float)
+        ok_a, ok_b = rng.random(na) < rng.random(), rng.random(nb) < rng.random()
+        if not (ok_a.any() or ok_b.any()):
+            continue
+        ref = scipy_logrank(CensoredData(uncensored=spent_a[ok_a], right=spent_a[~ok_a]),
+                            CensoredData(uncensored=spent_b[ok_b], right=spent_b[~ok_b]))
+        excess = stats.logrank_excess(spent_a, ok_a, spent_b, ok_b)
+        if abs(ref.statistic) > 1e-9:
+            assert np.sign(excess) == np.sign(ref.statistic)
+        assert chi2.sf(ref.statistic ** 2, 1) == pytest.approx(
+            stats.logrank(spent_a, ok_a, spent_b, ok_b), rel=1e-6, abs=1e-12)
 
 
 def test_holm_hand_worked_and_missing_values_stay_out():
@@ -152,16 +180,19 @@ def test_holm_hand_worked_and_missing_values_stay_out():
 
 def _row(**kw):
     base = {"right": "b", "expect": "below", "p_holm": 1.0, "prob_improvement": 0.5,
-            "p_logrank_holm": 1.0, "left_ert": 100.0, "right_ert": 100.0}
+            "p_logrank_holm": 1.0, "logrank_excess": 0.0, "left_ert": 100.0,
+            "right_ert": 100.0}
     return base | kw
 
 
 @pytest.mark.parametrize("row, expected", [
     (_row(p_holm=0.01, prob_improvement=0.2), "holds"),
     (_row(p_holm=0.01, prob_improvement=0.8), "reversed"),
-    (_row(p_logrank_holm=0.001, left_ert=400.0), "holds in speed only"),
-    (_row(p_logrank_holm=0.001, left_ert=40.0), "reversed in speed"),
-    (_row(p_holm=0.2, p_logrank_holm=0.2, left_ert=400.0), "not shown"),
+    (_row(p_logrank_holm=0.001, logrank_excess=-3.0), "holds in speed only"),
+    (_row(p_logrank_holm=0.001, logrank_excess=3.0), "reversed in speed"),
+    # the direction is the log-rank statistic's, not the ERTs': here they disagree
+    (_row(p_logrank_holm=0.001, logrank_excess=-3.0, left_ert=40.0), "holds in speed only"),
+    (_row(p_holm=0.2, p_logrank_holm=0.2, logrank_excess=-3.0), "not shown"),
     (_row(expect="above", p_holm=0.01, prob_improvement=0.8), "holds"),
     (_row(p_holm=None, p_logrank_holm=None), "not shown"),
     ({"right": None, "left_full": 20, "left_runs": 20}, "holds"),
@@ -214,26 +245,45 @@ def test_the_paper_summary_recomputed_from_its_runs():
 
 
 def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
-    from scipy.stats import mannwhitneyu
+    """Each round's contrasts.csv from results/paper with other code: scipy's rank test and
+    its log-rank test (lifelines makes the file's), Holm by hand over both columns as one
+    family, and each verdict's direction from the signed log-rank statistic."""
+    from scipy.stats import CensoredData, mannwhitneyu
+    from scipy.stats import logrank as scipy_logrank
 
     from embedrl.report.findings import paper_contrasts
     table = {(r["arena"], r["left"], r["right"]): r
              for r in _csv(ROOT / "docs/paper/contrasts.csv")}
-    ps = []
+    ps, signs = [], {}
     for c in paper_contrasts():
         if c.right is None:
             continue
         row = table[(c.arena, c.left[0], c.right[0])]
-        a = [f for m in c.left[1] for f, _, _ in _runs(c.arena, m)]
-        b = [f for m in c.right[1] for f, _, _ in _runs(c.arena, m)]
-        p = 1.0 if np.ptp(a + b) == 0 else mannwhitneyu(a, b, alternative="two-sided").pvalue
+        a = [run for m in c.left[1] for run in _runs(c.arena, m)]
+        b = [run for m in c.right[1] for run in _runs(c.arena, m)]
+        fa, fb = [f for f, _, _ in a], [f for f, _, _ in b]
+        p = 1.0 if np.ptp(fa + fb) == 0 else mannwhitneyu(fa, fb, alternative="two-sided").pvalue
         assert float(row["p_rank"]) == pytest.approx(p, rel=2e-3, abs=1e-12), row
-        ps.append((float(row["p_rank"]), float(row["p_holm"])))
-    # Holm by hand over the file's p-values: the i-th smallest times (m - i), kept monotone
+        censored = [CensoredData(uncensored=[s for _, s, ok in side if ok],
+                                 right=[s for _, s, ok in side if not ok]) for side in (a, b)]
+        ref = scipy_logrank(*censored)
+        # the file's spent evaluations are the generation's; _runs reads the same column
+        assert float(row["p_logrank"]) == pytest.approx(ref.pvalue, rel=2e-3, abs=1e-12), row
+        signs[row["left"], row["right"]] = np.sign(ref.statistic)
+        assert np.sign(float(row["logrank_excess"])) == np.sign(ref.statistic), row
+        ps += [(float(row["p_rank"]), float(row["p_holm"])),
+               (float(row["p_logrank"]), float(row["p_logrank_holm"]))]
+    assert len(ps) == 44
+    # Holm by hand over the file's 44 p-values: the i-th smallest times (m - i), monotone
     m, running, order = len(ps), 0.0, sorted(range(len(ps)), key=lambda i: ps[i][0])
     for rank, i in enumerate(order):
         running = max(running, min(1.0, (m - rank) * ps[i][0]))
         assert ps[i][1] == pytest.approx(running, rel=2e-3, abs=1e-12)
+    # a verdict in speed goes the log-rank statistic's way (left expected below: slower)
+    for (left, right), sign in signs.items():
+        verdict = table[next(k for k in table if k[1:] == (left, right))]["verdict"]
+        if verdict == "holds in speed only":
+            assert sign < 0, (left, right)
 
 
 def test_fault_tables_from_rows_hand_worked(tmp_path):

@@ -116,17 +116,18 @@ def _first_line(exc: BaseException) -> str:
 
 def run_cli(main, argv: Sequence[str] | None = None) -> int:
     """Run ``main(argv)`` turning a ``UserError`` into one line on stderr (exit status 2);
-    any other exception keeps its traceback."""
+    any other exception keeps its traceback. The exit status is what ``main`` returns
+    (None: 0)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        main(argv)
+        status = main(argv)
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    return 0
+    return status or 0
 
 
 def embedding_name(cfg: DictConfig) -> str:

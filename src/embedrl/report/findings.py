@@ -13,14 +13,19 @@ every condition weighs the same).  Per contrast (``report/stats.py`` has the met
 - the runs that reached 5 of 5 (``left_full``, ``right_full``), Fisher's exact test on those
   counts (``fisher_p``, not adjusted), each side's ERT to the first 5 of 5, and ``p_logrank``:
   the log-rank test of the evaluations to the first 5 of 5, runs that never got there
-  censored at their budget (a claim of one set learning faster is a claim about this);
-- ``p_holm``, ``p_logrank_holm``: Holm's adjustment of ``p_rank``, and of ``p_logrank``,
-  over every row of the file;
+  censored at their budget (a claim of one set learning faster is a claim about this), and
+  ``logrank_excess``: the left set's successes observed minus expected under the test's
+  null, positive where the left set gets to 5 of 5 sooner;
+- ``p_holm``, ``p_logrank_holm``: Holm's adjustment of ``p_rank`` and of ``p_logrank``
+  together, one family of every test of the file (a contrast has two tests, and each
+  counts: a verdict gets no second try at 0.05);
 - ``verdict``, at 0.05 on the adjusted p-values, against the direction the finding states
   (``expect``: left ``below`` or ``above`` right): ``holds`` (final fitness differs that
-  way), ``holds in speed only`` (final fitness does not differ, the time to 5 of 5 does, that
-  way), ``reversed`` / ``reversed in speed`` (the other way), ``not shown`` (neither
-  differs).  A set alone (``every method learns``): ``holds`` where every run reached 5 of 5.
+  way, read from ``prob_improvement``), ``holds in speed only`` (final fitness not shown to
+  differ, the time to 5 of 5 shown to, that way, read from ``logrank_excess``, not from
+  the ERTs), ``reversed`` / ``reversed in speed`` (the other way), ``not shown`` (neither
+  test rejects: not evidence that the sets are alike).  A set alone (``every method
+  learns``): ``holds`` where every run reached 5 of 5.
 """
 
 from __future__ import annotations
@@ -44,9 +49,9 @@ from embedrl.report.summary import finals_of, time_to_full
 COLUMNS = ["arena", "finding", "left", "right", "expect", "left_runs", "right_runs",
            "left_mean", "right_mean", "gap", "welch_low", "welch_high", "p_rank", "p_holm",
            "prob_improvement", "pi_low", "pi_high", "left_full", "right_full", "fisher_p",
-           "left_ert", "right_ert", "p_logrank", "p_logrank_holm", "verdict"]
+           "left_ert", "right_ert", "p_logrank", "logrank_excess", "p_logrank_holm", "verdict"]
 FORMATS = {k: ".4g" for k in ("p_rank", "p_holm", "fisher_p", "p_logrank", "p_logrank_holm")}
-FORMATS |= {"left_ert": ".1f", "right_ert": ".1f"}
+FORMATS |= {"left_ert": ".1f", "right_ert": ".1f", "logrank_excess": ".2f"}
 ALPHA = 0.05
 REDUCTIONS = ("isomap", "kpca")
 
@@ -164,9 +169,7 @@ def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None) -> l
         if right is not None:
             row.update(_compare(left, right), expect=c.expect)
         rows.append(row)
-    for key, adjusted in (("p_rank", "p_holm"), ("p_logrank", "p_logrank_holm")):
-        for row, p in zip(rows, stats.holm([r[key] for r in rows]), strict=True):
-            row[adjusted] = p
+    adjust_together(rows, {"p_rank": "p_holm", "p_logrank": "p_logrank_holm"})
     for row in rows:
         row["verdict"] = verdict(row)
     return rows
@@ -181,7 +184,17 @@ def _compare(left: Pool, right: Pool) -> dict:
             "right_full": int(right.reached.sum()),
             "fisher_p": float(scipy_stats.fisher_exact(table).pvalue),
             "right_ert": stats.ert(right.spent, right.reached),
-            "p_logrank": stats.logrank(left.spent, left.reached, right.spent, right.reached)}
+            "p_logrank": stats.logrank(left.spent, left.reached, right.spent, right.reached),
+            "logrank_excess": stats.logrank_excess(left.spent, left.reached, right.spent,
+                                                   right.reached)}
+
+
+def adjust_together(rows: list[dict], columns: dict[str, str]) -> None:
+    """Holm's adjustment of every p-value in ``columns`` (raw -> adjusted) of every row, as
+    one family, written into the adjusted columns (a missing p-value stays out)."""
+    keys = [(row, raw) for raw in columns for row in rows]
+    for (row, raw), p in zip(keys, stats.holm([row[raw] for row, raw in keys]), strict=True):
+        row[columns[raw]] = p
 
 
 def verdict(row: dict) -> str:
@@ -191,9 +204,9 @@ def verdict(row: dict) -> str:
     want = -1 if row["expect"] == "below" else 1
     if row["p_holm"] is not None and row["p_holm"] < ALPHA and row["prob_improvement"] != 0.5:
         return "holds" if np.sign(row["prob_improvement"] - 0.5) == want else "reversed"
-    p = row["p_logrank_holm"]
-    if p is not None and p < ALPHA and row["left_ert"] != row["right_ert"]:
-        faster = 1 if row["left_ert"] < row["right_ert"] else -1    # left learns faster
+    p, excess = row["p_logrank_holm"], row["logrank_excess"]
+    if p is not None and p < ALPHA and excess:
+        faster = 1 if excess > 0 else -1              # left reaches 5 of 5 sooner
         return "holds in speed only" if faster == want else "reversed in speed"
     return "not shown"
 

@@ -204,6 +204,27 @@ def logrank(spent_a, success_a, spent_b, success_b) -> float:
     return None if math.isnan(p) else p
 
 
+def logrank_excess(spent_a, success_a, spent_b, success_b) -> float | None:
+    """Set a's observed minus expected successes under the log-rank test's null (both sets
+    reach 5 of 5 at the same rate): positive where a gets there sooner, the sign a speed
+    verdict reads.  None where neither set has a success.
+
+    Written here because lifelines' ``logrank_test`` returns only the chi-square and its
+    p-value, which carry no direction; at each time t with d successes, a expects
+    d * n_a(t) / n(t) of them, n the runs still at risk (those that spent at least t)."""
+    spent = np.concatenate([np.asarray(spent_a, float), np.asarray(spent_b, float)])
+    success = np.concatenate([np.asarray(success_a, bool), np.asarray(success_b, bool)])
+    in_a = np.arange(spent.size) < np.asarray(spent_a).size
+    if not success.any():
+        return None
+    expected = 0.0
+    for t in np.unique(spent[success]):
+        at_risk = spent >= t
+        events = success & (spent == t)
+        expected += events.sum() * (at_risk & in_a).sum() / at_risk.sum()
+    return float((success & in_a).sum() - expected)
+
+
 def holm(pvalues: list) -> list:
     """Holm's step-down adjustment (statsmodels) of the p-values that are there; a missing
     one (None) stays missing and does not count in the family."""

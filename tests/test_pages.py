@@ -1,0 +1,78 @@
+"""The docs pages as specs (report/pages/): each page's findings are rendered from its
+committed CSVs, so a stale page fails here, a changed CSV changes the page, and a findings
+sentence holds no number that its CSVs do not (config values aside)."""
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from embedrl.report.__main__ import main
+from embedrl.report.pages import PAGES, load
+from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
+
+# numbers a findings sentence may type: the grid's sensor counts, dims, runs, rounds and
+# the 5 of 5 goals, and so the method labels built of them (Isomap.72.10); SPEC's findings
+# are named 1 to 3
+CONFIG = {"1", "72", "24", "12", "6", "4", "3", "10", "5", "2", "20", "28", "100", "250", "500",
+          "1000"}
+
+
+def test_every_committed_page_is_what_its_csvs_render():
+    assert main(["--check"]) == 0
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
+    page = load(name)
+    for text in page.texts:
+        (tmp_path / text.target).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / text.target, tmp_path / text.target)
+    for csv_path in (ROOT / page.folder).rglob("*.csv"):
+        copy = tmp_path / csv_path.relative_to(ROOT)
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(csv_path, copy)
+    assert stale(page, tmp_path) == []
+    contrasts = tmp_path / page.folder / "contrasts.csv"
+    text = contrasts.read_text()
+    first = text.splitlines()[2].split(",")             # a contrast of two sets
+    changed = text.replace(",".join(first), ",".join(first[:-1] + ["reversed"]), 1)
+    assert changed != text
+    contrasts.write_text(changed)
+    assert stale(page, tmp_path), "a changed verdict left every text of the page as it was"
+
+
+def _literal_numbers(template: str) -> list[str]:
+    """The numbers typed in a template's findings: its text from the first "## Findings"
+    on, with every field, tag and comment taken out."""
+    text = template[template.index("## Findings"):] if "## Findings" in template else template
+    text = re.sub(r"\{\{.*?\}\}|\{%.*?%\}|\{#.*?#\}", " ", text, flags=re.S)
+    return re.findall(r"\d[\d,.]*\d|\d", text)
+
+
+@pytest.mark.parametrize("path", sorted(TEMPLATES.glob("*.j2")), ids=lambda p: p.name)
+def test_a_findings_sentence_types_no_number_but_config_values(path):
+    typed = [n for n in _literal_numbers(path.read_text())
+             if not all(part.replace(",", "") in CONFIG for part in n.split("."))]
+    assert typed == [], f"{path.name} types {typed}: make them fields of the page's CSVs"
+
+
+def test_the_check_of_numbers_can_fail():
+    assert _literal_numbers("## Findings\nIBP.72 holds: {{ x | p }}, 0.4984 of 12") == \
+        ["72", "0.4984", "12"]
+
+
+def test_the_readme_holds_the_rendered_paragraph():
+    rendered = render(load("paper"))
+    readme = rendered[ROOT / "README.md"]
+    assert readme == (ROOT / "README.md").read_text()
+    block = readme.split("<!-- the paper's findings")[1].split("<!-- end of")[0]
+    assert "tests of a round one Holm family" in block
+
+
+def test_a_page_that_is_not_there_is_one_line(capsys):
+    from embedrl.config import UserError
+    with pytest.raises(UserError, match="no page 'nope'"):
+        load("nope")
+    assert Path(ROOT / "docs" / "paper" / "findings.md").is_file()
