@@ -14,9 +14,9 @@ from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
 
 # numbers a findings sentence may type: the grid's sensor counts, dims, runs, rounds and
 # the 5 of 5 goals, and so the method labels built of them (Isomap.72.10); SPEC's findings
-# are named 1 to 3
-CONFIG = {"1", "72", "24", "12", "6", "4", "3", "10", "5", "2", "20", "28", "100", "250", "500",
-          "1000"}
+# are named 1 to 3; the intervals are 95 %
+CONFIG = {"1", "95", "72", "24", "12", "6", "4", "3", "10", "5", "2", "20", "28", "100", "250",
+          "500", "1000"}
 
 
 def test_every_committed_page_is_what_its_csvs_render():
@@ -34,7 +34,9 @@ def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
         copy.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(csv_path, copy)
     assert stale(page, tmp_path) == []
-    contrasts = tmp_path / page.folder / "contrasts.csv"
+    tested = [*(tmp_path / page.folder).rglob("contrasts.csv"),
+              *(tmp_path / page.folder).rglob("against.csv")]
+    contrasts = min(tested, key=lambda path: (len(path.parts), path))
     text = contrasts.read_text()
     first = text.splitlines()[2].split(",")             # a contrast of two sets
     changed = text.replace(",".join(first), ",".join(first[:-1] + ["reversed"]), 1)
@@ -44,23 +46,25 @@ def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
 
 
 def _literal_numbers(template: str) -> list[str]:
-    """The numbers typed in a template's findings: its text from the first "## Findings"
-    on, with every field, tag and comment taken out."""
-    text = template[template.index("## Findings"):] if "## Findings" in template else template
-    text = re.sub(r"\{\{.*?\}\}|\{%.*?%\}|\{#.*?#\}", " ", text, flags=re.S)
+    """The numbers typed in a template's findings (between ``{# findings #}`` and
+    ``{# end of the findings #}``), every field, tag and comment taken out."""
+    regions = re.findall(r"\{# findings #\}(.*?)\{# end of the findings #\}", template, re.S)
+    text = re.sub(r"\{\{.*?\}\}|\{%.*?%\}|\{#.*?#\}", " ", " ".join(regions), flags=re.S)
     return re.findall(r"\d[\d,.]*\d|\d", text)
 
 
 @pytest.mark.parametrize("path", sorted(TEMPLATES.glob("*.j2")), ids=lambda p: p.name)
 def test_a_findings_sentence_types_no_number_but_config_values(path):
+    assert "{# findings #}" in path.read_text(), f"{path.name} marks no findings"
     typed = [n for n in _literal_numbers(path.read_text())
              if not all(part.replace(",", "") in CONFIG for part in n.split("."))]
     assert typed == [], f"{path.name} types {typed}: make them fields of the page's CSVs"
 
 
 def test_the_check_of_numbers_can_fail():
-    assert _literal_numbers("## Findings\nIBP.72 holds: {{ x | p }}, 0.4984 of 12") == \
-        ["72", "0.4984", "12"]
+    template = ("3 runs\n{# findings #}IBP.72 holds: {{ x | p }}, 0.4984 of 12"
+                "{# end of the findings #}")
+    assert _literal_numbers(template) == ["72", "0.4984", "12"]
 
 
 def test_the_readme_holds_the_rendered_paragraph():

@@ -17,6 +17,7 @@ import math
 import re
 import subprocess
 import sys
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,6 +81,77 @@ def read_rows(path: Path) -> list[dict]:
         return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
+@dataclass(frozen=True)
+class Tables:
+    """A report folder's contrasts (``contrasts.csv`` or ``against.csv``) and
+    ``summary.csv``, looked up as a page's text needs them."""
+    contrasts: tuple[dict, ...]
+    summary: tuple[dict, ...]
+
+    @classmethod
+    def read(cls, folder: Path, contrasts: str = "contrasts.csv") -> Tables:
+        return cls(tuple(read_rows(folder / contrasts)), tuple(read_rows(folder / "summary.csv")))
+
+    def c(self, arena: str, left: str) -> dict:
+        """The one contrast of ``left`` in ``arena``."""
+        rows = [r for r in self.contrasts if r["arena"] == arena and r["left"] == left]
+        if len(rows) != 1:
+            raise UserError(f"{len(rows)} contrasts of {left} in {arena}: expected one")
+        return rows[0]
+
+    def s(self, arena: str, method: str) -> dict:
+        """The one summary row of ``method`` in ``arena``."""
+        rows = [r for r in self.summary if r["arena"] == arena and r["method"] == method]
+        if len(rows) != 1:
+            raise UserError(f"{len(rows)} summary rows of {method} in {arena}: expected one")
+        return rows[0]
+
+    def in_arena(self, arena: str) -> list[dict]:
+        """The contrasts of ``arena``, in the file's order."""
+        return [r for r in self.contrasts if r["arena"] == arena]
+
+    def arena(self, arena: str) -> list[dict]:
+        """The summary rows of ``arena``."""
+        return [r for r in self.summary if r["arena"] == arena]
+
+    def arenas(self) -> list[str]:
+        return list(dict.fromkeys(r["arena"] for r in self.contrasts))
+
+    def tested(self) -> list[dict]:
+        """The contrasts of two sets: each carries two tests of the page's family."""
+        return [r for r in self.contrasts if r["right"] is not None]
+
+    @property
+    def tests(self) -> int:
+        """The size of the file's Holm family: its rank and log-rank tests."""
+        return sum((r["p_rank"] is not None) + (r["p_logrank"] is not None)
+                   for r in self.tested())
+
+    def evaluations(self) -> str:
+        """``1,001 to 1,008``: the evaluations a run, fewest to most."""
+        low, high = (f(r["evaluations"] for r in self.summary) for f in (min, max))
+        return f"{low:,}" if low == high else f"{low:,} to {high:,}"
+
+
+# a verdict as a tally counts it ("3 hold, 1 in speed only")
+TALLIED = {"holds": "hold", "holds in speed only": "in speed only", "not shown": "not shown",
+           "reversed": "reversed", "reversed in speed": "reversed in speed"}
+
+
+def tally(rows: list[dict]) -> str:
+    """``6 in speed only, 1 not shown, 1 reversed``, in the order of ``TALLIED``."""
+    counts = Counter(r["verdict"] for r in rows)
+    return ", ".join(f"{counts[v]} {TALLIED[v]}" for v in TALLIED if counts[v])
+
+
+def by_verdict(rows: list[dict]) -> dict[str, list[dict]]:
+    """The rows of each verdict, verdicts in the order they first come."""
+    out: dict[str, list[dict]] = {}
+    for r in rows:
+        out.setdefault(r["verdict"], []).append(r)
+    return out
+
+
 # --- the filters a template formats its fields with -----------------------------------
 
 def p(value) -> str:
@@ -107,6 +179,12 @@ def words(items, last: str = "and") -> str:
     return f"{', '.join(items[:-1])} {last} {items[-1]}"
 
 
+def span(pvalues) -> str:
+    """``0.0012 to 0.48`` of a list of p-values, or ``1 in every row`` where they agree."""
+    low, high = min(pvalues), max(pvalues)
+    return f"{p(low)} in every row" if p(low) == p(high) else f"{p(low)} to {p(high)}"
+
+
 # a verdict said of several conditions at once ("A and B hold")
 PLURAL = {"holds": "hold", "holds in speed only": "hold in speed only"}
 
@@ -119,6 +197,8 @@ ENVIRONMENT = jinja2.Environment(
     loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
     keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, autoescape=False)
 ENVIRONMENT.filters.update(p=p, fixed=fixed, thousands=thousands, words=words, plural=plural)
+ENVIRONMENT.globals.update(tally=tally, by_verdict=by_verdict, span=span)
+ENVIRONMENT.tests["startingwith"] = lambda value, prefix: str(value).startswith(prefix)
 
 
 # --- rendering, checking, building ---------------------------------------------------------
