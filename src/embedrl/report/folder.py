@@ -65,17 +65,20 @@ def write_report(args: argparse.Namespace) -> None:
         lines += _distribution_pictures(done, out)
 
     (out / "against.csv").unlink(missing_ok=True)
+    (out / "lead.csv").unlink(missing_ok=True)
     if against:
         against = findings.contrast_rows(done, against)
+        lead = lead_rows(done) if args.against == "raw" else []
+        if lead:     # one family a page: the lead's changes beside the contrasts' tests
+            findings.one_family(against, lead, {"p_change": "p_change_holm"})
         (out / "against.csv").write_text(findings.to_csv(against))
         lines += [f"## Every condition against {args.against}", "",
                   findings.to_markdown(against)]
-    (out / "lead.csv").unlink(missing_ok=True)
-    if args.against == "raw":
-        if lead := lead_rows(done):
+        if lead:
             (out / "lead.csv").write_text(lead_csv(lead))
             lines += ["The lead over the raw readings against the sonars: `lead.csv` "
-                      "(`report/lead.py`).", ""]
+                      "(`report/lead.py`), its changes' p-values adjusted by Holm with "
+                      "`against.csv`'s tests as one family.", ""]
 
     def wanted(arena: str, method: str) -> bool:     # the jobs --methods and --arenas keep
         return all(given is None or value in given.split(",")

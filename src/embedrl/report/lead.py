@@ -10,7 +10,8 @@ sonar count:
 - ``change``: the lead at S minus the lead at the fewest sonars (``change_from``), with its
   percentile bootstrap interval (the four conditions' runs resampled on their own) and a
   two-sided bootstrap p-value (``p_change``: twice the share of resampled changes on the
-  far side of 0), Holm's adjustment over the file's rows (``p_change_holm``).
+  far side of 0), Holm's adjustment over the file's rows (``p_change_holm``; ``python -m
+  embedrl.report`` adjusts them again with ``against.csv``'s tests, one family a page).
 
 The rank tests of each lead (Mann-Whitney, Holm) are ``against.csv``'s, of ``python -m
 embedrl.report FOLDER --against raw``, which writes this table as ``lead.csv``.

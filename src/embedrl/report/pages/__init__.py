@@ -12,6 +12,7 @@ from embedrl.config import UserError
 PAGES = {
     "future": "embedrl.report.pages.future",
     "paper": "embedrl.report.pages.paper",
+    "scale": "embedrl.report.pages.scale",
 }
 
 

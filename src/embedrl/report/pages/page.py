@@ -25,6 +25,7 @@ from pathlib import Path
 import jinja2
 
 from embedrl.config import UserError
+from embedrl.report.findings import ALPHA
 
 TEMPLATES = Path(__file__).parent / "templates"
 # the repository's root (src/embedrl/report/pages/..): pages are the repository's docs/,
@@ -197,7 +198,7 @@ ENVIRONMENT = jinja2.Environment(
     loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
     keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, autoescape=False)
 ENVIRONMENT.filters.update(p=p, fixed=fixed, thousands=thousands, words=words, plural=plural)
-ENVIRONMENT.globals.update(tally=tally, by_verdict=by_verdict, span=span)
+ENVIRONMENT.globals.update(tally=tally, by_verdict=by_verdict, span=span, alpha=ALPHA)
 ENVIRONMENT.tests["startingwith"] = lambda value, prefix: str(value).startswith(prefix)
 
 

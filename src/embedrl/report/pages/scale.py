@@ -1,0 +1,34 @@
+"""docs/scale, its thesis at more redundancy: each reduction against the IBP over the same
+sonars (``against.csv``) and the lead against the sonars (``lead.csv``), their tests one
+Holm family (``python -m embedrl.report --against raw`` writes both)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from embedrl.report.pages.page import Page, Tables, Text, read_rows
+
+
+def fields(folder: Path) -> dict:
+    tables = Tables.read(folder, "against.csv")
+    lead = read_rows(folder / "lead.csv")
+    raw = [tables.s("two_obstacles", m) for m in dict.fromkeys(r["right"] for r in lead)]
+    return {"tables": tables, "lead": lead,
+            # how many times sooner a reduction reaches 5 of 5 than the IBP beside it
+            "speedup": [r["right_ert"] / r["left_ert"] for r in tables.tested()],
+            "ibp_overlap": max(s["boot_low"] for s in raw) <= min(s["boot_high"] for s in raw)}
+
+
+PAGE = Page(
+    name="scale",
+    folder="docs/scale",
+    builds=(("-m", "embedrl.report", "results/redundancy", "--no-embeddings", "--against",
+             "raw", "--out", "docs/scale"),),
+    texts=(Text("scale_thesis.md.j2", "docs/scale/README.md",
+                begin="<!-- the thesis at more redundancy: rendered by python -m "
+                      "embedrl.report scale -->",
+                end="<!-- end of the thesis at more redundancy -->"),),
+    fields=fields,
+    family="against.csv's rank and log-rank tests and lead.csv's changes, Holm-adjusted "
+           "together",
+)
