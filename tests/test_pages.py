@@ -14,8 +14,8 @@ from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
 
 # numbers a findings sentence may type: the grid's sensor counts, dims, runs, rounds and
 # the 5 of 5 goals, and so the method labels built of them (Isomap.72.10); SPEC's findings
-# are named 1 to 3; the intervals are 95 %
-CONFIG = {"1", "95", "72", "24", "12", "6", "4", "3", "10", "5", "2", "20", "28", "100", "250",
+# are named 1 to 3; the intervals are 95 %; seeds 0 and 1
+CONFIG = {"0", "1", "95", "72", "24", "12", "6", "4", "3", "10", "5", "2", "20", "28", "100", "250",
           "500", "1000"}
 
 
@@ -26,19 +26,16 @@ def test_every_committed_page_is_what_its_csvs_render():
 @pytest.mark.parametrize("name", sorted(PAGES))
 def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
     page = load(name)
-    for text in page.texts:
-        (tmp_path / text.target).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(ROOT / text.target, tmp_path / text.target)
-    for csv_path in (ROOT / page.folder).rglob("*.csv"):
-        copy = tmp_path / csv_path.relative_to(ROOT)
-        copy.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(csv_path, copy)
+    # the docs' tables and texts (a page may read another's: tune reads the paper's round)
+    shutil.copytree(ROOT / "docs", tmp_path / "docs",
+                    ignore=shutil.ignore_patterns("*.png", "*.gif", "__pycache__"))
+    shutil.copy(ROOT / "README.md", tmp_path / "README.md")
     assert stale(page, tmp_path) == []
     tested = [*(tmp_path / page.folder).rglob("contrasts.csv"),
               *(tmp_path / page.folder).rglob("against.csv")]
     contrasts = min(tested, key=lambda path: (len(path.parts), path))
     text = contrasts.read_text()
-    first = text.splitlines()[2].split(",")             # a contrast of two sets
+    first = text.splitlines()[1].split(",")             # its first contrast
     changed = text.replace(",".join(first), ",".join(first[:-1] + ["reversed"]), 1)
     assert changed != text
     contrasts.write_text(changed)
@@ -56,8 +53,9 @@ def _literal_numbers(template: str) -> list[str]:
 @pytest.mark.parametrize("path", sorted(TEMPLATES.glob("*.j2")), ids=lambda p: p.name)
 def test_a_findings_sentence_types_no_number_but_config_values(path):
     assert "{# findings #}" in path.read_text(), f"{path.name} marks no findings"
-    typed = [n for n in _literal_numbers(path.read_text())
-             if not all(part.replace(",", "") in CONFIG for part in n.split("."))]
+    # a run of 7 or more digits is a commit (evolved by 3445063): a count has its commas
+    typed = [n for n in _literal_numbers(path.read_text()) if not re.fullmatch(r"\d{7,}", n)
+             and not all(part.replace(",", "") in CONFIG for part in n.split("."))]
     assert typed == [], f"{path.name} types {typed}: make them fields of the page's CSVs"
 
 

@@ -13,6 +13,7 @@ PAGES = {
     "future": "embedrl.report.pages.future",
     "paper": "embedrl.report.pages.paper",
     "scale": "embedrl.report.pages.scale",
+    "tune": "embedrl.report.pages.tune",
 }
 
 
