@@ -6,8 +6,10 @@ import re
 import shutil
 from pathlib import Path
 
+import jinja2
 import pytest
 
+from embedrl.config import UserError
 from embedrl.report.__main__ import main
 from embedrl.report.pages import PAGES, load
 from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
@@ -23,6 +25,16 @@ def test_every_committed_page_is_what_its_csvs_render():
     assert main(["--check"]) == 0
 
 
+def _shifted(text: str) -> str:
+    """A CSV with every number of its data rows moved by 1 (a p-value, a mean, a count)."""
+    lines = text.splitlines(keepends=True)
+    def shift(match):
+        number = match.group(0)
+        return str(int(number) + 1) if number.lstrip("-").isdigit() else f"{float(number) + 1:.4f}"
+    return lines[0] + "".join(re.sub(r"(?<![\w.])-?\d+(\.\d+)?(?![\w.])", shift, line)
+                              for line in lines[1:])
+
+
 @pytest.mark.parametrize("name", sorted(PAGES))
 def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
     page = load(name)
@@ -31,15 +43,22 @@ def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
                     ignore=shutil.ignore_patterns("*.png", "*.gif", "__pycache__"))
     shutil.copy(ROOT / "README.md", tmp_path / "README.md")
     assert stale(page, tmp_path) == []
-    tested = [*(tmp_path / page.folder).rglob("contrasts.csv"),
-              *(tmp_path / page.folder).rglob("against.csv")]
-    contrasts = min(tested, key=lambda path: (len(path.parts), path))
-    text = contrasts.read_text()
-    first = text.splitlines()[1].split(",")             # its first contrast
-    changed = text.replace(",".join(first), ",".join(first[:-1] + ["reversed"]), 1)
-    assert changed != text
-    contrasts.write_text(changed)
-    assert stale(page, tmp_path), "a changed verdict left every text of the page as it was"
+    noticed = {}
+    for path in sorted((tmp_path / page.folder).rglob("*.csv")):
+        text = path.read_text()
+        path.write_text(_shifted(text))
+        try:
+            noticed[path.name] = bool(stale(page, tmp_path))
+        except (KeyError, ValueError, TypeError, UserError, jinja2.TemplateError):  # broken
+            noticed[path.name] = True
+        path.write_text(text)
+    tested = {n for n in noticed if n in ("contrasts.csv", "against.csv", "holm.csv")}
+    assert tested and all(noticed[n] for n in tested), noticed
+    assert stale(page, tmp_path) == []
+
+
+def test_a_shifted_csv_moves_every_number_of_its_rows():
+    assert _shifted("a,b,c\nIBP.72,0.5,3\n") == "a,b,c\nIBP.72,1.5000,4\n"
 
 
 def _literal_numbers(template: str) -> list[str]:
@@ -73,8 +92,7 @@ def test_the_readme_holds_the_rendered_paragraph():
     assert "tests of a round one Holm family" in block
 
 
-def test_a_page_that_is_not_there_is_one_line(capsys):
-    from embedrl.config import UserError
+def test_a_page_that_is_not_there_is_one_line():
     with pytest.raises(UserError, match="no page 'nope'"):
         load("nope")
     assert Path(ROOT / "docs" / "paper" / "findings.md").is_file()

@@ -11,6 +11,7 @@ from embedrl.config import UserError
 # name -> the module whose PAGE it is (a plain registry: a new page is one line and a file)
 PAGES = {
     "future": "embedrl.report.pages.future",
+    "generalization": "embedrl.report.pages.generalization",
     "paper": "embedrl.report.pages.paper",
     "scale": "embedrl.report.pages.scale",
     "tune": "embedrl.report.pages.tune",

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+import shutil
 import subprocess
 import sys
 from collections import Counter
@@ -47,9 +48,10 @@ class Text:
 @dataclass(frozen=True)
 class Page:
     """``name`` (``python -m embedrl.report NAME``); ``folder`` (from the repository's
-    root) that its ``builds`` (argument lists of ``python -m ...``) write from
-    ``results/``; ``texts`` rendered with the fields ``fields(folder)`` computes from the
-    folder's CSVs; ``family``: the tests that share the page's one error rate."""
+    root) that its ``builds`` write from ``results/`` (each the arguments of ``python -m
+    ...``, or ``("copy", FROM, TO)`` for a report written beside its runs); ``texts``
+    rendered with the fields that ``fields(folder)`` computes from the folder's CSVs;
+    ``family``: the tests that share the page's one error rate."""
     name: str
     folder: str
     builds: tuple[tuple[str, ...], ...]
@@ -242,6 +244,10 @@ def build(page: Page, root: Path = ROOT) -> None:
     """Run the page's report commands (each from ``root``, as the page's README states
     them), then render its texts."""
     for argv in page.builds:
+        if argv[0] == "copy":        # a report written beside its runs, kept on the page
+            print("$ cp", *argv[1:], flush=True)
+            shutil.copyfile(root / argv[1], root / argv[2])
+            continue
         print("$ python", " ".join(argv), flush=True)
         done = subprocess.run([sys.executable, *argv], cwd=root)
         if done.returncode:

@@ -1,0 +1,118 @@
+"""docs/generalization: the paper's grid and the generalization experiment in held-out
+generated worlds, and the collection as a factor; every test of the page in one Holm
+family (``holm.csv``, ``python -m embedrl.report.holm``), which its verdicts read."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from embedrl.report.findings import ALPHA
+from embedrl.report.pages.page import Page, Text, read_rows
+
+FOLDER = "docs/generalization"
+# the page's family: each file's raw p-values (FILE:COLUMN:KEYS, as report/holm.py reads)
+FAMILY = (f"{FOLDER}/transfer_contrasts.csv", f"{FOLDER}/experiment_contrasts.csv",
+          f"{FOLDER}/collections_means.csv:p_kruskal:arena,collection",
+          f"{FOLDER}/collections_ranking.csv:p_friedman")
+
+
+@dataclass(frozen=True)
+class Held:
+    """The page's tables, each row of a tested file with ``p_page``: its p-value after
+    Holm over the page's family (holm.csv)."""
+    transfer: list[dict]
+    contrasts: list[dict]
+    experiment: list[dict]
+    experiment_contrasts: list[dict]
+
+    def t(self, arena: str, method: str, rows: str = "transfer") -> dict:
+        (row,) = [r for r in getattr(self, rows) if r["arena"] == arena and r["method"] == method]
+        return row
+
+    def top(self, arena: str, count: int) -> list[dict]:
+        """The ``count`` conditions of ``arena`` with the highest held-out means."""
+        return sorted((r for r in self.transfer if r["arena"] == arena),
+                      key=lambda r: -r["mean"])[:count]
+
+    def best_raw(self, arena: str) -> dict:
+        return max((r for r in self.transfer if r["arena"] == arena
+                    and r["method"].startswith("IBP.")), key=lambda r: r["mean"])
+
+
+def _with_page_p(folder: Path, name: str, holm: list[dict]) -> list[dict]:
+    rows = read_rows(folder / name)
+    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
+    for i, row in enumerate(rows, start=1):
+        row["p_page"] = page.get(i)
+    return rows
+
+
+def _named(test: dict) -> str:
+    """A test of holm.csv as the page names it (from its label's cells)."""
+    cells = [c.strip() for c in test["label"].split("|")]
+    if test["column"] == "p_kruskal":
+        return f"{cells[1]}'s four reductions told apart"
+    if test["column"] == "p_friedman":
+        return "the collections' agreement on an order"
+    arena, method, against = cells[:3]
+    where = "on the worlds" if arena.startswith("generated") else f"in `{arena}`"
+    source = "the grid" if test["file"].endswith("/transfer_contrasts.csv") else "the experiment"
+    return f"{method} against {against} trained {where} ({source})"
+
+
+def fields(folder: Path) -> dict:
+    holm = read_rows(folder / "holm.csv")
+    held = Held(_with_page_p(folder, "transfer_contrasts.csv", holm),
+                _with_page_p(folder, "experiment_contrasts.csv", holm), [], [])
+    held = Held(read_rows(folder / "transfer.csv"), held.transfer,
+                read_rows(folder / "experiment_transfer.csv"), held.contrasts)
+    means = read_rows(folder / "collections_means.csv")
+    kruskal = {r["label"]: r["p_holm_page"] for r in holm if r["column"] == "p_kruskal"}
+    collections = sorted({r["collection"] for r in means})
+    by_collection = []
+    for c in collections:
+        these = sorted((r for r in means if r["collection"] == c), key=lambda r: -r["mean"])
+        by_collection.append({"collection": c, "rows": these, "first": these[0]["method"],
+                              "last": these[-1]["method"],
+                              "order": [r["method"] for r in these],
+                              "p_page": kruskal[f"arena {these[0]['arena']} | collection {c}"]})
+    (ranking,) = read_rows(folder / "collections_ranking.csv")
+    ranking["p_page"] = next(r["p_holm_page"] for r in holm if r["column"] == "p_friedman")
+    kept = [r for r in held.transfer if r["mean"] > 0.5 * r["trained_mean"]]
+    survive = [{**r, "text": _named(r)} for r in holm if r["p_holm_page"] < ALPHA]
+    return {"held": held, "holm": holm, "kept_half": kept,
+            "best_kept": max(held.transfer, key=lambda r: r["mean"] / r["trained_mean"]),
+            "collections": read_rows(folder / "collections.csv"),
+            "by_collection": by_collection, "ranking": ranking,
+            "summary": read_rows(folder / "summary.csv"),
+            "redraws": read_rows(folder / "redraws.csv"),
+            "cost": read_rows(folder / "worlds_cost.csv"),
+            "survive": survive}
+
+
+PAGE = Page(
+    name="generalization",
+    folder=FOLDER,
+    builds=(("-m", "embedrl.evaluate", "results/paper", "worlds=generated", "worlds.count=100",
+             "arenas=one_obstacle,two_obstacles"),
+            ("-m", "embedrl.evaluate", "results/generalization", "worlds=generated",
+             "worlds.count=100", "against=two_obstacles"),
+            *(("copy", f"results/paper/{name}", f"{FOLDER}/{name}")
+              for name in ("transfer.csv", "transfer_contrasts.csv", "transfer.md",
+                           "transfer.png")),
+            *(("copy", f"results/generalization/{name}", f"{FOLDER}/experiment_{new}")
+              for name, new in (("transfer.csv", "transfer.csv"),
+                                ("transfer_contrasts.csv", "contrasts.csv"),
+                                ("transfer.md", "transfer.md"),
+                                ("transfer.png", "transfer.png"))),
+            ("-m", "embedrl.report", "results/generalization", "--no-embeddings", "--out",
+             FOLDER),
+            ("-m", "embedrl.report.collections", "results/collections", "results/paper",
+             "--evals", "250"),
+            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+    texts=(Text("generalization_readme.md.j2", f"{FOLDER}/README.md"),),
+    fields=fields,
+    family="holm.csv: the grid's 44 transfer contrasts, the experiment's 13, the five "
+           "collections' Kruskal-Wallis tests and the Friedman test, Holm-adjusted together",
+)
