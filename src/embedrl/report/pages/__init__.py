@@ -10,6 +10,7 @@ from embedrl.config import UserError
 
 # name -> the module whose PAGE it is (a plain registry: a new page is one line and a file)
 PAGES = {
+    "embeddings": "embedrl.report.pages.embeddings",
     "future": "embedrl.report.pages.future",
     "generalization": "embedrl.report.pages.generalization",
     "paper": "embedrl.report.pages.paper",

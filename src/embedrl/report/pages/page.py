@@ -188,6 +188,17 @@ def span(pvalues) -> str:
     return f"{p(low)} in every row" if p(low) == p(high) else f"{p(low)} to {p(high)}"
 
 
+def count_of(cell: str) -> int:
+    """``19`` of a ``19/80`` cell."""
+    return int(str(cell).split("/")[0])
+
+
+def sentence(text) -> str:
+    """``text`` with its first letter a capital (``the autoencoder`` opening a sentence)."""
+    text = str(text)
+    return text[:1].upper() + text[1:]
+
+
 # a verdict said of several conditions at once ("A and B hold")
 PLURAL = {"holds": "hold", "holds in speed only": "hold in speed only"}
 
@@ -199,7 +210,8 @@ def plural(verdict: str, count: int) -> str:
 ENVIRONMENT = jinja2.Environment(
     loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
     keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, autoescape=False)
-ENVIRONMENT.filters.update(p=p, fixed=fixed, thousands=thousands, words=words, plural=plural)
+ENVIRONMENT.filters.update(p=p, fixed=fixed, thousands=thousands, words=words, plural=plural,
+                           sentence=sentence, count_of=count_of)
 ENVIRONMENT.globals.update(tally=tally, by_verdict=by_verdict, span=span, alpha=ALPHA)
 ENVIRONMENT.tests["startingwith"] = lambda value, prefix: str(value).startswith(prefix)
 

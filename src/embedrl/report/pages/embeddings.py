@@ -1,0 +1,63 @@
+"""docs/embeddings: every embedding on the paper's task, pooled by family against Isomap
+(``families.csv``), the measures of each fit against its final fitness
+(``correlation.csv``) and the autoencoder's own map against the translation
+(``native.csv``); the page's tests one Holm family (``holm.csv``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from embedrl.report.findings import ALPHA
+from embedrl.report.pages.page import Page, Text, read_rows
+
+FOLDER = "docs/embeddings"
+FAMILY = (f"{FOLDER}/families.csv", f"{FOLDER}/native.csv", f"{FOLDER}/correlation.csv:p")
+# a family's name in a sentence
+NAMES = {"Autoencoder": "the autoencoder", "Isomap": "Isomap", "KernelPCA": "Kernel PCA",
+         "UMAP": "UMAP", "laplacian": "Laplacian Eigenmaps", "lle": "LLE", "pca": "PCA"}
+
+
+def _page_p(rows: list[dict], holm: list[dict], name: str) -> list[dict]:
+    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
+    return [{**row, "p_page": page.get(i)} for i, row in enumerate(rows, start=1)]
+
+
+def _seconds(times: list[float]) -> str:
+    """``0.21 to 0.39 s``, two significant digits (one value where both round alike)."""
+    low, high = f"{min(times):.2g}", f"{max(times):.2g}"
+    return f"{low} s" if low == high else f"{low} to {high} s"
+
+
+def fields(folder: Path) -> dict:
+    holm = read_rows(folder / "holm.csv")
+    families = _page_p(read_rows(folder / "families.csv"), holm, "families.csv")
+    summary = [r for r in read_rows(folder / "summary.csv") if r["projection"] == "line"]
+    fits: dict[str, list[dict]] = {}
+    for row in summary:
+        fits.setdefault(row["family"], []).append(row)
+    return {"families": families, "base": next(r for r in families if r["against"] is None),
+            "against": [r for r in families if r["against"] is not None],
+            "correlation": _page_p(read_rows(folder / "correlation.csv"), holm,
+                                   "correlation.csv"),
+            "native": _page_p(read_rows(folder / "native.csv"), holm, "native.csv"),
+            "fits": fits, "holm": holm, "names": NAMES,
+            "fit_time": {family: _seconds([r["fit_seconds"] for r in rows])
+                         for family, rows in fits.items()},
+            "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
+            "evaluations": sorted({r["evaluations"] for r in summary})}
+
+
+PAGE = Page(
+    name="embeddings",
+    folder=FOLDER,
+    builds=(("-m", "embedrl.report.embeddings", "results/embeddings", "results/paper",
+             "--out", FOLDER),
+            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+    texts=(Text("embeddings_readme.md.j2", f"{FOLDER}/README.md"),
+           Text("embeddings_short.md.j2", "README.md",
+                begin="<!-- which embedding: rendered by python -m embedrl.report embeddings -->",
+                end="<!-- end of which embedding -->")),
+    fields=fields,
+    family="families.csv's rank tests, native.csv's and correlation.csv's, Holm-adjusted "
+           "together (holm.csv)",
+)
