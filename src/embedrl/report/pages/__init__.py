@@ -13,6 +13,7 @@ PAGES = {
     "embeddings": "embedrl.report.pages.embeddings",
     "future": "embedrl.report.pages.future",
     "generalization": "embedrl.report.pages.generalization",
+    "optimizers": "embedrl.report.pages.optimizers",
     "paper": "embedrl.report.pages.paper",
     "scale": "embedrl.report.pages.scale",
     "tune": "embedrl.report.pages.tune",
