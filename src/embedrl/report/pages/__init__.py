@@ -15,6 +15,7 @@ PAGES = {
     "generalization": "embedrl.report.pages.generalization",
     "optimizers": "embedrl.report.pages.optimizers",
     "paper": "embedrl.report.pages.paper",
+    "rl": "embedrl.report.pages.rl",
     "scale": "embedrl.report.pages.scale",
     "tune": "embedrl.report.pages.tune",
 }

@@ -1,0 +1,60 @@
+"""docs/rl: PPO (torchrl's and SB3's) beside CMA-ES; PPO with each input against PPO over
+the raw sonars (``reductions.csv``) and the libraries and learners against each other
+(``libraries_contrasts.csv``), the page's tests one Holm family (``holm.csv``)."""
+
+from __future__ import annotations
+
+from math import comb
+from pathlib import Path
+
+from embedrl.report.findings import ALPHA
+from embedrl.report.pages.page import Page, Text, read_rows
+
+FOLDER = "docs/rl"
+FAMILY = (f"{FOLDER}/reductions.csv", f"{FOLDER}/libraries_contrasts.csv")
+
+
+def _page_p(rows: list[dict], holm: list[dict], name: str) -> list[dict]:
+    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
+    return [{**row, "p_page": page.get(i)} for i, row in enumerate(rows, start=1)]
+
+
+def _one(rows: list[dict], **keys) -> dict:
+    found = [r for r in rows if all(r[k] == v for k, v in keys.items())]
+    if len(found) != 1:
+        raise KeyError(f"{len(found)} rows with {keys}: expected one")
+    return found[0]
+
+
+def fields(folder: Path) -> dict:
+    holm = read_rows(folder / "holm.csv")
+    compare = read_rows(folder / "compare.csv")
+    libraries = read_rows(folder / "libraries.csv")
+    contrasts = _page_p(read_rows(folder / "libraries_contrasts.csv"), holm,
+                        "libraries_contrasts.csv")
+    ppo_runs = int(str(compare[0]["ppo_runs"]).split("/")[1])
+    return {"reductions": _page_p(read_rows(folder / "reductions.csv"), holm, "reductions.csv"),
+            "contrasts": contrasts, "holm": holm, "ppo_runs": ppo_runs,
+            # the smallest two-sided p of a rank test of n runs against n, no ties: 2 / C(2n, n)
+            "least_p": 2 / comb(2 * ppo_runs, ppo_runs),
+            "cmp": lambda arena, method, axis: _one(compare, arena=arena, method=method,
+                                                     axis=axis),
+            "lib": lambda arena, method, learner, axis: _one(
+                libraries, arena=arena, method=method, learner=learner, axis=axis),
+            "versus": lambda learner, against: [r for r in contrasts if r["learner"] == learner
+                                                and r["against"] == against],
+            "episodes": [r["budget"] for r in compare if r["axis"] == "episodes"],
+            "shown": [r for r in holm if r["p_holm_page"] < ALPHA]}
+
+
+PAGE = Page(
+    name="rl",
+    folder=FOLDER,
+    builds=(("-m", "embedrl.report.compare", "results/rl", "results/paper", "--out", FOLDER),
+            ("-m", "embedrl.report.libraries", "results/rl", "results/paper", "--out", FOLDER),
+            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+    texts=(Text("rl_readme.md.j2", f"{FOLDER}/README.md"),),
+    fields=fields,
+    family="reductions.csv's and libraries_contrasts.csv's rank tests, Holm-adjusted "
+           "together (holm.csv)",
+)
