@@ -52,7 +52,9 @@ def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
         except (KeyError, ValueError, TypeError, UserError, jinja2.TemplateError):  # broken
             noticed[path.name] = True
         path.write_text(text)
-    tested = {n for n in noticed if n in ("contrasts.csv", "against.csv", "holm.csv")}
+    # the files of a page's tests: each must reach its text
+    tested = {n for n in noticed if n.endswith("contrasts.csv") or n in ("against.csv",
+                                                                          "holm.csv")}
     assert tested and all(noticed[n] for n in tested), noticed
     assert stale(page, tmp_path) == []
 

@@ -16,6 +16,7 @@ PAGES = {
     "optimizers": "embedrl.report.pages.optimizers",
     "paper": "embedrl.report.pages.paper",
     "rl": "embedrl.report.pages.rl",
+    "robustness": "embedrl.report.pages.robustness",
     "scale": "embedrl.report.pages.scale",
     "tune": "embedrl.report.pages.tune",
 }
