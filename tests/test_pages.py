@@ -48,13 +48,13 @@ def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
         text = path.read_text()
         path.write_text(_shifted(text))
         try:
-            noticed[path.name] = bool(stale(page, tmp_path))
+            noticed[path.relative_to(tmp_path).as_posix()] = bool(stale(page, tmp_path))
         except (KeyError, ValueError, TypeError, UserError, jinja2.TemplateError):  # broken
-            noticed[path.name] = True
+            noticed[path.relative_to(tmp_path).as_posix()] = True
         path.write_text(text)
     # the files of a page's tests: each must reach its text
-    tested = {n for n in noticed if n.endswith("contrasts.csv") or n in ("against.csv",
-                                                                          "holm.csv")}
+    tested = {n for n in noticed if n.endswith("contrasts.csv")
+              or n.rsplit("/", 1)[-1] in ("against.csv", "holm.csv")}
     assert tested and all(noticed[n] for n in tested), noticed
     assert stale(page, tmp_path) == []
 
