@@ -133,13 +133,20 @@ def test_bad_rl_values_are_refused(override, message):
     import re
 
     from hydra import compose, initialize_config_dir
+    from hydra.core.hydra_config import HydraConfig
+    from omegaconf import open_dict
 
     from embedrl.config import UserError, embedding_name
     from embedrl.evolution.validate import validate
     from embedrl.paths import conf_dir
     from embedrl.rl.validate import validate_rl
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-        cfg = compose(config_name="ppo", overrides=[*QUICK, *override.split()])
+        cfg = compose(config_name="ppo", overrides=[*QUICK, *override.split()],
+                      return_hydra_config=True)
+    # as the app sees it (the method's name reads hydra's choices), whichever test ran first
+    HydraConfig.instance().set_config(cfg)
+    with open_dict(cfg):
+        del cfg["hydra"]
     with pytest.raises(UserError, match=re.escape(message)):
         validate(cfg, embedding_name(cfg))
         validate_rl(cfg)

@@ -239,8 +239,7 @@ def contrast_rows(rows: list[dict], against: str | None = None) -> list[dict]:
                     "against_arena": ref_arena, "comparison": rule,
                     "runs": len(mine), "against_runs": len(ref), "boot_low": low,
                     "boot_high": high, **stats.two_sets(mine, ref)})
-    for row, p in zip(out, stats.holm([r["p_rank"] for r in out]), strict=True):
-        row["p_holm"] = p
+    stats.holm_columns(out, {"p_rank": "p_holm"})
     return out
 
 

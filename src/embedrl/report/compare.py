@@ -176,8 +176,7 @@ def reduction_rows(pairs: list[tuple[Runs, Runs]]) -> list[dict]:
             finals = np.array([y[-1] for y in runs.best["episodes"]])
             out.append({"arena": arena, "method": f"PPO.{m}", "minus": f"PPO.{ref}",
                         **stats.two_sets(finals, base)})
-    for row, p in zip(out, stats.holm([r["p_rank"] for r in out]), strict=True):
-        row["p_holm"] = p
+    stats.holm_columns(out, {"p_rank": "p_holm"})
     return out
 
 

@@ -119,8 +119,7 @@ def native_rows(pairs: list[tuple[Job, Job]]) -> list[dict]:
                         f"{side}_boot_low": r["boot_low"], f"{side}_boot_high": r["boot_high"],
                         f"{side}_runs_full_success": r["runs_full_success"]})
         rows.append(row)
-    for row, p in zip(rows, stats.holm([r["p_rank"] for r in rows]), strict=True):
-        row["p_holm"] = p
+    stats.holm_columns(rows, {"p_rank": "p_holm"})
     return rows
 
 
@@ -148,8 +147,7 @@ def family_rows(jobs: list[Job]) -> list[dict]:
         if family != REFERENCE and REFERENCE in pooled:
             row.update(against=REFERENCE, **stats.two_sets(finals, pooled[REFERENCE][1]))
         rows.append(row)
-    for row, p in zip(rows, stats.holm([r.get("p_rank") for r in rows]), strict=True):
-        row["p_holm"] = p
+    stats.holm_columns(rows, {"p_rank": "p_holm"})
     return rows
 
 

@@ -169,7 +169,7 @@ def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None) -> l
         if right is not None:
             row.update(_compare(left, right), expect=c.expect)
         rows.append(row)
-    adjust_together(rows, TESTS)
+    stats.holm_columns(rows, TESTS)
     for row in rows:
         row["verdict"] = verdict(row)
     return rows
@@ -192,23 +192,10 @@ def _compare(left: Pool, right: Pool) -> dict:
 TESTS = {"p_rank": "p_holm", "p_logrank": "p_logrank_holm"}     # a contrast's two tests
 
 
-def adjust_together(rows: list[dict], columns: dict[str, str]) -> None:
-    """Holm's adjustment of every p-value in ``columns`` (raw -> adjusted) of every row, as
-    one family, written into the adjusted columns (a missing p-value stays out)."""
-    keys = [(row, raw) for raw in columns for row in rows]
-    for (row, raw), p in zip(keys, stats.holm([row.get(raw) for row, raw in keys]),
-                             strict=True):
-        row[columns[raw]] = p
-
-
 def one_family(contrasts: list[dict], others: list[dict], columns: dict[str, str]) -> None:
     """Holm over a page's contrasts' tests and ``others``' (another table of the same page,
     its ``columns`` raw -> adjusted) as one family; the contrasts' verdicts read again."""
-    everything = [(row, TESTS) for row in contrasts] + [(row, columns) for row in others]
-    keys = [(row, raw, adjusted) for row, cols in everything for raw, adjusted in cols.items()]
-    for (row, _, adjusted), p in zip(keys, stats.holm([row.get(raw) for row, raw, _ in keys]),
-                                     strict=True):
-        row[adjusted] = p
+    stats.holm_family([(contrasts, TESTS), (others, columns)])
     for row in contrasts:
         row["verdict"] = verdict(row)
 

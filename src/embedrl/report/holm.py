@@ -72,8 +72,7 @@ def page_rows(arguments: list[str]) -> list[dict]:
         rows += tests_of(Path(name), column or "p_rank", keys.split(",") if keys else None)
     if not rows:
         raise UserError("no p-value in " + ", ".join(arguments))
-    for row, p in zip(rows, stats.holm([r["p"] for r in rows]), strict=True):
-        row["p_holm_page"] = p
+    stats.holm_columns(rows, {"p": "p_holm_page"})
     return rows
 
 

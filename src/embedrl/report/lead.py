@@ -87,8 +87,7 @@ def lead_rows(jobs: list[Job], seed: int = 0) -> list[dict]:
                 row.update(change_from=base[0], change=float(_change(*samples)),
                            change_low=low, change_high=high, p_change=float(p))
             rows.append(row)
-    for row, p in zip(rows, stats.holm([r.get("p_change") for r in rows]), strict=True):
-        row["p_change_holm"] = p
+    stats.holm_columns(rows, {"p_change": "p_change_holm"})
     return rows
 
 

@@ -117,8 +117,7 @@ def tables_of(found) -> tuple[list[dict], list[dict]]:
             for r in ppos:
                 contrasts.append(contrast(r, es, "episodes", episodes, values[r.learner],
                                           values["CMA-ES"]))
-    for row, p in zip(contrasts, stats.holm([c["p_rank"] for c in contrasts]), strict=True):
-        row["p_holm"] = p
+    stats.holm_columns(contrasts, {"p_rank": "p_holm"})
     return rows, contrasts
 
 

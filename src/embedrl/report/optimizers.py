@@ -85,9 +85,8 @@ def rows_of(picked, roots: list[Path]) -> list[dict]:
             result["gap_to"] = result.pop("gap", None)
             for c in COMPARED:
                 r[f"{c}_{against}"] = result.get(c)
-    for against in AGAINST:
-        for r, p in zip(rows, stats.holm([r[f"p_rank_{against}"] for r in rows]), strict=True):
-            r[f"p_holm_{against}"] = p
+    for against in AGAINST:      # a family each; the page's one is holm.csv (pages/)
+        stats.holm_columns(rows, {f"p_rank_{against}": f"p_holm_{against}"})
     order = {k: i for i, k in enumerate(KINDS)}
     return sorted(rows, key=lambda r: (r["arena"], INPUTS.index(r["input"]), order[r["es"]]))
 

@@ -107,8 +107,7 @@ def contrast_rows(rows: list[dict], kind: str) -> list[dict]:
         out.append({"arena": arena, "method": method, "against": base, "kind": kind,
                     "level": level, "runs": t["runs"], "against_runs": ref["runs"],
                     **stats.two_sets(t["fitness"], ref["fitness"])})
-    for row, p in zip(out, stats.holm([r["p_rank"] for r in out]), strict=True):
-        row["p_holm"] = p
+    stats.holm_columns(out, {"p_rank": "p_holm"})
     return out
 
 

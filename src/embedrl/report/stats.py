@@ -239,6 +239,22 @@ def holm(pvalues: list) -> list:
     return out
 
 
+def holm_family(tables: list[tuple[list[dict], dict[str, str]]]) -> None:
+    """Holm's adjustment over every p-value of ``tables`` as one family: each is (rows,
+    {raw column: adjusted column}); the adjusted p-values are written into the rows (a
+    missing raw p-value stays out of the family and its adjusted one stays missing)."""
+    keys = [(row, raw, adjusted) for rows, columns in tables for raw, adjusted in columns.items()
+            for row in rows]
+    for (row, _, adjusted), p in zip(keys, holm([row.get(raw) for row, raw, _ in keys]),
+                                     strict=True):
+        row[adjusted] = p
+
+
+def holm_columns(rows: list[dict], columns: dict[str, str]) -> None:
+    """``holm_family`` of one table: ``rows``' p-values in ``columns`` as one family."""
+    holm_family([(rows, columns)])
+
+
 def two_sets(a, b) -> dict:
     """``a`` against ``b`` (each [runs] final fitness): the gap of the means with Welch's
     interval, the rank test's p-value and the probability of improvement with its
