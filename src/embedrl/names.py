@@ -8,6 +8,7 @@ and the app, the reports and the rebuild of a folder all read names from here.""
 from __future__ import annotations
 
 import hashlib
+from dataclasses import dataclass, replace
 
 from omegaconf import OmegaConf
 
@@ -25,6 +26,79 @@ PAPER_SENSORS_REDUCED = (72, 24, 12, 6)
 PAPER_DIMS = (10, 5, 2)
 
 
+LEARNER_PREFIXES = ("PPO.", "SB3PPO.")     # python -m embedrl.rl's methods (rl.name)
+# variants that say which readings a reduction was fitted to, not how it runs: a reduction
+# with only these reduces the raw readings of the same sonars
+DATA_VARIANTS = ("collect", "of")
+
+
+@dataclass(frozen=True)
+class MethodId:
+    """A condition's identity, as its folder and every report name it: ``family.count`` (an
+    IBP over ``count`` raw sonars, or ``Alloc.k``) or ``family.count.dim`` (a reduction),
+    then its ``variants`` in order (``+native``, ``+align``, ``+pgpe``, ``+collect3``,
+    ``+of360``, ``+noise0.05``), a learner's prefix (``PPO.``) and a label's tag
+    (``Isomap.12.2 [default]``: two jobs of one name told apart).  ``str`` gives the name
+    back; ``parse`` reads one; ``base`` is the condition it varies, ``raw`` the IBP over the
+    readings it reduces."""
+    family: str
+    count: int
+    dim: int | None = None
+    variants: tuple[str, ...] = ()
+    learner: str = ""
+    tag: str = ""
+
+    @classmethod
+    def parse(cls, text: str) -> MethodId:
+        """``Isomap.72.2+align`` -> MethodId("Isomap", 72, 2, ("align",)); a ValueError
+        where ``text`` is not a condition's name."""
+        name, _, tag = str(text).partition(" [")
+        learner = next((p for p in LEARNER_PREFIXES if name.startswith(p)), "")
+        head, *variants = name[len(learner):].split("+")
+        parts = head.split(".")
+        try:
+            if len(parts) == 2:
+                return cls(parts[0], int(parts[1]), None, tuple(variants), learner,
+                           tag.removesuffix("]"))
+            return cls(".".join(parts[:-2]), int(parts[-2]), int(parts[-1]), tuple(variants),
+                       learner, tag.removesuffix("]"))
+        except (ValueError, IndexError):
+            raise ValueError(f"{text!r} is not a condition's name (IBP.72, Isomap.24.2, "
+                             "Isomap.72.2+align)") from None
+
+    def __str__(self) -> str:
+        head = f"{self.family}.{self.count}" + ("" if self.dim is None else f".{self.dim}")
+        name = self.learner + "+".join((head, *self.variants))
+        return f"{name} [{self.tag}]" if self.tag else name
+
+    @property
+    def base(self) -> MethodId:
+        """The condition this one varies (``Isomap.72.2`` of ``Isomap.72.2+align``)."""
+        return replace(self, variants=(), tag="")
+
+    @property
+    def raw(self) -> MethodId | None:
+        """The IBP over the sonars this reduction reduces (``IBP.120`` of
+        ``Isomap.120.2+of360``); None for an IBP, an allocation or a learner's run."""
+        if self.dim is None or self.learner:
+            return None
+        return MethodId("IBP", self.count)
+
+    @property
+    def plain(self) -> bool:
+        """No variant but those of the readings it was fitted to (``+collect3``, ``+of360``)."""
+        return all(v.startswith(DATA_VARIANTS) for v in self.variants)
+
+    def at_dim(self, dim: int) -> MethodId:
+        """The same method and sonars reduced to ``dim`` dims (``Isomap.72.2`` of
+        ``Isomap.72.10``)."""
+        return replace(self, dim=dim)
+
+    def without(self, variant: str) -> MethodId:
+        """The same condition without ``variant`` (``Autoencoder.72.2`` of ``+native``)."""
+        return replace(self, variants=tuple(v for v in self.variants if v != variant))
+
+
 def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0,
                 online: str = "off", fault: str = "none", p=0.0, fault_k=None,
                 sigma=0.0, projection: str = "line", optimizer: str = "cma",
@@ -37,25 +111,34 @@ def method_name(embedding: str, sensors: int, dim: int, policy: str = "ibp", k=0
     ``collect.seed=3``; the raw readings' IBP and an allocation use no collection),
     ``Isomap.72.2+of360`` (fitted to every 5th sonar of a 360-sonar collection,
     ``collect.sensors=360``; ``Isomap.360.2`` needs no suffix); a plugin keeps its own name."""
-    if policy == "allocation":
-        name = f"Alloc.{k}"
-    elif embedding == "identity":
-        name = f"IBP.{sensors}"
-    else:
-        name = f"{LABELS.get(embedding, embedding)}.{sensors}.{dim}"
-    if projection == "native" and policy != "allocation" and embedding != "identity":
-        name = f"{name}+native"
+    reduces = policy != "allocation" and embedding != "identity"
+    variants = []
+    if projection == "native" and reduces:
+        variants.append("native")
     if off_as_string(online) != "off":
-        name = f"{name}+{online}"
+        variants.append(str(online))
     if optimizer != "cma":
-        name = f"{name}+{optimizer}"
-    if str(collection) not in ("0", "None") and policy != "allocation" \
-            and embedding != "identity":
-        name = f"{name}+collect{collection}"
-    if str(collection_sensors) not in ("72", "None", str(sensors)) \
-            and policy != "allocation" and embedding != "identity":
-        name = f"{name}+of{collection_sensors}"
-    return name + fault_legend(fault, p, fault_k, sigma)
+        variants.append(str(optimizer))
+    if str(collection) not in ("0", "None") and reduces:
+        variants.append(f"collect{collection}")
+    if str(collection_sensors) not in ("72", "None", str(sensors)) and reduces:
+        variants.append(f"of{collection_sensors}")
+    if legend := fault_legend(fault, p, fault_k, sigma):
+        variants.append(legend.removeprefix("+"))
+    if policy == "allocation":
+        return str(MethodId("Alloc", _count(k), None, tuple(variants)))
+    if embedding == "identity":
+        return str(MethodId("IBP", _count(sensors), None, tuple(variants)))
+    return str(MethodId(LABELS.get(embedding, embedding), _count(sensors), _count(dim),
+                        tuple(variants)))
+
+
+def _count(value):
+    # a bad sensors or dim is named by validate(), not here: the name keeps it as given
+    try:
+        return int(value)
+    except (TypeError, ValueError):
+        return value
 
 
 def fault_legend(kind: str, p, k, sigma) -> str:

@@ -39,6 +39,7 @@ from tqdm import tqdm
 from embedrl.cache import atomic_write_bytes
 from embedrl.config import UserError, integer_option
 from embedrl.evolution.rebuild import best_genomes, condition_of, run_embeddings
+from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.sim import Arena
 from embedrl.sim.generate import held_out_seeds
@@ -200,11 +201,10 @@ def summary_rows(rows: list[dict], trained_worlds: dict[str, int] | None = None)
 
 
 def ibp_of(method: str) -> str | None:
-    """The raw-readings condition a reduction is compared with: IBP over its sonars."""
-    parts = method.split(".")
-    if method.startswith(("IBP.", "Alloc.")) or len(parts) != 3 or "+" in method:
-        return None
-    return f"IBP.{parts[1]}"
+    """The raw-readings condition a reduction without variants is compared with: IBP over
+    its sonars (``MethodId.raw``)."""
+    m = MethodId.parse(method)
+    return str(m.raw) if m.raw is not None and not m.variants else None
 
 
 def pairs(keys: set[tuple[str, str]], against: str | None = None
@@ -218,7 +218,8 @@ def pairs(keys: set[tuple[str, str]], against: str | None = None
     out = []
     for arena, method in sorted(keys):
         for other, rule in ((ibp_of(method), "against the raw sonars"),
-                            (method.split("+", 1)[0] if "+" in method else None,
+                            (str(MethodId.parse(method).base)
+                             if MethodId.parse(method).variants else None,
                              "against its base")):
             if other is not None and (arena, other) in keys:
                 out.append(((arena, method), (arena, other), rule))

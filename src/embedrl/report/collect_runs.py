@@ -12,7 +12,7 @@ import numpy as np
 import yaml
 
 from embedrl.evolution.legacy import upgrade_config
-from embedrl.names import in_paper_grid, is_condition, method_name
+from embedrl.names import MethodId, in_paper_grid, is_condition, method_name
 from embedrl.report.run_plots import read_metrics
 
 
@@ -37,27 +37,13 @@ class Job:
         self.label = self.label or self.method
 
 
-LEARNER_PREFIXES = ("PPO.", "SB3PPO.")     # python -m embedrl.rl's methods (rl.name)
-
-
 def parse_method(method: str) -> tuple[str, int, int | None]:
     """``Isomap.24.2`` -> (Isomap, 24, 2); ``IBP.6`` and ``Alloc.4`` -> (family, count,
     None); a variant (``Isomap.72.2+align``, refitted online) parses as its base; a
-    learner's prefix stays in the family (``PPO.IBP.72`` -> (PPO.IBP, 72, None); SB3's PPO:
-    ``SB3PPO.``)."""
-    learner = ""
-    for prefix in LEARNER_PREFIXES:
-        if method.startswith(prefix):
-            learner, method = prefix, method[len(prefix):]
-    family, sensors, dim = _parse_base(method)
-    return learner + family, sensors, dim
-
-
-def _parse_base(method: str) -> tuple[str, int, int | None]:
-    parts = method.split("+", 1)[0].split(".")
-    if len(parts) == 2:
-        return parts[0], int(parts[1]), None
-    return ".".join(parts[:-2]), int(parts[-2]), int(parts[-1])
+    learner's prefix stays in the family (``PPO.IBP.72`` -> (PPO.IBP, 72, None)):
+    ``names.MethodId``'s parts."""
+    m = MethodId.parse(method)
+    return m.learner + m.family, m.count, m.dim
 
 
 def find_jobs(folder: Path) -> list[Job]:

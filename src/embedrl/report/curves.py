@@ -10,6 +10,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from embedrl.names import MethodId
 from embedrl.report.collect_runs import Job
 from embedrl.report.stats import boot_band
 from embedrl.report.summary import episodes_of
@@ -64,7 +65,7 @@ def arena_figure(arena: str, jobs: list[Job], max_columns: int | None = None):
         for j in members:
             x, m, lo, hi = curve(j)
             color = SENSOR_COLORS.get(j.sensors)
-            variant = j.method.partition("+")[2]
+            variant = "+".join(MethodId.parse(j.method).variants)
             label = f"{j.label} ({len(j.metrics)} runs)"
             if len(x) == 1:  # one generation so far: a line and a band need two points
                 ax.errorbar(x, m, yerr=[m - lo, hi - m], fmt="o", color=color, markersize=4,

@@ -38,6 +38,7 @@ from scipy import stats as scipy_stats
 
 from embedrl.config import UserError, run_cli
 from embedrl.evolution.spec import RunSpec
+from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
 from embedrl.report.curves import SENSOR_COLORS, arena_figure, curve
@@ -98,10 +99,14 @@ NATIVE_COLUMNS = ["arena", "method", "runs_line", "runs_native", "evaluations",
 
 def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
     """(line job, native job) of each ``+native`` job whose ``line`` job is there too."""
-    line = {(j.arena, j.method): j for j in jobs if not j.method.endswith("+native")}
-    pairs = [(line[(j.arena, j.method.removesuffix("+native"))], j) for j in jobs
-             if j.method.endswith("+native")
-             and (j.arena, j.method.removesuffix("+native")) in line]
+    def native(j: Job) -> bool:
+        return "native" in MethodId.parse(j.method).variants
+
+    def its_line(j: Job) -> tuple[str, str]:
+        return j.arena, str(MethodId.parse(j.method).without("native"))
+
+    line = {(j.arena, j.method): j for j in jobs if not native(j)}
+    pairs = [(line[its_line(j)], j) for j in jobs if native(j) and its_line(j) in line]
     return sorted(pairs, key=lambda p: (p[0].arena, -p[0].sensors, p[0].method))
 
 

@@ -40,6 +40,7 @@ from embedrl.names import (
     PAPER_DIMS,
     PAPER_SENSORS_IBP,
     PAPER_SENSORS_REDUCED,
+    MethodId,
     in_paper_grid,
 )
 from embedrl.report import stats, tables
@@ -97,7 +98,7 @@ def paper_contrasts() -> list[Contrast]:
             for d in higher]
     for d in higher:    # each condition against the same method and sensors at 2 dims
         for m in _reduced(d):
-            at_two = m.rsplit(".", 1)[0] + ".2"
+            at_two = str(MethodId.parse(m).at_dim(2))
             out.append(Contrast("two_obstacles", worse, (m, (m,)), (at_two, (at_two,))))
     return out
 
@@ -109,18 +110,19 @@ def against(jobs: list[Job], label: str, expect: str = "above") -> list[Contrast
     ``raw``: each reduction (``Isomap.120.2+of360``) against the IBP over the same sonars'
     raw readings (``IBP.120``) in its arena."""
     done = sorted((j for j in jobs if j.metrics), key=lambda j: (j.arena, j.label))
-    if label == "raw":
-        have = {(j.arena, j.label) for j in done}
-        return [Contrast(j.arena, "against the raw sonars", (j.label, (j.label,)),
-                         (raw, (raw,)), expect=expect)
-                for j in done if j.dim is not None
-                and (j.arena, raw := f"IBP.{j.sensors}") in have]
-    if label == "base":
-        have = {(j.arena, j.label) for j in done}
-        return [Contrast(j.arena, "against its base", (j.label, (j.label,)),
-                         (base, (base,)), expect=expect)
-                for j in done if "+" in j.label
-                and (j.arena, base := j.label.split("+", 1)[0]) in have]
+    # the pairing rules are MethodId's: raw, the IBP over the sonars it reduces; base, the
+    # condition it varies
+    have = {(j.arena, j.label) for j in done}
+    if label in ("raw", "base"):
+        rule = "against the raw sonars" if label == "raw" else "against its base"
+        out = []
+        for j in done:
+            m = MethodId.parse(j.label)
+            other = m.raw if label == "raw" else (m.base if m.variants else None)
+            if other is not None and (j.arena, str(other)) in have:
+                out.append(Contrast(j.arena, rule, (j.label, (j.label,)),
+                                    (str(other), (str(other),)), expect=expect))
+        return out
     arenas = {j.arena for j in done if j.label == label}
     return [Contrast(j.arena, f"against {label}", (j.label, (j.label,)), (label, (label,)),
                      expect=expect)

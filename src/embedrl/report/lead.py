@@ -19,11 +19,10 @@ embedrl.report FOLDER --against raw``, which writes this table as ``lead.csv``.
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 from scipy import stats as scipy_stats
 
+from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job
 from embedrl.report.findings import against
@@ -61,7 +60,9 @@ def lead_rows(jobs: list[Job], seed: int = 0) -> list[dict]:
     groups: dict = {}
     for c in against(jobs, "raw"):            # each reduction beside IBP over its sonars
         job, raw = done[(c.arena, c.left[0])], done[(c.arena, c.right[0])]
-        variant = re.sub(r"\+of\d+", "", job.label).partition("+")[2]   # +align: apart
+        # +align: apart; the collection's sonars (+of360) are the sonar count's
+        variant = "+".join(v for v in MethodId.parse(job.label).variants
+                           if not v.startswith("of"))
         key = (c.arena, f"{job.family}, {job.dim} dims", variant)
         groups.setdefault(key, []).append((job.sensors, job, raw))
     rows = []

@@ -26,6 +26,7 @@ import matplotlib.pyplot as plt
 
 from embedrl.config import UserError, run_cli
 from embedrl.evolution.optimizers import KINDS, es_kind
+from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.collect_runs import Job, find_jobs
 from embedrl.report.curves import curve
@@ -54,7 +55,8 @@ def input_and_es(job: Job) -> tuple[str, str] | None:
     """(input, optimizer) of a job of the comparison; None for any other job (an online
     refit, faults, a native map: its name says more than the optimizer)."""
     es = es_kind(job.config.get("es"))
-    base, _, rest = job.method.partition("+")
+    m = MethodId.parse(job.method)
+    base, rest = str(m.base), "+".join(m.variants)
     if job.arena not in ARENAS or base not in INPUTS or rest != ("" if es == "cma" else es):
         return None
     return base, es

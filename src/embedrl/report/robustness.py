@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from embedrl.config import UserError, run_cli
+from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.draw import save
 
@@ -100,7 +101,7 @@ def contrast_rows(rows: list[dict], kind: str) -> list[dict]:
     table = summarise(rows)
     out = []
     for (arena, method, level), t in sorted(table.items()):
-        base = method.split("+", 1)[0]
+        base = str(MethodId.parse(method).base)
         if base == method or (arena, base, level) not in table:
             continue
         ref = table[(arena, base, level)]
