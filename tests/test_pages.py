@@ -16,9 +16,10 @@ from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
 
 # numbers a findings sentence may type: the grid's sensor counts, dims, runs, rounds and
 # the 5 of 5 goals, and so the method labels built of them (Isomap.72.10); SPEC's findings
-# are named 1 to 3; the intervals are 95 %; seeds 0 and 1; an episode's time-out, 10,000 steps
+# are named 1 to 3; the intervals are 95 %; seeds 0 and 1; an episode's time-out, 10,000 steps;
+# the sonars and readings a bench sweeps (120, 360 sonars; 3,000 and 30,000 readings)
 CONFIG = {"0", "1", "95", "10000", "72", "24", "12", "6", "4", "3", "10", "5", "2", "20", "28",
-          "100", "250", "500", "1000"}
+          "100", "250", "500", "1000", "120", "360", "3000", "30000"}
 
 
 def test_every_committed_page_is_what_its_csvs_render():

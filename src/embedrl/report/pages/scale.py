@@ -13,7 +13,24 @@ def fields(folder: Path) -> dict:
     tables = Tables.read(folder, "against.csv")
     lead = read_rows(folder / "lead.csv")
     raw = [tables.s("two_obstacles", m) for m in dict.fromkeys(r["right"] for r in lead)]
-    return {"tables": tables, "lead": lead,
+    costs = read_rows(folder / "scale.csv")
+
+    def cost(axis, embedding, method, sensors, readings):
+        """The bench's row (None where it was not run)."""
+        found = [r for r in costs if (r["axis"], r["embedding"], r["method"] or "",
+                                      r["sensors"]) == (axis, embedding, method, sensors)
+                 and (readings is None or r["readings"] == readings)]
+        return found[0] if found else None
+
+    exponents = read_rows(folder / "scale_exponents.csv")
+
+    def exponent(axis, embedding, method, what):
+        (row,) = [r for r in exponents if (r["axis"], r["embedding"], r["method"] or "",
+                                           r["cost"]) == (axis, embedding, method, what)]
+        return row
+
+    return {"tables": tables, "lead": lead, "cost": cost, "exponent": exponent,
+            "exponents": exponents,
             # how many times sooner a reduction reaches 5 of 5 than the IBP beside it
             "speedup": [r["right_ert"] / r["left_ert"] for r in tables.tested()],
             "ibp_overlap": max(s["boot_low"] for s in raw) <= min(s["boot_high"] for s in raw)}
@@ -24,7 +41,10 @@ PAGE = Page(
     folder="docs/scale",
     builds=(("-m", "embedrl.report", "results/redundancy", "--no-embeddings", "--against",
              "raw", "--out", "docs/scale"),),
-    texts=(Text("scale_thesis.md.j2", "docs/scale/README.md",
+    texts=(Text("scale_cost.md.j2", "docs/scale/README.md",
+                begin="<!-- how the cost grows: rendered by python -m embedrl.report scale -->",
+                end="<!-- end of how the cost grows -->"),
+           Text("scale_thesis.md.j2", "docs/scale/README.md",
                 begin="<!-- the thesis at more redundancy: rendered by python -m "
                       "embedrl.report scale -->",
                 end="<!-- end of the thesis at more redundancy -->"),),
