@@ -289,20 +289,20 @@ def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
 def test_fault_tables_from_rows_hand_worked(tmp_path):
     from embedrl.evaluate.robustness import _write
     from embedrl.report.robustness import contrast_rows, main, summary_rows
-    fit = {("A", 0.0): [0.4, 0.5, 0.6], ("A", 0.1): [0.2, 0.2, 0.3],
-           ("A+noise0.05", 0.0): [0.1, 0.1, 0.1], ("A+noise0.05", 0.1): [0.3, 0.3, 0.3]}
+    fit = {("IBP.6", 0.0): [0.4, 0.5, 0.6], ("IBP.6", 0.1): [0.2, 0.2, 0.3],
+           ("IBP.6+noise0.05", 0.0): [0.1, 0.1, 0.1], ("IBP.6+noise0.05", 0.1): [0.3, 0.3, 0.3]}
     rows = [{"method": m, "arena": "one_obstacle", "run": r, "kind": "dead", "level": lv,
              "fitness": f, "successes": 0.0, "draws": 5}
             for (m, lv), fs in fit.items() for r, f in enumerate(fs)]
     summary = {(r["method"], r["level"]): r for r in summary_rows(rows, "dead")}
-    a0, a1 = summary[("A", 0.0)], summary[("A", 0.1)]
+    a0, a1 = summary[("IBP.6", 0.0)], summary[("IBP.6", 0.1)]
     assert a0["mean"] == pytest.approx(0.5) and a1["kept"] == pytest.approx(0.7 / 3 / 0.5)
     # the mean falls from 0.5 to 0.2333, past half (0.25), by 0.1 of the way in linear
     # interpolation: 0.1 * (0.5 - 0.25) / (0.5 - 0.2333)
     assert a0["half_at"] == pytest.approx(0.1 * 0.25 / (0.5 - 0.7 / 3))
     assert 0.4 <= a0["boot_low"] <= 0.5 <= a0["boot_high"] <= 0.6
     (c0, c1) = contrast_rows(rows, "dead")
-    assert (c0["method"], c0["against"], c0["level"]) == ("A+noise0.05", "A", 0.0)
+    assert (c0["method"], c0["against"], c0["level"]) == ("IBP.6+noise0.05", "IBP.6", 0.0)
     # at 0: every 0.1 below 0.4 to 0.6; at 0.1: 0.3 above 0.2 in 6 pairs, tied in 3
     assert c0["prob_improvement"] == 0.0
     assert c1["prob_improvement"] == pytest.approx((6 + 0.5 * 3) / 9)
