@@ -8,18 +8,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows
+from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
 
 FOLDER = "docs/embeddings"
 FAMILY = (f"{FOLDER}/families.csv", f"{FOLDER}/native.csv", f"{FOLDER}/correlation.csv:p")
 # a family's name in a sentence
 NAMES = {"Autoencoder": "the autoencoder", "Isomap": "Isomap", "KernelPCA": "Kernel PCA",
          "UMAP": "UMAP", "laplacian": "Laplacian Eigenmaps", "lle": "LLE", "pca": "PCA"}
-
-
-def _page_p(rows: list[dict], holm: list[dict], name: str) -> list[dict]:
-    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
-    return [{**row, "p_page": page.get(i)} for i, row in enumerate(rows, start=1)]
 
 
 def _seconds(times: list[float]) -> str:
@@ -30,16 +25,16 @@ def _seconds(times: list[float]) -> str:
 
 def fields(folder: Path) -> dict:
     holm = read_rows(folder / "holm.csv")
-    families = _page_p(read_rows(folder / "families.csv"), holm, "families.csv")
+    families = with_page_p(read_rows(folder / "families.csv"), holm, "families.csv")
     summary = [r for r in read_rows(folder / "summary.csv") if r["projection"] == "line"]
     fits: dict[str, list[dict]] = {}
     for row in summary:
         fits.setdefault(row["family"], []).append(row)
     return {"families": families, "base": next(r for r in families if r["against"] is None),
             "against": [r for r in families if r["against"] is not None],
-            "correlation": _page_p(read_rows(folder / "correlation.csv"), holm,
+            "correlation": with_page_p(read_rows(folder / "correlation.csv"), holm,
                                    "correlation.csv"),
-            "native": _page_p(read_rows(folder / "native.csv"), holm, "native.csv"),
+            "native": with_page_p(read_rows(folder / "native.csv"), holm, "native.csv"),
             "fits": fits, "holm": holm, "names": NAMES,
             "fit_time": {family: _seconds([r["fit_seconds"] for r in rows])
                          for family, rows in fits.items()},

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows
+from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
 
 FOLDER = "docs/generalization"
 # the page's family: each file's raw p-values (FILE:COLUMN:KEYS, as report/holm.py reads)
@@ -40,14 +40,6 @@ class Held:
                     and r["method"].startswith("IBP.")), key=lambda r: r["mean"])
 
 
-def _with_page_p(folder: Path, name: str, holm: list[dict]) -> list[dict]:
-    rows = read_rows(folder / name)
-    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
-    for i, row in enumerate(rows, start=1):
-        row["p_page"] = page.get(i)
-    return rows
-
-
 def _named(test: dict) -> str:
     """A test of holm.csv as the page names it (from its label's cells)."""
     cells = [c.strip() for c in test["label"].split("|")]
@@ -63,10 +55,11 @@ def _named(test: dict) -> str:
 
 def fields(folder: Path) -> dict:
     holm = read_rows(folder / "holm.csv")
-    held = Held(_with_page_p(folder, "transfer_contrasts.csv", holm),
-                _with_page_p(folder, "experiment_contrasts.csv", holm), [], [])
-    held = Held(read_rows(folder / "transfer.csv"), held.transfer,
-                read_rows(folder / "experiment_transfer.csv"), held.contrasts)
+    def tested(name: str) -> list[dict]:
+        return with_page_p(read_rows(folder / name), holm, name)
+
+    held = Held(read_rows(folder / "transfer.csv"), tested("transfer_contrasts.csv"),
+                read_rows(folder / "experiment_transfer.csv"), tested("experiment_contrasts.csv"))
     means = read_rows(folder / "collections_means.csv")
     kruskal = {r["label"]: r["p_holm_page"] for r in holm if r["column"] == "p_kruskal"}
     collections = sorted({r["collection"] for r in means})

@@ -155,6 +155,14 @@ def by_verdict(rows: list[dict]) -> dict[str, list[dict]]:
     return out
 
 
+def with_page_p(rows: list[dict], holm: list[dict], name: str) -> list[dict]:
+    """``rows`` of the page's table ``name``, each with ``p_page``: its p-value after Holm
+    over the page's family (``holm.csv``'s ``p_holm_page``, matched by row; None where the
+    row holds no test)."""
+    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
+    return [{**row, "p_page": page.get(i)} for i, row in enumerate(rows, start=1)]
+
+
 # --- the filters a template formats its fields with -----------------------------------
 
 def p(value) -> str:

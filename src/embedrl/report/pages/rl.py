@@ -8,15 +8,10 @@ from math import comb
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows
+from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
 
 FOLDER = "docs/rl"
 FAMILY = (f"{FOLDER}/reductions.csv", f"{FOLDER}/libraries_contrasts.csv")
-
-
-def _page_p(rows: list[dict], holm: list[dict], name: str) -> list[dict]:
-    page = {r["row"]: r["p_holm_page"] for r in holm if r["file"].endswith(f"/{name}")}
-    return [{**row, "p_page": page.get(i)} for i, row in enumerate(rows, start=1)]
 
 
 def _one(rows: list[dict], **keys) -> dict:
@@ -30,10 +25,10 @@ def fields(folder: Path) -> dict:
     holm = read_rows(folder / "holm.csv")
     compare = read_rows(folder / "compare.csv")
     libraries = read_rows(folder / "libraries.csv")
-    contrasts = _page_p(read_rows(folder / "libraries_contrasts.csv"), holm,
+    contrasts = with_page_p(read_rows(folder / "libraries_contrasts.csv"), holm,
                         "libraries_contrasts.csv")
     ppo_runs = int(str(compare[0]["ppo_runs"]).split("/")[1])
-    return {"reductions": _page_p(read_rows(folder / "reductions.csv"), holm, "reductions.csv"),
+    return {"reductions": with_page_p(read_rows(folder / "reductions.csv"), holm, "reductions.csv"),
             "contrasts": contrasts, "holm": holm, "ppo_runs": ppo_runs,
             # the smallest two-sided p of a rank test of n runs against n, no ties: 2 / C(2n, n)
             "least_p": 2 / comb(2 * ppo_runs, ppo_runs),
