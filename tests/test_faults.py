@@ -229,7 +229,12 @@ def test_evaluate_under_faults_and_none_gives_the_recorded_best(tmp_path):
                 for lv in (0.0, 0.3, 1.0)}
     assert by_level[0.0] == recorded       # p = 0: no sonar dies, whatever the draw
     assert all(float(r["successes"]) == 0 for r in dead if float(r["level"]) == 1.0)
+    # evaluate writes rows only; the report draws them, a figure per kind
+    from embedrl.config import run_cli
+    from embedrl.report.robustness import main as report
+    assert run_cli(report, [str(folder / "robustness.csv"), "--stem", "robustness"]) == 0
     assert (folder / "robustness_dead.png").stat().st_size > 10_000
+    assert (folder / "robustness_none_summary.csv").is_file()
 
 
 @pytest.mark.parametrize("args, message", [

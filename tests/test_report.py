@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import yaml
 
-from embedrl.report.collect_runs import find_jobs
 from embedrl.report.stats import mean_ci
+from embedrl.runs import find_jobs
 
 HEADER = "run,generation,evaluations,best,mean,worst,best_so_far,sigma,successes\n"
 
@@ -168,8 +168,8 @@ def test_every_condition_against_a_baseline(sweep, tmp_path):
 
 
 def test_each_reduction_against_the_raw_readings_of_its_sonars():
-    from embedrl.report.collect_runs import Job
     from embedrl.report.findings import against, contrast_rows
+    from embedrl.runs import Job
     cols = {"evaluations": np.array([4, 8]), "best": np.array([0.1, 0.2]),
             "best_so_far": np.array([0.1, 0.2]), "successes": np.array([1, 2])}
 
@@ -190,8 +190,8 @@ def test_each_reduction_against_the_raw_readings_of_its_sonars():
 
 
 def test_the_lead_over_the_raw_readings_against_the_sonars():
-    from embedrl.report.collect_runs import Job
     from embedrl.report.lead import lead_rows
+    from embedrl.runs import Job
 
     def job(method, family, sensors, dim, finals):
         runs = {r: {"evaluations": np.array([4, 8]), "best": np.array([0.0, f]),
@@ -375,7 +375,7 @@ def test_many_reductions_at_one_dimension_wrap_onto_rows(tmp_path):
 
 
 def test_the_jobs_a_sweep_asked_for_are_named_with_their_collection(tmp_path):
-    from embedrl.report.collect_runs import expected_jobs
+    from embedrl.runs import expected_jobs
     (tmp_path / "multirun.yaml").write_text(yaml.safe_dump({
         "paper_grid": False, "sensors": 72, "dim": 2, "arena": {"name": "two_obstacles"},
         "collect": {"sensors": 360, "seed": 0},

@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from embedrl.report.collect_runs import Job, parse_method
 from embedrl.report.embeddings import chosen
 from embedrl.report.select import cut
+from embedrl.runs import Job, parse_method
 
 
 def _job(arena, method, evals_per_gen=12, generations=30, root="a"):

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from embedrl.names import in_paper_grid
-from embedrl.report.collect_runs import Job, parse_method
 from embedrl.report.findings import Contrast, contrast_rows, paper_contrasts
+from embedrl.runs import Job, parse_method
 
 
 def _job(arena, method, finals, full):

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from embedrl.config import UserError
-from embedrl.report.collect_runs import Job, parse_method
 from embedrl.report.optimizers import chosen, gap_figure, main, rows_of
+from embedrl.runs import Job, parse_method
 
 
 def _job(arena, method, es="cma", final=0.3, root="a", generations=30):

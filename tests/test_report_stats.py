@@ -287,8 +287,8 @@ def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
 
 
 def test_fault_tables_from_rows_hand_worked(tmp_path):
-    from embedrl.evaluate.robustness import _write
     from embedrl.report.robustness import contrast_rows, main, summary_rows
+    from embedrl.runs import ROBUSTNESS_COLUMNS, write_rows
     fit = {("IBP.6", 0.0): [0.4, 0.5, 0.6], ("IBP.6", 0.1): [0.2, 0.2, 0.3],
            ("IBP.6+noise0.05", 0.0): [0.1, 0.1, 0.1], ("IBP.6+noise0.05", 0.1): [0.3, 0.3, 0.3]}
     rows = [{"method": m, "arena": "one_obstacle", "run": r, "kind": "dead", "level": lv,
@@ -307,7 +307,7 @@ def test_fault_tables_from_rows_hand_worked(tmp_path):
     assert c0["prob_improvement"] == 0.0
     assert c1["prob_improvement"] == pytest.approx((6 + 0.5 * 3) / 9)
     path = tmp_path / "robustness.csv"
-    _write(path, rows)
+    write_rows(path, rows, ROBUSTNESS_COLUMNS)
     main([str(path), "--out", str(tmp_path / "out"), "--stem", "grid"])
     assert (tmp_path / "out/grid_contrasts.csv").is_file()
     assert (tmp_path / "out/grid.md").read_text().count("\n") == 4     # head, rule, 2 methods
@@ -361,8 +361,8 @@ def test_a_collections_conditions_are_told_apart_by_kruskal_wallis_with_holm():
 
 
 def test_on_four_worlds_a_generation_every_goal_is_twenty():
-    from embedrl.report.collect_runs import Job
     from embedrl.report.summary import episodes_of, row_of
+    from embedrl.runs import Job
     cols = {"evaluations": np.array([12, 24, 36]), "best": np.array([1.0, 2.0, 3.0]),
             "best_so_far": np.array([1.0, 2.0, 3.0]), "successes": np.array([5, 12, 20])}
     starts = [[10.9, 2.0, 3.14]] * 5

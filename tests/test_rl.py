@@ -35,7 +35,7 @@ def test_a_ppo_run_writes_evolution_style_metrics(tmp_path):
         assert float(t["best"]) <= float(t["best_so_far"]) <= 0.5 + 5 * 1.0 / 1
         assert int(t["robot_steps"]) in (512, 1024) and 0 <= int(t["successes"]) <= 5
         assert float(t["evaluations"]) * 5 == int(float(t["evaluations"]) * 5)   # episodes
-    from embedrl.report.collect_runs import find_jobs
+    from embedrl.runs import find_jobs
     job, = find_jobs(tmp_path)             # the report reads it as a condition of its own
     assert (job.method, job.family, job.sensors, job.dim, job.status) == (
         "PPO.Isomap.6.2", "PPO.Isomap", 6, 2, "finished")

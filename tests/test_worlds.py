@@ -22,6 +22,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from embedrl.config import UserError, compose
+from embedrl.runs import read_transfer_rows
 from embedrl.sim import Arena
 from embedrl.sim.generate import HELD_OUT, WorldSpec, generate, held_out_seeds, path_exists
 
@@ -162,6 +163,13 @@ def test_a_run_in_a_generated_world_resumes_after_sigkill_to_the_same_bytes(tmp_
     tally["resume: a run in a generated world killed (SIGKILL), resumed to the same bytes"] += 1
 
 
+def _report(folder, *args) -> list:
+    """``python -m embedrl.report.transfer FOLDER ARGS`` in this process: the report's files."""
+    from embedrl.report.transfer import main as report
+    report([str(folder), *args])
+    return sorted(folder.glob("transfer*.*"))
+
+
 def test_transfer_writes_a_row_per_run_and_world_and_resumes(tmp_path):
     from embedrl.evaluate import transfer
     from embedrl.evolution.loop import evolve
@@ -170,8 +178,10 @@ def test_transfer_writes_a_row_per_run_and_world_and_resumes(tmp_path):
     evolve(compose(args), tmp_path / "one_obstacle" / "IBP.6", show_progress=False)
     options = {"worlds": "generated", "worlds.count": "3", "worlds.seed": "1"}
     written = transfer.evaluate_folder(tmp_path, options)
-    rows = transfer.read_rows(tmp_path / "transfer_runs.csv")
+    assert [p.name for p in written] == ["transfer_runs.csv"]      # rows only: evaluate's
+    rows = read_transfer_rows(tmp_path / "transfer_runs.csv")
     assert len(rows) == 2 * 3 and {r["world"] for r in rows} == {0, 1, 2}
+    written = _report(tmp_path, "--worlds-seed", "1")
     for r in rows:
         assert r["goals"] + r["bumps"] + r["timeouts"] == r["starts"] == 5
     # the summary is the mean over runs of each run's mean over the worlds
@@ -179,7 +189,7 @@ def test_transfer_writes_a_row_per_run_and_world_and_resumes(tmp_path):
                             dtype=None, encoding=None)
     runs = [np.mean([r["fitness"] for r in rows if r["run"] == k]) for k in (0, 1)]
     assert math.isclose(float(summary["mean"]), np.mean(runs), abs_tol=1e-4)
-    assert {p.name for p in written} >= {"transfer.csv", "transfer.png", "transfer_runs.csv"}
+    assert {p.name for p in written} >= {"transfer.csv", "transfer.png", "transfer.md"}
     # a second call finds the job done for these worlds: nothing is evaluated again
     before = (tmp_path / "transfer_runs.csv").read_bytes()
     transfer.evaluate_folder(tmp_path, options)
@@ -204,7 +214,7 @@ def test_transfer_reads_each_best_genome_of_an_online_run_through_its_own_embedd
     result = evolve(compose(args), folder, show_progress=False)
     options = {"worlds": "generated", "worlds.count": "2", "worlds.seed": "1"}
     transfer.evaluate_folder(tmp_path, options)
-    rows = transfer.read_rows(tmp_path / "transfer_runs.csv")
+    rows = read_transfer_rows(tmp_path / "transfer_runs.csv")
     assert len(rows) == 3 * 2
     kept, (trained, genomes) = run_embeddings(folder), best_genomes(folder)
     assert len(kept) == 3
@@ -239,7 +249,7 @@ def test_transfer_reads_each_best_genome_of_an_online_run_through_its_own_embedd
 
 
 def test_transfer_pairs_each_rule_by_hand():
-    from embedrl.evaluate.transfer import pairs
+    from embedrl.report.transfer import pairs
     keys = {("two_obstacles", m) for m in ("IBP.72", "IBP.24", "Isomap.72.2", "Isomap.24.2")} \
         | {("gen", m) for m in ("IBP.72", "Isomap.72.2", "Isomap.72.2+align", "KernelPCA.6.2")}
     got = {(a, b, rule) for a, b, rule in pairs(keys)}
@@ -269,6 +279,7 @@ def test_transfer_counts_the_worlds_a_trained_fitness_sums(tmp_path):
     evolve(compose(DISTRIBUTION + ["max_evals=14"]), tmp_path / "generated-o2-s2-k2" / "IBP.6",
            show_progress=False)
     transfer.evaluate_folder(tmp_path, {"worlds": "generated", "worlds.count": "1"})
+    _report(tmp_path)
     summary = np.genfromtxt(tmp_path / "transfer.csv", delimiter=",", names=True,
                             dtype=None, encoding=None)
     assert int(summary["trained_worlds"]) == 2      # the held-out mean is of one world

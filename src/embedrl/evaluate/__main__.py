@@ -3,17 +3,20 @@
 Every finished run below FOLDER (a run folder, a sweep folder, or a committed round such as
 ``results/paper``) has its best genome evaluated again at each fault level, over ``draws``
 fault draws (default 20) of the five starts, on the loop and engine it evolved on.  Writes
-into FOLDER ``robustness.csv`` (method, arena, run, kind, level, fitness, successes, draws:
-the mean over the draws of the fitness, summed over the starts, and of the goals reached of
-5; a later call replaces its own rows and keeps the others) and ``robustness_<kind>.png``:
-fitness against level, a line per method with a 95 % band over runs, a panel per arena.
-With ``faults=none`` (one draw) it gives back each run's recorded best fitness.
+into FOLDER the rows of ``robustness.csv`` (method, arena, run, kind, level, fitness,
+successes, draws: the mean over the draws of the fitness, summed over the starts, and of
+the goals reached of 5; a later call replaces its own rows and keeps the others).  With
+``faults=none`` (one draw) it gives back each run's recorded best fitness.
 
 ``python -m embedrl.evaluate FOLDER worlds=generated worlds.count=100 worlds.seed=0``
 evaluates the best genomes instead in generated worlds that no training used, and writes
-``transfer.csv`` and ``transfer.png`` (``evaluate/transfer.py``; ``worlds.obstacles``: the
-worlds' blocks, default 2; ``against=ARENA``: each method trained elsewhere also against
-itself trained in ARENA).
+the rows of ``transfer_runs.csv`` (``evaluate/transfer.py``; ``worlds.obstacles``: the
+worlds' blocks, default 2).
+
+evaluate writes rows only; their tables and figures are the report's:
+``python -m embedrl.report.robustness FOLDER/robustness.csv`` (fitness against level, a
+line per method with a 95 % band over runs) and ``python -m embedrl.report.transfer
+FOLDER [--against ARENA]``.
 
 Options (key=value; a comma list sweeps the level): ``faults=none|dead|stuck|noise|
 dropout``, ``faults.p`` (dead, stuck, dropout), ``faults.k`` (dead, stuck: exactly k
@@ -30,14 +33,14 @@ from embedrl.config import UserError, run_cli
 from embedrl.evaluate import parse_folder_options
 
 _KEYS = {"faults", "faults.p", "faults.k", "faults.sigma", "draws", "methods", "arenas",
-         "worlds", "worlds.count", "worlds.seed", "worlds.obstacles", "against"}
+         "worlds", "worlds.count", "worlds.seed", "worlds.obstacles"}
 
 
 def parse(argv: list[str]) -> tuple[Path, dict[str, str]]:
     return parse_folder_options(argv, _KEYS, "python -m embedrl.evaluate FOLDER faults=KIND "
                                 "faults.p=0,0.05,0.1 [draws=20] [methods=...] [arenas=...]  or  "
                                 "python -m embedrl.evaluate FOLDER worlds=generated "
-                                "[worlds.count=100] [worlds.seed=0] [against=ARENA]")
+                                "[worlds.count=100] [worlds.seed=0]")
 
 
 def main(argv: list[str]) -> None:
@@ -60,6 +63,9 @@ def main(argv: list[str]) -> None:
         from embedrl.evaluate.robustness import evaluate_folder
     written = evaluate_folder(folder, options)
     print("wrote " + ", ".join(str(p) for p in written))
+    report = "transfer " + str(folder) if any(k.startswith("worlds") for k in options) \
+        else "robustness " + str(folder / "robustness.csv")
+    print(f"its tables and figure: python -m embedrl.report.{report}")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
-"""Best genomes under sonar faults: the rows of ``robustness.csv`` and its figure."""
+"""Best genomes under sonar faults: the rows of ``robustness.csv`` (its tables and figure
+are the report's: ``python -m embedrl.report.robustness FOLDER/robustness.csv``)."""
 
 from __future__ import annotations
 
@@ -9,15 +10,12 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from embedrl.cache import atomic_write_bytes
 from embedrl.config import UserError
 from embedrl.evolution.rebuild import best_genomes, condition_of
-from embedrl.report.collect_runs import find_jobs
-from embedrl.report.robustness import read_rows, write_reports
+from embedrl.runs import ROBUSTNESS_COLUMNS, find_jobs, read_robustness_rows, write_rows
 from embedrl.sim.fault_draws import episode_key
 from embedrl.sim.faults import KINDS, Faults
 
-COLUMNS = ["method", "arena", "run", "kind", "level", "fitness", "successes", "draws"]
 # evaluation draws get generations of their own, far from any evolution's (1, 2, ...)
 DRAW_GENERATION = 2 ** 30
 
@@ -112,9 +110,8 @@ def evaluate_folder(folder: Path, options: dict[str, str]) -> list[Path]:
     for job in tqdm(jobs, desc=f"faults={kind}", unit="job", disable=not sys.stderr.isatty()):
         rows += evaluate_job(job, levels, draws)
     path = folder / "robustness.csv"
-    merged = _merge(read_rows(path), rows)
-    _write(path, merged)
-    return [path, *write_reports(merged, kind, folder, f"robustness_{kind}")]
+    write_rows(path, _merge(read_robustness_rows(path), rows), ROBUSTNESS_COLUMNS)
+    return [path]
 
 
 def _merge(old: list[dict], new: list[dict]) -> list[dict]:
@@ -122,9 +119,3 @@ def _merge(old: list[dict], new: list[dict]) -> list[dict]:
     fresh = {key(r) for r in new}
     return sorted([r for r in old if key(r) not in fresh] + new,
                   key=lambda r: (r["arena"], r["method"], r["kind"], r["level"], r["run"]))
-
-
-def _write(path: Path, rows: list[dict]) -> None:
-    lines = [",".join(COLUMNS)] + [",".join(repr(r[c]) if isinstance(r[c], float) else str(r[c])
-                                            for c in COLUMNS) for r in rows]
-    atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())

@@ -33,7 +33,7 @@ from embedrl.config import UserError, run_cli
 from embedrl.evaluate import parse_folder_options
 from embedrl.evolution.optimizers import make_optimizer
 from embedrl.evolution.rebuild import condition_of
-from embedrl.report.collect_runs import read_steps
+from embedrl.runs import read_steps
 
 COLUMNS = ["run", "generation", "evaluations", "robot_steps"]
 _KEYS = {"runs", "max_evals", "methods", "arenas"}

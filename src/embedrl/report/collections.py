@@ -96,9 +96,9 @@ def base_and_collection(method: str) -> tuple[str, int]:
 def gather(folders: list[Path], evals: int) -> dict:
     """(arena, base method) -> {collection: finals [runs]} for jobs with a collection sweep."""
     # lazy: these load torch, scipy, matplotlib; this module does not
-    from embedrl.report.collect_runs import find_jobs
     from embedrl.report.select import cut
     from embedrl.report.summary import finals_of
+    from embedrl.runs import find_jobs
     found: dict = {}
     for folder in folders:
         for job in find_jobs(folder):

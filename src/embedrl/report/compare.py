@@ -35,8 +35,8 @@ from matplotlib.ticker import NullFormatter
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import find_jobs, parse_method, read_steps
 from embedrl.report.draw import save
+from embedrl.runs import find_jobs, parse_method, read_steps
 
 AXES = ("episodes", "robot_steps")
 LEARNER_COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red"}

@@ -11,9 +11,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from embedrl.names import MethodId
-from embedrl.report.collect_runs import Job
 from embedrl.report.stats import boot_band
 from embedrl.report.summary import episodes_of
+from embedrl.runs import Job
 
 FAMILY_ORDER = {"Isomap": 0, "KernelPCA": 1}
 UNREDUCED = {"IBP": "no reduction (IBP)", "Alloc": "evolved sensor directions (Alloc)",

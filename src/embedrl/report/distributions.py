@@ -14,8 +14,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from embedrl.report import stats
-from embedrl.report.collect_runs import Job
 from embedrl.report.findings import Pool, paper_contrasts, pool
+from embedrl.runs import Job
 
 
 def arena_pools(jobs: list[Job], arena: str) -> list[Pool]:

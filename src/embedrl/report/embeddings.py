@@ -40,13 +40,13 @@ from embedrl.config import UserError, run_cli
 from embedrl.evolution.spec import RunSpec
 from embedrl.names import MethodId
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import Job, find_jobs
 from embedrl.report.curves import SENSOR_COLORS, arena_figure, curve
 from embedrl.report.draw import save
 from embedrl.report.select import comparison_args, first_of_each
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 from embedrl.report.summary import describe, ert_text, finals_of, row_of, success_text, time_to_full
+from embedrl.runs import Job, find_jobs
 
 ARENAS = ("one_obstacle", "two_obstacles")
 SENSORS = (72, 24)

@@ -44,8 +44,8 @@ from embedrl.names import (
     in_paper_grid,
 )
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import Job
 from embedrl.report.summary import finals_of, time_to_full
+from embedrl.runs import Job
 
 COLUMNS = ["arena", "finding", "left", "right", "expect", "left_runs", "right_runs",
            "left_mean", "right_mean", "gap", "welch_low", "welch_high", "p_rank", "p_holm",

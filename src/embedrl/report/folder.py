@@ -14,7 +14,6 @@ import torch
 from embedrl.config import UserError
 from embedrl.evolution.rebuild import best_genomes, condition_of
 from embedrl.report import distributions, findings
-from embedrl.report.collect_runs import expected_jobs, find_jobs
 from embedrl.report.curves import arena_figure
 from embedrl.report.draw import save
 from embedrl.report.embedding_plot import embedding_pictures
@@ -23,6 +22,7 @@ from embedrl.report.lead import to_csv as lead_csv
 from embedrl.report.run_plots import best_policy_figure
 from embedrl.report.select import cut, only
 from embedrl.report.summary import summary_rows, to_csv, to_markdown
+from embedrl.runs import expected_jobs, find_jobs
 
 
 def write_report(args: argparse.Namespace) -> None:

@@ -24,9 +24,9 @@ from scipy import stats as scipy_stats
 
 from embedrl.names import MethodId
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import Job
 from embedrl.report.findings import against
 from embedrl.report.summary import finals_of
+from embedrl.runs import Job
 
 COLUMNS = ["arena", "reduction", "sensors", "left", "right", "left_runs", "right_runs",
            "left_mean", "right_mean", "lead", "lead_low", "lead_high", "change_from", "change",

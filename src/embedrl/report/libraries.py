@@ -28,7 +28,6 @@ import numpy as np
 
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import find_jobs
 from embedrl.report.compare import (
     Runs,
     common_grid,
@@ -40,6 +39,7 @@ from embedrl.report.compare import (
     value_at,
 )
 from embedrl.report.draw import save
+from embedrl.runs import find_jobs
 
 PREFIXES = {"PPO.": "PPO", "SB3PPO.": "SB3 PPO"}
 COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red", "SB3 PPO": "tab:green"}

@@ -28,13 +28,13 @@ from embedrl.config import UserError, run_cli
 from embedrl.evolution.optimizers import KINDS, es_kind
 from embedrl.names import MethodId
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import Job, find_jobs
 from embedrl.report.curves import curve
 from embedrl.report.draw import save
 from embedrl.report.select import comparison_args, first_of_each
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 from embedrl.report.summary import ert_text, finals_of, row_of, success_text
+from embedrl.runs import Job, find_jobs
 
 ARENAS = ("one_obstacle", "two_obstacles")
 INPUTS = ("IBP.72", "IBP.24", "IBP.6", "Isomap.72.2")

@@ -14,7 +14,6 @@ improvement).  ``--stem`` alone (no kind) where the rows hold one kind.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
@@ -25,16 +24,7 @@ from embedrl.config import UserError, run_cli
 from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.draw import save
-
-
-def read_rows(path: Path) -> list[dict]:
-    """The rows of a ``robustness.csv`` (none where there is no file)."""
-    if not path.is_file():
-        return []
-    with open(path, newline="") as f:
-        return [{**r, "run": int(r["run"]), "level": float(r["level"]),
-                 "fitness": float(r["fitness"]), "successes": float(r["successes"]),
-                 "draws": int(r["draws"])} for r in csv.DictReader(f)]
+from embedrl.runs import read_robustness_rows
 
 
 def summarise(rows: list[dict]) -> dict[tuple[str, str, float], dict]:
@@ -206,7 +196,7 @@ def main(argv: list[str]) -> None:
     if not args.rows.is_file():
         raise UserError(f"{args.rows} is not a file: give a robustness.csv written by "
                         "python -m embedrl.evaluate")
-    rows = read_rows(args.rows)
+    rows = read_robustness_rows(args.rows)
     kinds = sorted({r["kind"] for r in rows})
     if args.kind is not None and args.kind not in kinds:
         raise UserError(f"--kind {args.kind}: the rows hold {', '.join(kinds) or 'none'}")

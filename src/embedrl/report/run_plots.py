@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-from pathlib import Path
-
 import matplotlib.pyplot as plt
 import numpy as np
 import torch
@@ -12,21 +9,7 @@ import torch
 from embedrl.evolution.state import any_unrecorded
 from embedrl.evolution.validate import online_mode
 from embedrl.report.draw import save, trajectory_figure
-
-
-def read_metrics(path: Path) -> dict[int, dict[str, np.ndarray]]:
-    """run -> column -> values, from a metrics.csv (a partly written last line is skipped)."""
-    runs: dict[int, dict[str, list]] = {}
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            try:
-                r = int(row["run"])
-                values = {k: float(v) for k, v in row.items() if k != "run"}
-            except (TypeError, ValueError):
-                continue  # a line cut short by a kill
-            for k, v in values.items():
-                runs.setdefault(r, {}).setdefault(k, []).append(v)
-    return {r: {k: np.array(v) for k, v in cols.items()} for r, cols in runs.items()}
+from embedrl.runs import read_metrics
 
 
 def learning_curve_figure(metrics: dict[int, dict[str, np.ndarray]], title: str):

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from embedrl.config import UserError
-from embedrl.report.collect_runs import Job
+from embedrl.runs import Job
 
 
 def cut(job: Job, evals: int) -> Job:

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from embedrl.report import stats, tables
-from embedrl.report.collect_runs import Job
+from embedrl.runs import Job
 
 COLUMNS = ["arena", "method", "runs", "evaluations", "final_mean", "boot_low", "boot_high",
            "t_low", "t_high", "median", "iqm", "success_rate", "success_low", "success_high",

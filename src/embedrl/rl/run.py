@@ -21,10 +21,11 @@ from embedrl.evolution.optimizers import run_seed
 from embedrl.evolution.spec import RunSpec
 from embedrl.gym import SonarVectorEnv
 from embedrl.report.draw import save
-from embedrl.report.run_plots import learning_curve_figure, read_metrics
+from embedrl.report.run_plots import learning_curve_figure
 from embedrl.rl.ppo import Trainer, fitness_of, make_agent, make_env
 from embedrl.rl.sb3 import SB3Trainer, SB3VecEnv
 from embedrl.rl.validate import validate_rl
+from embedrl.runs import read_metrics
 from embedrl.sim import Arena
 
 log = logging.getLogger("embedrl")

@@ -87,10 +87,15 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="generalization",
     folder=FOLDER,
+    # the evaluations' rows are committed (transfer_runs.csv): a build evaluates only what
+    # they lack, then the report makes the tables
     builds=(("-m", "embedrl.evaluate", "results/paper", "worlds=generated", "worlds.count=100",
              "arenas=one_obstacle,two_obstacles"),
+            ("-m", "embedrl.report.transfer", "results/paper"),
             ("-m", "embedrl.evaluate", "results/generalization", "worlds=generated",
-             "worlds.count=100", "against=two_obstacles"),
+             "worlds.count=100"),
+            ("-m", "embedrl.report.transfer", "results/generalization", "--against",
+             "two_obstacles"),
             *(("copy", f"results/paper/{name}", f"{FOLDER}/{name}")
               for name in ("transfer.csv", "transfer_contrasts.csv", "transfer.md",
                            "transfer.png")),

@@ -1,4 +1,8 @@
-"""Finding the jobs of a run or multirun folder and what state each is in."""
+"""The runs of a folder, read: the jobs of a run or multirun folder and what state each is
+in (``Job``, ``find_jobs``), a job's ``metrics.csv``, and the per-run rows that
+``python -m embedrl.evaluate`` writes beside them (``robot_steps.csv``). Below both
+``evaluate`` (which writes rows) and ``report`` (which makes tables of them), so that
+neither imports the other."""
 
 from __future__ import annotations
 
@@ -11,9 +15,24 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from embedrl.cache import atomic_write_bytes
 from embedrl.evolution.legacy import upgrade_config
 from embedrl.names import MethodId, in_paper_grid, is_condition, method_name
-from embedrl.report.run_plots import read_metrics
+
+
+def read_metrics(path: Path) -> dict[int, dict[str, np.ndarray]]:
+    """run -> column -> values, from a metrics.csv (a partly written last line is skipped)."""
+    runs: dict[int, dict[str, list]] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            try:
+                r = int(row["run"])
+                values = {k: float(v) for k, v in row.items() if k != "run"}
+            except (TypeError, ValueError):
+                continue  # a line cut short by a kill
+            for k, v in values.items():
+                runs.setdefault(r, {}).setdefault(k, []).append(v)
+    return {r: {k: np.array(v) for k, v in cols.items()} for r, cols in runs.items()}
 
 
 @dataclass
@@ -151,3 +170,41 @@ def read_steps(path: Path) -> dict[int, dict[str, np.ndarray]]:
             cols["evaluations"].append(int(row["evaluations"]))
             cols["robot_steps"].append(int(row["robot_steps"]))
     return {r: {k: np.array(v) for k, v in cols.items()} for r, cols in out.items()}
+
+
+# --- the per-run rows python -m embedrl.evaluate writes, and the reports read -----------
+
+TRANSFER_COLUMNS = ["method", "arena", "run", "worlds_seed", "world", "obstacles", "fitness",
+                    "goals", "bumps", "timeouts", "starts", "trained_fitness"]
+ROBUSTNESS_COLUMNS = ["method", "arena", "run", "kind", "level", "fitness", "successes",
+                      "draws"]
+
+
+def read_transfer_rows(path: Path) -> list[dict]:
+    """The rows of a ``transfer_runs.csv``: a run's best genome in one held-out world (none
+    where there is no file)."""
+    if not path.is_file():
+        return []
+    ints = {"run", "worlds_seed", "world", "obstacles", "goals", "bumps", "timeouts", "starts"}
+    with open(path, newline="") as f:
+        return [{k: int(v) if k in ints else v if k in ("method", "arena") else float(v)
+                 for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def read_robustness_rows(path: Path) -> list[dict]:
+    """The rows of a ``robustness.csv``: a run's best genome at one fault level (none where
+    there is no file)."""
+    if not path.is_file():
+        return []
+    with open(path, newline="") as f:
+        return [{**r, "run": int(r["run"]), "level": float(r["level"]),
+                 "fitness": float(r["fitness"]), "successes": float(r["successes"]),
+                 "draws": int(r["draws"])} for r in csv.DictReader(f)]
+
+
+def write_rows(path: Path, rows: list[dict], columns: list[str]) -> None:
+    """``rows`` as a CSV of ``columns``, atomically; a float as ``repr`` writes it (every
+    bit kept: the reports round, the rows do not)."""
+    lines = [",".join(columns)] + [",".join(repr(r[c]) if isinstance(r[c], float) else str(r[c])
+                                            for c in columns) for r in rows]
+    atomic_write_bytes(path, ("\n".join(lines) + "\n").encode())
