@@ -99,3 +99,54 @@ def test_a_page_that_is_not_there_is_one_line():
     with pytest.raises(UserError, match="no page 'nope'"):
         load("nope")
     assert Path(ROOT / "docs" / "paper" / "findings.md").is_file()
+
+
+HOLM_PAGES = ("docs/generalization", "docs/embeddings", "docs/optimizers", "docs/rl")
+
+
+@pytest.mark.parametrize("folder", HOLM_PAGES)
+def test_a_pages_family_is_every_raw_p_of_its_files_holm_adjusted_by_hand(folder):
+    """holm.csv against its sources read here with the csv module: each raw p is the
+    file's own cell, and p_holm_page is Holm by hand over all of them (the i-th smallest
+    times m - i, kept monotone, at most 1)."""
+    import csv
+    with open(ROOT / folder / "holm.csv", newline="") as f:
+        family = list(csv.DictReader(f))
+    sources: dict = {}
+    for test in family:
+        if test["file"] not in sources:
+            with open(ROOT / test["file"], newline="") as f:
+                sources[test["file"]] = list(csv.DictReader(f))
+        assert float(sources[test["file"]][int(test["row"]) - 1][test["column"]]) == \
+            pytest.approx(float(test["p"]), rel=1e-9), test
+    ps = [float(t["p"]) for t in family]
+    m, running = len(ps), 0.0
+    for rank, i in enumerate(sorted(range(m), key=lambda i: ps[i])):
+        running = max(running, min(1.0, (m - rank) * ps[i]))
+        assert float(family[i]["p_holm_page"]) == pytest.approx(running, rel=1e-3, abs=1e-12)
+
+
+@pytest.mark.parametrize("path", ["docs/paper/contrasts.csv", "docs/paper/rounds/100/contrasts.csv",
+                                  "docs/future/allocation/against.csv",
+                                  "docs/future/online/against.csv", "docs/scale/against.csv",
+                                  "docs/tune/evaluation/against.csv"])
+def test_every_verdict_reads_its_two_tests_in_the_direction_the_file_gives(path):
+    """Each committed verdict against its row's own numbers: held where its adjusted rank p
+    is below 0.05 in the direction of P(left > right), in speed where only the log-rank
+    rejects, in the direction of its observed minus expected."""
+    import csv
+    with open(ROOT / path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["right"]]
+    assert rows
+    for r in rows:
+        want = -1 if r["expect"] == "below" else 1
+        rank, logrank = float(r["p_holm"]), float(r["p_logrank_holm"] or 1)
+        if rank < 0.05:
+            way = 1 if float(r["prob_improvement"]) > 0.5 else -1
+            assert r["verdict"] == ("holds" if way == want else "reversed"), r
+        elif logrank < 0.05:
+            way = 1 if float(r["logrank_excess"]) > 0 else -1
+            assert r["verdict"] == ("holds in speed only" if way == want
+                                    else "reversed in speed"), r
+        else:
+            assert r["verdict"] == "not shown", r
