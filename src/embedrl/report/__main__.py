@@ -109,9 +109,9 @@ def _pages(args, pages: list[str]) -> int:
         if paths:
             print(f"page {name}: {', '.join(paths)} differ from what its CSVs render "
                   f"(python -m embedrl.report {name} writes them)")
-    if any(differ.values()):
-        return 1
-    print(f"{len(names)} pages: their texts are what their CSVs render")
+        else:
+            print(f"page {name}: as its CSVs render; one Holm family: {load(name).family}")
+    return 1 if any(differ.values()) else 0
     return 0
 
 

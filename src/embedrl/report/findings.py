@@ -54,6 +54,7 @@ COLUMNS = ["arena", "finding", "left", "right", "expect", "left_runs", "right_ru
 FORMATS = {k: ".4g" for k in ("p_rank", "p_holm", "fisher_p", "p_logrank", "p_logrank_holm")}
 FORMATS |= {"left_ert": ".1f", "right_ert": ".1f", "logrank_excess": ".2f"}
 ALPHA = 0.05
+TESTS = {"p_rank": "p_holm", "p_logrank": "p_logrank_holm"}     # a contrast's two tests
 REDUCTIONS = ("isomap", "kpca")
 
 
@@ -154,10 +155,12 @@ def pool(jobs: list[Job], arena: str, side: tuple[str, tuple[str, ...]]) -> Pool
                 np.concatenate([t[0] for t in times]), np.concatenate([t[1] for t in times]))
 
 
-def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None) -> list[dict]:
+def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None, *,
+                  also: tuple[tuple[list[dict], dict[str, str]], ...] = ()) -> list[dict]:
     """A row for each contrast both of whose sets have runs among ``jobs`` (finished or
     not: a set pools what is there, and its ``*_runs`` say how much), Holm's adjustment
-    over the rows returned, and each row's verdict."""
+    over the rows returned, and each row's verdict.  ``also``: the page's other tables of
+    tests, each (rows, {raw column: adjusted column}), adjusted in the same family."""
     rows = []
     for c in paper_contrasts() if contrasts is None else contrasts:
         left = pool(jobs, c.arena, c.left)
@@ -171,7 +174,7 @@ def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None) -> l
         if right is not None:
             row.update(_compare(left, right), expect=c.expect)
         rows.append(row)
-    stats.holm_columns(rows, TESTS)
+    stats.holm_family([(rows, TESTS), *also])
     for row in rows:
         row["verdict"] = verdict(row)
     return rows
@@ -189,17 +192,6 @@ def _compare(left: Pool, right: Pool) -> dict:
             "p_logrank": stats.logrank(left.spent, left.reached, right.spent, right.reached),
             "logrank_excess": stats.logrank_excess(left.spent, left.reached, right.spent,
                                                    right.reached)}
-
-
-TESTS = {"p_rank": "p_holm", "p_logrank": "p_logrank_holm"}     # a contrast's two tests
-
-
-def one_family(contrasts: list[dict], others: list[dict], columns: dict[str, str]) -> None:
-    """Holm over a page's contrasts' tests and ``others``' (another table of the same page,
-    its ``columns`` raw -> adjusted) as one family; the contrasts' verdicts read again."""
-    stats.holm_family([(contrasts, TESTS), (others, columns)])
-    for row in contrasts:
-        row["verdict"] = verdict(row)
 
 
 def verdict(row: dict) -> str:

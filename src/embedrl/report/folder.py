@@ -67,10 +67,10 @@ def write_report(args: argparse.Namespace) -> None:
     (out / "against.csv").unlink(missing_ok=True)
     (out / "lead.csv").unlink(missing_ok=True)
     if against:
-        against = findings.contrast_rows(done, against)
         lead = lead_rows(done) if args.against == "raw" else []
-        if lead:     # one family a page: the lead's changes beside the contrasts' tests
-            findings.one_family(against, lead, {"p_change": "p_change_holm"})
+        # one family a page: the lead's changes beside the contrasts' tests
+        against = findings.contrast_rows(
+            done, against, also=((lead, {"p_change": "p_change_holm"}),) if lead else ())
         (out / "against.csv").write_text(findings.to_csv(against))
         lines += [f"## Every condition against {args.against}", "",
                   findings.to_markdown(against)]

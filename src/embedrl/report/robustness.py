@@ -119,14 +119,15 @@ def summary_table(rows: list[dict], kind: str) -> str:
     return tables.markdown(head, cells)
 
 
-def contrast_table(rows: list[dict], kind: str) -> str:
+def contrast_table(contrasts: list[dict], kind: str) -> str:
+    """``contrast_rows``' rows as markdown."""
     return tables.markdown(
         ["arena", "method", "against", f"{kind}", "difference (Welch 95%)",
          "P(method > against) (95%)", "rank p (Holm)"],
         [[r["arena"], r["method"], r["against"], f"{r['level']:g}",
           tables.interval(r["gap"], r["welch_low"], r["welch_high"], "+.3f"),
           tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
-          tables.pvalue(r["p_holm"])] for r in contrast_rows(rows, kind)])
+          tables.pvalue(r["p_holm"])] for r in contrasts])
 
 
 def write_reports(rows: list[dict], kind: str, folder: Path, stem: str) -> list[Path]:
@@ -144,7 +145,7 @@ def write_reports(rows: list[dict], kind: str, folder: Path, stem: str) -> list[
     if contrasts:
         written += [folder / f"{stem}_contrasts.csv", folder / f"{stem}_contrasts.md"]
         written[3].write_text(tables.write_csv(contrasts, CONTRAST_COLUMNS, P_FORMATS))
-        written[4].write_text(contrast_table(these, kind))
+        written[4].write_text(contrast_table(contrasts, kind))
     return written
 
 

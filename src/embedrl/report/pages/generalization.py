@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
+from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
 
 FOLDER = "docs/generalization"
 # the page's family: each file's raw p-values (FILE:COLUMN:KEYS, as report/holm.py reads)
@@ -27,8 +27,8 @@ class Held:
     experiment_contrasts: list[dict]
 
     def t(self, arena: str, method: str, rows: str = "transfer") -> dict:
-        (row,) = [r for r in getattr(self, rows) if r["arena"] == arena and r["method"] == method]
-        return row
+        """The one row of ``method`` trained in ``arena`` of the table ``rows``."""
+        return one(getattr(self, rows), arena=arena, method=method)
 
     def top(self, arena: str, count: int) -> list[dict]:
         """The ``count`` conditions of ``arena`` with the highest held-out means."""
@@ -111,6 +111,6 @@ PAGE = Page(
             ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
     texts=(Text("generalization_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
-    family="holm.csv: the grid's 44 transfer contrasts, the experiment's 13, the five "
-           "collections' Kruskal-Wallis tests and the Friedman test, Holm-adjusted together",
+    family="holm.csv: the grid's transfer contrasts, the experiment's, the collections' "
+           "Kruskal-Wallis tests and the Friedman test, Holm-adjusted together",
 )

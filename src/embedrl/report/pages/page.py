@@ -13,7 +13,6 @@ editable as markdown, and each number is a named expression beside the words it 
 from __future__ import annotations
 
 import csv
-import math
 import re
 import shutil
 import subprocess
@@ -26,6 +25,7 @@ from pathlib import Path
 import jinja2
 
 from embedrl.config import UserError
+from embedrl.report import tables
 from embedrl.report.findings import ALPHA
 
 TEMPLATES = Path(__file__).parent / "templates"
@@ -84,6 +84,15 @@ def read_rows(path: Path) -> list[dict]:
         return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
+def one(rows, **keys) -> dict:
+    """The one row of ``rows`` whose columns equal ``keys``; a UserError naming how many
+    there were otherwise (the page's text and its data disagree)."""
+    found = [r for r in rows if all(r[k] == v for k, v in keys.items())]
+    if len(found) != 1:
+        raise UserError(f"{len(found)} rows with {keys}: expected one")
+    return found[0]
+
+
 @dataclass(frozen=True)
 class Tables:
     """A report folder's contrasts (``contrasts.csv`` or ``against.csv``) and
@@ -97,17 +106,11 @@ class Tables:
 
     def c(self, arena: str, left: str) -> dict:
         """The one contrast of ``left`` in ``arena``."""
-        rows = [r for r in self.contrasts if r["arena"] == arena and r["left"] == left]
-        if len(rows) != 1:
-            raise UserError(f"{len(rows)} contrasts of {left} in {arena}: expected one")
-        return rows[0]
+        return one(self.contrasts, arena=arena, left=left)
 
     def s(self, arena: str, method: str) -> dict:
         """The one summary row of ``method`` in ``arena``."""
-        rows = [r for r in self.summary if r["arena"] == arena and r["method"] == method]
-        if len(rows) != 1:
-            raise UserError(f"{len(rows)} summary rows of {method} in {arena}: expected one")
-        return rows[0]
+        return one(self.summary, arena=arena, method=method)
 
     def in_arena(self, arena: str) -> list[dict]:
         """The contrasts of ``arena``, in the file's order."""
@@ -165,17 +168,12 @@ def with_page_p(rows: list[dict], holm: list[dict], name: str) -> list[dict]:
 
 # --- the filters a template formats its fields with -----------------------------------
 
-def p(value) -> str:
-    """A p-value as the tables write it (two significant digits)."""
-    return "-" if value is None else f"{value:.2g}"
+p = tables.pvalue          # a p-value as the tables write it (two significant digits)
 
 
 def fixed(value, digits: int = 4) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float) and math.isinf(value):
-        return "inf"
-    return f"{value:.{digits}f}"
+    """A number to ``digits`` decimals as the tables write it (``-`` missing, ``inf``)."""
+    return tables.num(value, f".{digits}f")
 
 
 def thousands(value) -> str:

@@ -8,17 +8,10 @@ from math import comb
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
+from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
 
 FOLDER = "docs/rl"
 FAMILY = (f"{FOLDER}/reductions.csv", f"{FOLDER}/libraries_contrasts.csv")
-
-
-def _one(rows: list[dict], **keys) -> dict:
-    found = [r for r in rows if all(r[k] == v for k, v in keys.items())]
-    if len(found) != 1:
-        raise KeyError(f"{len(found)} rows with {keys}: expected one")
-    return found[0]
 
 
 def fields(folder: Path) -> dict:
@@ -32,9 +25,9 @@ def fields(folder: Path) -> dict:
             "contrasts": contrasts, "holm": holm, "ppo_runs": ppo_runs,
             # the smallest two-sided p of a rank test of n runs against n, no ties: 2 / C(2n, n)
             "least_p": 2 / comb(2 * ppo_runs, ppo_runs),
-            "cmp": lambda arena, method, axis: _one(compare, arena=arena, method=method,
+            "cmp": lambda arena, method, axis: one(compare, arena=arena, method=method,
                                                      axis=axis),
-            "lib": lambda arena, method, learner, axis: _one(
+            "lib": lambda arena, method, learner, axis: one(
                 libraries, arena=arena, method=method, learner=learner, axis=axis),
             "versus": lambda learner, against: [r for r in contrasts if r["learner"] == learner
                                                 and r["against"] == against],

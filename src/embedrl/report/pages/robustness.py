@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows
+from embedrl.report.pages.page import Page, Text, one, read_rows
 
 FOLDER = "docs/robustness"
 # the rows of the dead-sonar table: the grid's methods the page discusses
@@ -26,9 +26,7 @@ class Grid:
                      for kind in ("dead", "noise", "dropout")}
 
     def at(self, kind: str, arena: str, method: str, level: float) -> dict:
-        (row,) = [r for r in self.rows[kind] if r["arena"] == arena and r["method"] == method
-                  and abs(r["level"] - level) < 1e-9]
-        return row
+        return one(self.rows[kind], arena=arena, method=method, level=level)
 
     def half(self, kind: str, arena: str, method: str):
         """The level at which the method's mean falls to half (None: not within the sweep)."""

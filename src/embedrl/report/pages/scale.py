@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.page import Page, Tables, Text, read_rows
+from embedrl.report.pages.page import Page, Tables, Text, one, read_rows
 
 
 def fields(folder: Path) -> dict:
@@ -25,9 +25,8 @@ def fields(folder: Path) -> dict:
     exponents = read_rows(folder / "scale_exponents.csv")
 
     def exponent(axis, embedding, method, what):
-        (row,) = [r for r in exponents if (r["axis"], r["embedding"], r["method"] or "",
-                                           r["cost"]) == (axis, embedding, method, what)]
-        return row
+        """The fitted exponent of ``what`` (a translation's or a generation's: no method)."""
+        return one(exponents, axis=axis, embedding=embedding, method=method or None, cost=what)
 
     return {"tables": tables, "lead": lead, "cost": cost, "exponent": exponent,
             "exponents": exponents,
