@@ -2,6 +2,8 @@
 committed CSVs, so a stale page fails here, a changed CSV changes the page, and a findings
 sentence holds no number that its CSVs do not (config values aside)."""
 
+import argparse
+import importlib
 import re
 import shutil
 from pathlib import Path
@@ -13,6 +15,7 @@ from embedrl.config import UserError
 from embedrl.report.__main__ import main
 from embedrl.report.pages import PAGES, load
 from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
+from embedrl.report.pages.steps import Copy, Evaluate, Robustness, Transfer, argv
 
 # numbers a findings sentence may type: the grid's sensor counts, dims, runs, rounds and
 # the 5 of 5 goals, and so the method labels built of them (Isomap.72.10); SPEC's findings
@@ -150,3 +153,47 @@ def test_every_verdict_reads_its_two_tests_in_the_direction_the_file_gives(path)
                                     else "reversed in speed"), r
         else:
             assert r["verdict"] == "not shown", r
+
+
+class _Parsed(Exception):
+    """Raised by the commands' parser once it has read a step: the step's options are the
+    command's, and nothing of its work runs."""
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_each_step_of_a_page_is_read_by_its_commands_own_parser(name, monkeypatch):
+    real = argparse.ArgumentParser.parse_args
+
+    def parse_then_stop(self, args=None, namespace=None):
+        raise _Parsed(real(self, args, namespace))      # a bad option exits 2 before this
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", parse_then_stop)
+    written = set()                # the folders whose reports a Copy may take (Transfer's)
+    for step in load(name).builds:
+        if isinstance(step, Copy):
+            assert Path(step.source).parent.as_posix() in written, step
+            continue
+        inputs = [step.rows] if isinstance(step, Robustness) else \
+            [step.runs] if isinstance(step, Evaluate | Transfer) else list(getattr(step, "runs", ()))
+        assert all((ROOT / i).exists() for i in inputs), (step, "reads what is not committed")
+        if isinstance(step, Transfer):
+            written.add(step.runs)
+        if isinstance(step, Evaluate):             # Hydra-style overrides, its own reader
+            from embedrl.evaluate.__main__ import parse
+            folder, options = parse(step.arguments())
+            assert folder == Path(step.runs) and len(options) == len(step.overrides)
+            continue
+        module = importlib.import_module(step.module if step.module != "embedrl.report"
+                                         else "embedrl.report.__main__")
+        with pytest.raises(_Parsed):
+            module.main(step.arguments())
+        assert argv(step)[:2] == ["-m", step.module]
+
+
+def test_a_report_step_spells_its_options():
+    from embedrl.report.pages.steps import Report
+    step = Report(runs=("results/a", "results/b"), evals=250, methods=("IBP.6", "Isomap.72.2"),
+                  arenas=("empty",), against="raw", expect="below", embeddings=False, out="x")
+    assert argv(step) == ["-m", "embedrl.report", "results/a", "results/b", "--evals", "250",
+                          "--methods", "IBP.6,Isomap.72.2", "--arenas", "empty",
+                          "--no-embeddings", "--against", "raw", "--expect", "below",
+                          "--out", "x"]

@@ -112,7 +112,6 @@ def _pages(args, pages: list[str]) -> int:
         else:
             print(f"page {name}: as its CSVs render; one Holm family: {load(name).family}")
     return 1 if any(differ.values()) else 0
-    return 0
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
+from embedrl.report.pages.steps import Holm, Study
 from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
 
 FOLDER = "docs/embeddings"
@@ -45,9 +46,9 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="embeddings",
     folder=FOLDER,
-    builds=(("-m", "embedrl.report.embeddings", "results/embeddings", "results/paper",
-             "--out", FOLDER),
-            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+    builds=(Study("embedrl.report.embeddings", ("results/embeddings", "results/paper"),
+                  out=FOLDER),
+            Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("embeddings_readme.md.j2", f"{FOLDER}/README.md"),
            Text("embeddings_short.md.j2", "README.md",
                 begin="<!-- which embedding: rendered by python -m embedrl.report embeddings -->",

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
+from embedrl.report.pages.steps import Copy, Evaluate, Holm, Report, Study, Transfer
 from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
 
 FOLDER = "docs/generalization"
@@ -89,26 +90,23 @@ PAGE = Page(
     folder=FOLDER,
     # the evaluations' rows are committed (transfer_runs.csv): a build evaluates only what
     # they lack, then the report makes the tables
-    builds=(("-m", "embedrl.evaluate", "results/paper", "worlds=generated", "worlds.count=100",
-             "arenas=one_obstacle,two_obstacles"),
-            ("-m", "embedrl.report.transfer", "results/paper"),
-            ("-m", "embedrl.evaluate", "results/generalization", "worlds=generated",
-             "worlds.count=100"),
-            ("-m", "embedrl.report.transfer", "results/generalization", "--against",
-             "two_obstacles"),
-            *(("copy", f"results/paper/{name}", f"{FOLDER}/{name}")
+    builds=(Evaluate("results/paper", ("worlds=generated", "worlds.count=100",
+                                       "arenas=one_obstacle,two_obstacles")),
+            Transfer("results/paper"),
+            Evaluate("results/generalization", ("worlds=generated", "worlds.count=100")),
+            Transfer("results/generalization", against="two_obstacles"),
+            *(Copy(f"results/paper/{name}", f"{FOLDER}/{name}")
               for name in ("transfer.csv", "transfer_contrasts.csv", "transfer.md",
                            "transfer.png")),
-            *(("copy", f"results/generalization/{name}", f"{FOLDER}/experiment_{new}")
+            *(Copy(f"results/generalization/{name}", f"{FOLDER}/experiment_{new}")
               for name, new in (("transfer.csv", "transfer.csv"),
                                 ("transfer_contrasts.csv", "contrasts.csv"),
                                 ("transfer.md", "transfer.md"),
                                 ("transfer.png", "transfer.png"))),
-            ("-m", "embedrl.report", "results/generalization", "--no-embeddings", "--out",
-             FOLDER),
-            ("-m", "embedrl.report.collections", "results/collections", "results/paper",
-             "--evals", "250"),
-            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+            Report(runs=("results/generalization",), embeddings=False, out=FOLDER),
+            Study("embedrl.report.collections", ("results/collections", "results/paper"),
+                  evals=250),
+            Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("generalization_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
     family="holm.csv: the grid's transfer contrasts, the experiment's, the collections' "

@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
+from embedrl.report.pages.steps import Holm, Study
 from embedrl.report.pages.page import Page, Text, read_rows
 
 FOLDER = "docs/optimizers"
@@ -39,9 +40,9 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="optimizers",
     folder=FOLDER,
-    builds=(("-m", "embedrl.report.optimizers", "results/optimizers", "results/paper",
-             "--out", FOLDER),
-            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+    builds=(Study("embedrl.report.optimizers", ("results/optimizers", "results/paper"),
+                  out=FOLDER),
+            Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("optimizers_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
     family="summary.csv's rank tests against Isomap.72.2 and against cma, Holm-adjusted "

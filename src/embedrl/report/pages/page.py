@@ -14,9 +14,6 @@ from __future__ import annotations
 
 import csv
 import re
-import shutil
-import subprocess
-import sys
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,6 +24,7 @@ import jinja2
 from embedrl.config import UserError
 from embedrl.report import tables
 from embedrl.report.findings import ALPHA
+from embedrl.report.pages.steps import Step, run
 
 TEMPLATES = Path(__file__).parent / "templates"
 # the repository's root (src/embedrl/report/pages/..): pages are the repository's docs/,
@@ -48,13 +46,13 @@ class Text:
 @dataclass(frozen=True)
 class Page:
     """``name`` (``python -m embedrl.report NAME``); ``folder`` (from the repository's
-    root) that its ``builds`` write from ``results/`` (each the arguments of ``python -m
-    ...``, or ``("copy", FROM, TO)`` for a report written beside its runs); ``texts``
-    rendered with the fields that ``fields(folder)`` computes from the folder's CSVs;
-    ``family``: the tests that share the page's one error rate."""
+    root) that its ``builds`` write from ``results/`` (``steps.py``: each report over
+    which runs, which conditions, which contrasts); ``texts`` rendered with the fields
+    that ``fields(folder)`` computes from the folder's CSVs; ``family``: the tests that
+    share the page's one error rate."""
     name: str
     folder: str
-    builds: tuple[tuple[str, ...], ...]
+    builds: tuple[Step, ...]
     texts: tuple[Text, ...]
     fields: Callable[[Path], dict]
     family: str = ""
@@ -261,15 +259,7 @@ def write(page: Page, root: Path = ROOT) -> list[Path]:
 def build(page: Page, root: Path = ROOT) -> None:
     """Run the page's report commands (each from ``root``, as the page's README states
     them), then render its texts."""
-    for argv in page.builds:
-        if argv[0] == "copy":        # a report written beside its runs, kept on the page
-            print("$ cp", *argv[1:], flush=True)
-            shutil.copyfile(root / argv[1], root / argv[2])
-            continue
-        print("$ python", " ".join(argv), flush=True)
-        done = subprocess.run([sys.executable, *argv], cwd=root)
-        if done.returncode:
-            raise UserError(f"page {page.name}: `python {' '.join(argv)}` failed "
-                            f"(exit {done.returncode})")
+    for step in page.builds:
+        run(step, root, page.name)
     for path in write(page, root):
         print("rendered", path.relative_to(root).as_posix())

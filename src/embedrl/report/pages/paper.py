@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import Page, Tables, Text
 
 ROUNDS = (100, 250, 500)          # the earlier rounds, each a folder rounds/N
@@ -28,9 +29,9 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="paper",
     folder="docs/paper",
-    builds=(*(("-m", "embedrl.report", "results/paper", "--evals", str(n), "--out",
-                f"docs/paper/rounds/{n}") for n in ROUNDS),
-            ("-m", "embedrl.report", "results/paper", "--out", "docs/paper")),
+    builds=(*(Report(runs=("results/paper",), evals=n, out=f"docs/paper/rounds/{n}")
+              for n in ROUNDS),
+            Report(runs=("results/paper",), out="docs/paper")),
     texts=(Text("paper_findings.md.j2", "docs/paper/findings.md"),
            Text("paper_readme.md.j2", "README.md",
                 begin="<!-- the paper's findings: rendered by python -m embedrl.report paper "

@@ -8,6 +8,7 @@ from math import comb
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
+from embedrl.report.pages.steps import Holm, Study
 from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
 
 FOLDER = "docs/rl"
@@ -38,9 +39,9 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="rl",
     folder=FOLDER,
-    builds=(("-m", "embedrl.report.compare", "results/rl", "results/paper", "--out", FOLDER),
-            ("-m", "embedrl.report.libraries", "results/rl", "results/paper", "--out", FOLDER),
-            ("-m", "embedrl.report.holm", *FAMILY, "--out", f"{FOLDER}/holm.csv")),
+    builds=(Study("embedrl.report.compare", ("results/rl", "results/paper"), out=FOLDER),
+            Study("embedrl.report.libraries", ("results/rl", "results/paper"), out=FOLDER),
+            Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("rl_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
     family="reductions.csv's and libraries_contrasts.csv's rank tests, Holm-adjusted "

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
+from embedrl.report.pages.steps import Robustness
 from embedrl.report.pages.page import Page, Text, one, read_rows
 
 FOLDER = "docs/robustness"
@@ -60,10 +61,9 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="robustness",
     folder=FOLDER,
-    builds=(("-m", "embedrl.report.robustness", f"{FOLDER}/grid_robustness.csv", "--out",
-             FOLDER, "--stem", "grid"),
-            ("-m", "embedrl.report.robustness", f"{FOLDER}/evolved_under_noise.csv", "--out",
-             FOLDER, "--stem", "evolved_under_noise")),
+    builds=(Robustness(f"{FOLDER}/grid_robustness.csv", out=FOLDER, stem="grid"),
+            Robustness(f"{FOLDER}/evolved_under_noise.csv", out=FOLDER,
+                       stem="evolved_under_noise")),
     texts=(Text("robustness_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
     family="evolved_under_noise_contrasts.csv's rank tests, Holm over the file (the grid's "

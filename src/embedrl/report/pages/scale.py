@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import Page, Tables, Text, one, read_rows
 
 
@@ -38,8 +39,8 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="scale",
     folder="docs/scale",
-    builds=(("-m", "embedrl.report", "results/redundancy", "--no-embeddings", "--against",
-             "raw", "--out", "docs/scale"),),
+    builds=(Report(runs=("results/redundancy",), embeddings=False, against="raw",
+                   out="docs/scale"),),
     texts=(Text("scale_cost.md.j2", "docs/scale/README.md",
                 begin="<!-- how the cost grows: rendered by python -m embedrl.report scale -->",
                 end="<!-- end of how the cost grows -->"),

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import yaml
 
+from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import ROOT, Page, Tables, Text, number
 
 
@@ -39,8 +40,8 @@ PAGE = Page(
     folder="docs/tune",
     # trials.md and Optuna's figures come from the study's folder, which is not committed
     # (python -m embedrl.report.study multirun/tune --out docs/tune, after the study)
-    builds=(("-m", "embedrl.report", "results/tune_eval", "--no-embeddings", "--against",
-             "Isomap.12.2 [default]", "--out", "docs/tune/evaluation"),),
+    builds=(Report(runs=("results/tune_eval",), embeddings=False,
+                   against="Isomap.12.2 [default]", out="docs/tune/evaluation"),),
     texts=(Text("tune_lag.md.j2", "docs/tune/README.md",
                 begin="<!-- the lag: rendered by python -m embedrl.report tune -->",
                 end="<!-- end of the lag -->"),
