@@ -3,20 +3,27 @@ tell for 20 runs, no simulation) at the genome sizes of the optimizers experimen
 365 numbers, IBP.24's 125, IBP.6's 35 and Isomap.72.2's 15, next to the simulation of one
 such generation (``--sim``: a late two_obstacles generation is about 2 s an evaluation of
 20 runs, ``docs/performance.md``).  The fitness told is a fixed random draw: the cost of
-CMA-ES's covariance update does not depend on it."""
+CMA-ES's covariance update does not depend on it.  ``--out FILE`` writes the table as a
+CSV with the commit that measured it (``docs/optimizers/bench.csv``, which the page's table
+is rendered from)."""
 
 from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
 from embedrl.bench.timing import table
+from embedrl.cache import csv_text
 from embedrl.config import compose
 from embedrl.evolution.optimizers import KINDS, make_optimizer
+from embedrl.paths import code_version
 
 SIZES = {"IBP.72": 365, "IBP.24": 125, "IBP.6": 35, "Isomap.72.2": 15}
+COLUMNS = ["es", "condition", "genome", "popsize", "ask ms / gen", "tell ms / gen",
+           "ask + tell ms / gen"]
 
 
 def bench_optimizer(kind: str, n: int, runs: int, generations: int) -> dict:
@@ -40,8 +47,10 @@ def main(argv: list[str]) -> None:
     ap.add_argument("--generations", type=int, default=12,
                     help="generations timed (250 evaluations are 12 to 23 of them)")
     ap.add_argument("--optimizers", default=",".join(KINDS))
+    ap.add_argument("--out", type=Path, default=None,
+                    help="a CSV file for the table (docs/optimizers/bench.csv is the committed)")
     args = ap.parse_args(argv)
-    rows = []
+    commit, rows = code_version(), []
     for kind in args.optimizers.split(","):
         for method, n in SIZES.items():
             row = bench_optimizer(kind, n, args.runs, args.generations)
@@ -49,5 +58,10 @@ def main(argv: list[str]) -> None:
                          "ask + tell ms / gen": row["ask ms / gen"] + row["tell ms / gen"]})
             print(f"{kind} {method}: {rows[-1]['ask + tell ms / gen']:.1f} ms / generation",
                   flush=True)
-    print(table(rows, ["es", "condition", "genome", "popsize", "ask ms / gen", "tell ms / gen",
-                       "ask + tell ms / gen"]))
+    print(table(rows, COLUMNS))
+    if args.out is not None:
+        written = [{**{c: f"{r[c]:.4g}" if isinstance(r[c], float) else r[c] for c in COLUMNS},
+                    "runs": args.runs, "generations": args.generations, "commit": commit}
+                   for r in rows]
+        args.out.write_text(csv_text(written, [*COLUMNS, "runs", "generations", "commit"]))
+        print(f"wrote {args.out}")

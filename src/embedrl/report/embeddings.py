@@ -82,7 +82,7 @@ def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
         emb, readings = spec.fitted_embedding(str(j.path))
         measures = measures_for(emb, readings, collect=spec.collect, physics=spec.sim,
                                 sensors=spec.sensors)
-        root = next((r for r in roots if r in j.path.resolve().parents), j.path)
+        root = next((r for r in roots if r.resolve() in j.path.resolve().parents), j.path)
         row.update(family=j.family, sensors=j.sensors,
                    projection=j.config.get("embedding", {}).get("projection", "line"),
                    source=str(root), **measures)
@@ -280,7 +280,7 @@ def main(argv: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     pairs = native_pairs(jobs)
     jobs = [j for j in jobs if not j.method.endswith("+native")]
-    rows = rows_of(jobs, [f.resolve() for f in args.folders])
+    rows = rows_of(jobs, list(args.folders))
     (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
     table = to_markdown(rows)
     (out / "summary.md").write_text(table)

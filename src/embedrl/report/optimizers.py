@@ -74,7 +74,7 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
 def rows_of(picked, roots: list[Path]) -> list[dict]:
     rows, finals = [], {}
     for inp, es, j in picked:
-        root = next((r for r in roots if r in j.path.resolve().parents), j.path)
+        root = next((r for r in roots if r.resolve() in j.path.resolve().parents), j.path)
         rows.append({**row_of(j), "input": inp, "es": es, "source": str(root)})
         finals[(j.arena, inp, es)] = finals_of(j)
     for r in rows:
@@ -170,7 +170,7 @@ def main(argv: list[str]) -> None:
                         f"{' '.join(map(str, args.folders))}")
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    rows = rows_of(picked, [f.resolve() for f in args.folders])
+    rows = rows_of(picked, list(args.folders))
     (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
     (out / "summary.md").write_text(to_markdown(rows))
     for arena in sorted({j.arena for _, _, j in picked}):

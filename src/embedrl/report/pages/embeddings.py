@@ -40,7 +40,9 @@ def fields(folder: Path) -> dict:
             "fit_time": {family: _seconds([r["fit_seconds"] for r in rows])
                          for family, rows in fits.items()},
             "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
-            "evaluations": sorted({r["evaluations"] for r in summary})}
+            "evaluations": sorted({r["evaluations"] for r in summary}),
+            # the jobs a results/ folder gave (summary.csv's source: that folder's path)
+            "jobs_of": lambda runs: sum(str(r["source"]).endswith(runs) for r in summary)}
 
 
 PAGE = Page(

@@ -36,6 +36,10 @@ class Held:
         return sorted((r for r in self.transfer if r["arena"] == arena),
                       key=lambda r: -r["mean"])[:count]
 
+    def rows(self) -> int:
+        """The rows ``transfer_runs.csv`` holds of the grid: a run and a world each."""
+        return sum(r["runs"] * r["worlds"] for r in self.transfer)
+
     def best_raw(self, arena: str) -> dict:
         return max((r for r in self.transfer if r["arena"] == arena
                     and r["method"].startswith("IBP.")), key=lambda r: r["mean"])

@@ -7,12 +7,29 @@ from __future__ import annotations
 from math import comb
 from pathlib import Path
 
+import yaml
+
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.steps import Holm, Study
-from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
+from embedrl.config import UserError
+from embedrl.report.pages.page import ROOT, Page, Text, one, read_rows, with_page_p
 
 FOLDER = "docs/rl"
 FAMILY = (f"{FOLDER}/reductions.csv", f"{FOLDER}/libraries_contrasts.csv")
+
+
+def ran(runs: Path = ROOT / "results" / "rl") -> dict[str, dict]:
+    """The ``rl`` group each library's runs were trained with (their config.yaml: what
+    ran, not today's defaults), the one setting all of that library's jobs share."""
+    found: dict[str, dict] = {}
+    for path in sorted(runs.glob("*/*/seed*/config.yaml")):
+        node = dict(yaml.safe_load(path.read_text())["rl"])
+        library = node.pop("library", "torchrl")
+        node.pop("name", None)
+        if found.setdefault(library, node) != node:
+            raise UserError(f"{path}: its rl group differs from the other {library} jobs': "
+                            "the page states one setting a library")
+    return found
 
 
 def fields(folder: Path) -> dict:
@@ -22,10 +39,15 @@ def fields(folder: Path) -> dict:
     contrasts = with_page_p(read_rows(folder / "libraries_contrasts.csv"), holm,
                         "libraries_contrasts.csv")
     ppo_runs = int(str(compare[0]["ppo_runs"]).split("/")[1])
-    return {"reductions": with_page_p(read_rows(folder / "reductions.csv"), holm, "reductions.csv"),
+    settings = ran()
+    return {"ppo": settings["torchrl"], "sb3": settings["sb3"],
+            "reductions": with_page_p(read_rows(folder / "reductions.csv"), holm, "reductions.csv"),
             "contrasts": contrasts, "holm": holm, "ppo_runs": ppo_runs,
             # the smallest two-sided p of a rank test of n runs against n, no ties: 2 / C(2n, n)
             "least_p": 2 / comb(2 * ppo_runs, ppo_runs),
+            # and the least of the file's such tests, where ties let it go lower
+            "tied_least": min(r["p_rank"] for r in contrasts
+                              if r["runs"] == r["against_runs"] == ppo_runs),
             "cmp": lambda arena, method, axis: one(compare, arena=arena, method=method,
                                                      axis=axis),
             "lib": lambda arena, method, learner, axis: one(

@@ -55,7 +55,11 @@ def fields(folder: Path) -> dict:
                                                                                  arenas[1]))),
             "contrasts": contrasts,
             "isomap_72_keeps_most": all(max(k, key=k.get) == 72 for k in kept.values()),
-            "held": [r for r in contrasts if r["p_holm"] < ALPHA]}
+            "held": [r for r in contrasts if r["p_holm"] < ALPHA],
+            # the budgets of the runs whose best genomes the grid's tables evaluate
+            "round_evals": sorted({r["evaluations"] for r in read_rows(
+                folder.parent / "paper" / "rounds" / "100" / "summary.csv")
+                if r["arena"] in SHOWN})}
 
 
 PAGE = Page(
