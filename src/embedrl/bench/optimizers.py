@@ -24,6 +24,7 @@ from embedrl.paths import code_version
 SIZES = {"IBP.72": 365, "IBP.24": 125, "IBP.6": 35, "Isomap.72.2": 15}
 COLUMNS = ["es", "condition", "genome", "popsize", "ask ms / gen", "tell ms / gen",
            "ask + tell ms / gen"]
+CSV_COLUMNS = ["es", "condition", "genome", "popsize", "ask_ms", "tell_ms", "ask_tell_ms"]
 
 
 def bench_optimizer(kind: str, n: int, runs: int, generations: int) -> dict:
@@ -60,8 +61,11 @@ def main(argv: list[str]) -> None:
                   flush=True)
     print(table(rows, COLUMNS))
     if args.out is not None:
-        written = [{**{c: f"{r[c]:.4g}" if isinstance(r[c], float) else r[c] for c in COLUMNS},
+        # the columns as names a template can read (ask_ms: "ask ms / gen")
+        names = dict(zip(COLUMNS, CSV_COLUMNS, strict=True))
+        written = [{**{names[c]: f"{r[c]:.4g}" if isinstance(r[c], float) else r[c]
+                       for c in COLUMNS},
                     "runs": args.runs, "generations": args.generations, "commit": commit}
                    for r in rows]
-        args.out.write_text(csv_text(written, [*COLUMNS, "runs", "generations", "commit"]))
+        args.out.write_text(csv_text(written, [*CSV_COLUMNS, "runs", "generations", "commit"]))
         print(f"wrote {args.out}")
