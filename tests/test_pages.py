@@ -172,8 +172,8 @@ def test_each_step_of_a_page_is_read_by_its_commands_own_parser(name, monkeypatc
         if isinstance(step, Copy):
             assert Path(step.source).parent.as_posix() in written, step
             continue
-        inputs = [step.rows] if isinstance(step, Robustness) else \
-            [step.runs] if isinstance(step, Evaluate | Transfer) else list(getattr(step, "runs", ()))
+        inputs = ([step.rows] if isinstance(step, Robustness) else [step.runs]
+                  if isinstance(step, Evaluate | Transfer) else list(getattr(step, "runs", ())))
         assert all((ROOT / i).exists() for i in inputs), (step, "reads what is not committed")
         if isinstance(step, Transfer):
             written.add(step.runs)

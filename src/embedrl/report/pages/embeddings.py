@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.steps import Holm, Study
 from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
+from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/embeddings"
 FAMILY = (f"{FOLDER}/families.csv", f"{FOLDER}/native.csv", f"{FOLDER}/correlation.csv:p")

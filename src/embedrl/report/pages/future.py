@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import Page, Tables, Text
+from embedrl.report.pages.steps import Report
 
 ARENAS = ("one_obstacle", "two_obstacles")
 

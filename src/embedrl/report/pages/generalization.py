@@ -8,8 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.steps import Copy, Evaluate, Holm, Report, Study, Transfer
 from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
+from embedrl.report.pages.steps import Copy, Evaluate, Holm, Report, Study, Transfer
 
 FOLDER = "docs/generalization"
 # the page's family: each file's raw p-values (FILE:COLUMN:KEYS, as report/holm.py reads)

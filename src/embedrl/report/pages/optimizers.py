@@ -7,8 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.steps import Holm, Study
 from embedrl.report.pages.page import Page, Text, read_rows
+from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/optimizers"
 FAMILY = (f"{FOLDER}/summary.csv:p_rank_isomap", f"{FOLDER}/summary.csv:p_rank_cma")
@@ -34,7 +34,9 @@ def fields(folder: Path) -> dict:
             "raw": [r for r in rows if r["input"] in RAW],
             "isomap": [r for r in rows if r["input"] == "Isomap.72.2"],
             "holm": holm, "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
-            "evaluations": sorted({r["evaluations"] for r in rows})}
+            "evaluations": sorted({r["evaluations"] for r in rows}),
+            # python -m embedrl.bench optimizers --out docs/optimizers/bench.csv
+            "bench": read_rows(folder / "bench.csv")}
 
 
 PAGE = Page(

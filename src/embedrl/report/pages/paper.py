@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import Page, Tables, Text
+from embedrl.report.pages.steps import Report
 
 ROUNDS = (100, 250, 500)          # the earlier rounds, each a folder rounds/N
 

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import yaml
 
-from embedrl.report.findings import ALPHA
-from embedrl.report.pages.steps import Holm, Study
 from embedrl.config import UserError
+from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import ROOT, Page, Text, one, read_rows, with_page_p
+from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/rl"
 FAMILY = (f"{FOLDER}/reductions.csv", f"{FOLDER}/libraries_contrasts.csv")

@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.steps import Robustness
 from embedrl.report.pages.page import Page, Text, one, read_rows
+from embedrl.report.pages.steps import Robustness
 
 FOLDER = "docs/robustness"
 # the rows of the dead-sonar table: the grid's methods the page discusses

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import Page, Tables, Text, one, read_rows
+from embedrl.report.pages.steps import Report
 
 
 def fields(folder: Path) -> dict:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import yaml
 
-from embedrl.report.pages.steps import Report
 from embedrl.report.pages.page import ROOT, Page, Tables, Text, number
+from embedrl.report.pages.steps import Report
 
 
 def trials(path: Path) -> list[dict]:
