@@ -129,14 +129,16 @@ def test_a_pages_family_is_every_raw_p_of_its_files_holm_adjusted_by_hand(folder
         assert float(family[i]["p_holm_page"]) == pytest.approx(running, rel=1e-3, abs=1e-12)
 
 
-@pytest.mark.parametrize("path", ["docs/paper/contrasts.csv", "docs/paper/rounds/100/contrasts.csv",
+@pytest.mark.parametrize("path", ["docs/paper/contrasts.csv", *(
+    f"docs/paper/rounds/{n}/contrasts.csv" for n in (100, 250, 500)),
                                   "docs/future/allocation/against.csv",
                                   "docs/future/online/against.csv", "docs/scale/against.csv",
                                   "docs/tune/evaluation/against.csv"])
 def test_every_verdict_reads_its_two_tests_in_the_direction_the_file_gives(path):
     """Each committed verdict against its row's own numbers: held where its adjusted rank p
-    is below 0.05 in the direction of P(left > right), in speed where only the log-rank
-    rejects, in the direction of its observed minus expected."""
+    is below 0.05 in the direction of P(left > right), within the margin where only its
+    non-inferiority test rejects, in speed where only the log-rank rejects, in the
+    direction of its observed minus expected."""
     import csv
     with open(ROOT / path, newline="") as f:
         rows = [r for r in csv.DictReader(f) if r["right"]]
@@ -147,6 +149,8 @@ def test_every_verdict_reads_its_two_tests_in_the_direction_the_file_gives(path)
         if rank < 0.05:
             way = 1 if float(r["prob_improvement"]) > 0.5 else -1
             assert r["verdict"] == ("holds" if way == want else "reversed"), r
+        elif r.get("p_noninferior_holm") and float(r["p_noninferior_holm"]) < 0.05:
+            assert r["verdict"] == "holds within the margin", r
         elif logrank < 0.05:
             way = 1 if float(r["logrank_excess"]) > 0 else -1
             assert r["verdict"] == ("holds in speed only" if way == want

@@ -60,6 +60,35 @@ def test_the_rank_and_log_rank_tests_are_one_holm_family():
     assert rows[1]["logrank_excess"] == pytest.approx(-1.0)   # 0 observed, 2 * 8 / 16 expected
 
 
+def test_a_margin_adds_its_non_inferiority_test_to_the_family():
+    """A contrast with a margin carries a third test, in the same family: five p-values
+    for two contrasts, Holm over the five; and a set shown not worse by the margin, where
+    no test of difference rejects, holds within it."""
+    ceiling = [0.5, 0.49, 0.5, 0.51, 0.5, 0.49, 0.5, 0.51]
+    jobs = [_job("two_obstacles", "Isomap.6.2", ceiling, set(range(8))),
+            _job("two_obstacles", "Isomap.24.2", ceiling[::-1], set(range(8))),
+            _job("two_obstacles", "IBP.72", [0.1] * 8, set())]
+    rows = contrast_rows(jobs, [
+        Contrast("two_obstacles", "high", ("Isomap.6.2", ("Isomap.6.2",)),
+                 ("Isomap.24.2", ("Isomap.24.2",)), expect="above", margin=0.05),
+        Contrast("two_obstacles", "f", ("IBP.72", ("IBP.72",)),
+                 ("Isomap.24.2", ("Isomap.24.2",)))])
+    assert rows[1]["p_noninferior"] is None and rows[1]["p_noninferior_holm"] is None
+    # the same runs: gap 0, sd 0.0076 a side, Welch's t = 0.05 / 0.0038 = 13.2 on 14 df,
+    # far in the tail (about 1e-9); with the margin 0 it is 0.5
+    assert 1e-10 < rows[0]["p_noninferior"] < 1e-8
+    raw = [(r, k) for r in rows for k in ("p_rank", "p_logrank", "p_noninferior")
+           if r[k] is not None]
+    assert len(raw) == 5
+    running = 0.0
+    for i, (row, key) in enumerate(sorted(raw, key=lambda rk: rk[0][rk[1]])):
+        running = max(running, min(1.0, (5 - i) * row[key]))
+        assert row[{"p_rank": "p_holm", "p_logrank": "p_logrank_holm",
+                    "p_noninferior": "p_noninferior_holm"}[key]] == pytest.approx(running)
+    assert rows[0]["verdict"] == "holds within the margin"
+    assert rows[1]["verdict"] == "holds"
+
+
 def test_a_set_pools_its_conditions_runs_and_absent_sets_give_no_row():
     jobs = [_job("two_obstacles", "Isomap.72.2", [0.5, 0.5], {0, 1}),
             _job("two_obstacles", "Isomap.24.2", [0.3, 0.3], set()),

@@ -172,6 +172,17 @@ def test_logrank_excess_against_scipys_signed_statistic():
             stats.logrank(spent_a, ok_a, spent_b, ok_b), rel=1e-6, abs=1e-12)
 
 
+def test_noninferiority_hand_worked():
+    # [1, 3] against [2, 2, 2]: gap 0, Welch's standard error sqrt(2 / 2) = 1 on 1 degree of
+    # freedom (the constant set adds none): Cauchy's tail, P(T > t) = 1/2 - arctan(t) / pi
+    assert stats.noninferiority([1, 3], [2, 2, 2], 1.0) == pytest.approx(0.25)
+    assert stats.noninferiority([1, 3], [2, 2, 2], 0.0) == pytest.approx(0.5)
+    assert stats.noninferiority([1, 3], [3, 3, 3], 1.0) == pytest.approx(0.5)
+    # neither set varies: the gap is known, inside the margin or not
+    assert stats.noninferiority([0.5] * 3, [0.5] * 4, 0.05) == 0.0
+    assert stats.noninferiority([0.4] * 3, [0.5] * 4, 0.05) == 1.0
+
+
 def test_holm_hand_worked_and_missing_values_stay_out():
     # sorted 0.01, 0.03, 0.04 times 3, 2, 1: 0.03, 0.06, 0.04 -> monotone 0.03, 0.06, 0.06
     assert stats.holm([0.01, None, 0.04, 0.03]) == pytest.approx([0.03, None, 0.06, 0.06])
@@ -195,6 +206,14 @@ def _row(**kw):
     (_row(p_holm=0.2, p_logrank_holm=0.2, logrank_excess=-3.0), "not shown"),
     (_row(expect="above", p_holm=0.01, prob_improvement=0.8), "holds"),
     (_row(p_holm=None, p_logrank_holm=None), "not shown"),
+    # a margin's test: not worse by the margin, where no test of difference rejects
+    (_row(expect="above", p_noninferior_holm=0.01), "holds within the margin"),
+    (_row(expect="above", p_noninferior_holm=0.2), "not shown"),
+    # a difference shown first: worse is worse, whatever the margin says
+    (_row(expect="above", p_holm=0.01, prob_improvement=0.3, p_noninferior_holm=0.01),
+     "reversed"),
+    (_row(expect="above", p_noninferior_holm=0.01, p_logrank_holm=0.001, logrank_excess=3.0),
+     "holds within the margin"),
     ({"right": None, "left_full": 20, "left_runs": 20}, "holds"),
     ({"right": None, "left_full": 19, "left_runs": 20}, "not shown"),
 ])
@@ -247,8 +266,10 @@ def test_the_paper_summary_recomputed_from_its_runs():
 def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
     """Each round's contrasts.csv from results/paper with other code: scipy's rank test and
     its log-rank test (lifelines makes the file's), Holm by hand over both columns as one
-    family, and each verdict's direction from the signed log-rank statistic."""
-    from scipy.stats import CensoredData, mannwhitneyu
+    family with the non-inferiority tests (scipy's Welch test of the left set shifted by
+    the margin; statsmodels makes the file's), and each verdict's direction from the signed
+    log-rank statistic."""
+    from scipy.stats import CensoredData, mannwhitneyu, ttest_ind
     from scipy.stats import logrank as scipy_logrank
 
     from embedrl.report.findings import paper_contrasts
@@ -273,8 +294,14 @@ def test_the_paper_contrasts_rank_tests_and_holm_recomputed():
         assert np.sign(float(row["logrank_excess"])) == np.sign(ref.statistic), row
         ps += [(float(row["p_rank"]), float(row["p_holm"])),
                (float(row["p_logrank"]), float(row["p_logrank_holm"]))]
-    assert len(ps) == 44
-    # Holm by hand over the file's 44 p-values: the i-th smallest times (m - i), monotone
+        if c.margin is not None:        # H0: left's mean at least the margin below right's
+            ref = ttest_ind(np.add(fa, c.margin), fb, equal_var=False, alternative="greater")
+            assert float(row["margin"]) == c.margin
+            assert float(row["p_noninferior"]) == pytest.approx(ref.pvalue, rel=2e-3,
+                                                                abs=1e-12), row
+            ps.append((float(row["p_noninferior"]), float(row["p_noninferior_holm"])))
+    assert len(ps) == 2 * 22 + 2        # 22 contrasts of two sets; 2 with a margin
+    # Holm by hand over the file's 46 p-values: the i-th smallest times (m - i), monotone
     m, running, order = len(ps), 0.0, sorted(range(len(ps)), key=lambda i: ps[i][0])
     for rank, i in enumerate(order):
         running = max(running, min(1.0, (m - rank) * ps[i][0]))

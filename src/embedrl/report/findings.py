@@ -16,15 +16,22 @@ every condition weighs the same).  Per contrast (``report/stats.py`` has the met
   censored at their budget (a claim of one set learning faster is a claim about this), and
   ``logrank_excess``: the left set's successes observed minus expected under the test's
   null, positive where the left set gets to 5 of 5 sooner;
-- ``p_holm``, ``p_logrank_holm``: Holm's adjustment of ``p_rank`` and of ``p_logrank``
-  together, one family of every test of the file (a contrast has two tests, and each
-  counts: a verdict gets no second try at 0.05);
+- ``p_noninferior`` (the contrasts whose finding says a set *stays as high* as another:
+  ``margin`` given): Welch's one-sided test that the left mean is above the right mean minus
+  ``margin`` (``stats.noninferiority``), the non-inferiority half of two one-sided tests
+  (Schuirmann 1987; Wellek, *Testing Statistical Hypotheses of Equivalence and
+  Noninferiority*, 2010): a test of difference cannot carry a claim of no difference;
+- ``p_holm``, ``p_logrank_holm``, ``p_noninferior_holm``: Holm's adjustment of ``p_rank``,
+  ``p_logrank`` and ``p_noninferior`` together, one family of every test of the file (a
+  contrast has two or three tests, and each counts: a verdict gets no second try at 0.05);
 - ``verdict``, at 0.05 on the adjusted p-values, against the direction the finding states
   (``expect``: left ``below`` or ``above`` right): ``holds`` (final fitness differs that
   way, read from ``prob_improvement``), ``holds in speed only`` (final fitness not shown to
   differ, the time to 5 of 5 shown to, that way, read from ``logrank_excess``, not from
-  the ERTs), ``reversed`` / ``reversed in speed`` (the other way), ``not shown`` (neither
-  test rejects: not evidence that the sets are alike).  A set alone (``every method
+  the ERTs), ``reversed`` / ``reversed in speed`` (the other way), ``holds within the
+  margin`` (final fitness not shown to differ, and shown not lower than the right's by
+  ``margin`` or more), ``not shown`` (no test rejects: not evidence that the sets are
+  alike).  A set alone (``every method
   learns``): ``holds`` where every run reached 5 of 5.
 """
 
@@ -50,11 +57,20 @@ from embedrl.runs import Job
 COLUMNS = ["arena", "finding", "left", "right", "expect", "left_runs", "right_runs",
            "left_mean", "right_mean", "gap", "welch_low", "welch_high", "p_rank", "p_holm",
            "prob_improvement", "pi_low", "pi_high", "left_full", "right_full", "fisher_p",
-           "left_ert", "right_ert", "p_logrank", "logrank_excess", "p_logrank_holm", "verdict"]
-FORMATS = {k: ".4g" for k in ("p_rank", "p_holm", "fisher_p", "p_logrank", "p_logrank_holm")}
-FORMATS |= {"left_ert": ".1f", "right_ert": ".1f", "logrank_excess": ".2f"}
+           "left_ert", "right_ert", "p_logrank", "logrank_excess", "p_logrank_holm", "margin",
+           "p_noninferior", "p_noninferior_holm", "verdict"]
+FORMATS = {k: ".4g" for k in ("p_rank", "p_holm", "fisher_p", "p_logrank", "p_logrank_holm",
+                              "p_noninferior", "p_noninferior_holm")}
+FORMATS |= {"left_ert": ".1f", "right_ert": ".1f", "logrank_excess": ".2f", "margin": ".2f"}
 ALPHA = 0.05
-TESTS = {"p_rank": "p_holm", "p_logrank": "p_logrank_holm"}     # a contrast's two tests
+# a contrast's tests (the non-inferiority one only where it has a margin)
+TESTS = {"p_rank": "p_holm", "p_logrank": "p_logrank_holm",
+         "p_noninferior": "p_noninferior_holm"}
+# "stays high": not below the other set's mean by half of one goal's 0.1 or more (a run's
+# fitness is about 0.1 a goal reached of the five: SPEC), i.e. fewer than half a goal an
+# evaluation lost on average; far wider than the runs' spread at the ceiling, far narrower
+# than the gap between a set that learns and one that does not (about 0.5)
+MARGIN = 0.05
 REDUCTIONS = ("isomap", "kpca")
 
 
@@ -62,12 +78,15 @@ REDUCTIONS = ("isomap", "kpca")
 class Contrast:
     """``left`` against ``right`` in ``arena`` (each a label and its conditions), the
     finding stating that left is ``expect`` (below or above) right; with no ``right``, the
-    set ``left`` alone (its runs and how many reached 5 of 5)."""
+    set ``left`` alone (its runs and how many reached 5 of 5); ``margin``: the finding
+    says left stays as high as right, tested as left's mean not ``margin`` or more below
+    right's."""
     arena: str
     finding: str
     left: tuple[str, tuple[str, ...]]
     right: tuple[str, tuple[str, ...]] | None = None
     expect: str = "below"
+    margin: float | None = None
 
 
 def _reduced(dim: int) -> tuple[str, ...]:
@@ -92,7 +111,8 @@ def paper_contrasts() -> list[Contrast]:
     for m in ("Isomap.6.2", "Isomap.12.2"):
         others = tuple(c for c in two if c != m)
         out.append(Contrast("two_obstacles", high, (m, (m,)),
-                            (f"the other 2-dim (not {m})", others), expect="above"))
+                            (f"the other 2-dim (not {m})", others), expect="above",
+                            margin=MARGIN))
     worse = "higher reduced dimensions do worse"
     higher = [d for d in PAPER_DIMS if d != 2]
     out += [Contrast("two_obstacles", worse, (f"{d}-dim", _reduced(d)), ("2-dim", two))
@@ -173,6 +193,9 @@ def contrast_rows(jobs: list[Job], contrasts: list[Contrast] | None = None, *,
                    left_ert=stats.ert(left.spent, left.reached))
         if right is not None:
             row.update(_compare(left, right), expect=c.expect)
+            if c.margin is not None:
+                row.update(margin=c.margin, p_noninferior=stats.noninferiority(
+                    left.finals, right.finals, c.margin))
         rows.append(row)
     stats.holm_family([(rows, TESTS), *also])
     for row in rows:
@@ -201,6 +224,8 @@ def verdict(row: dict) -> str:
     want = -1 if row["expect"] == "below" else 1
     if row["p_holm"] is not None and row["p_holm"] < ALPHA and row["prob_improvement"] != 0.5:
         return "holds" if np.sign(row["prob_improvement"] - 0.5) == want else "reversed"
+    if row.get("p_noninferior_holm") is not None and row["p_noninferior_holm"] < ALPHA:
+        return "holds within the margin"
     p, excess = row["p_logrank_holm"], row["logrank_excess"]
     if p is not None and p < ALPHA and excess:
         faster = 1 if excess > 0 else -1              # left reaches 5 of 5 sooner
@@ -215,17 +240,19 @@ def to_csv(rows: list[dict]) -> str:
 def to_markdown(rows: list[dict]) -> str:
     head = ["arena", "finding", "set", "runs", "mean", "at 5/5", "against", "runs", "mean",
             "at 5/5", "P(left > right) (95%)", "rank p (Holm)", "ERT left, right",
-            "log-rank p (Holm)", "verdict"]
+            "log-rank p (Holm)", "not worse by the margin: p (Holm)", "verdict"]
     cells = []
     for r in rows:
-        against = [tables.MISSING_MD] * 8
+        against = [tables.MISSING_MD] * 9
         if r["right"] is not None:
             against = [r["right"], str(r["right_runs"]), tables.num(r["right_mean"]),
                        str(r["right_full"]),
                        tables.interval(r["prob_improvement"], r["pi_low"], r["pi_high"], ".2f"),
                        tables.pvalue(r["p_holm"]),
                        f"{tables.num(r['left_ert'], '.0f')}, {tables.num(r['right_ert'], '.0f')}",
-                       tables.pvalue(r["p_logrank_holm"])]
+                       tables.pvalue(r["p_logrank_holm"]),
+                       tables.MISSING_MD if r.get("margin") is None else
+                       f"{r['margin']:.2f}: {tables.pvalue(r['p_noninferior_holm'])}"]
         cells.append([r["arena"], r["finding"], r["left"], str(r["left_runs"]),
                       tables.num(r["left_mean"]), str(r["left_full"]), *against, r["verdict"]])
     return tables.markdown(head, cells)

@@ -56,6 +56,21 @@ def gap_ci(finals, reference, level: float = LEVEL) -> tuple[float, float, float
     return gap, float(ci.low), float(ci.high)
 
 
+def noninferiority(finals, reference, margin: float) -> float:
+    """The one-sided p-value of Welch's test that the mean of ``finals`` is above the mean of
+    ``reference`` minus ``margin`` (H0: it is ``margin`` or more below): small where
+    ``finals`` is shown not worse than ``reference`` by ``margin`` or more, the half of two
+    one-sided tests a claim of "stays as high" needs (statsmodels' ``ttest_ind``).  Where
+    neither set varies the gap is known: 0 if it is above ``-margin``, else 1."""
+    # lazy: statsmodels, loaded only here
+    from statsmodels.stats.weightstats import ttest_ind
+
+    a, b = np.asarray(finals, dtype=float), np.asarray(reference, dtype=float)
+    if a.var() == b.var() == 0:
+        return 0.0 if a.mean() - b.mean() > -margin else 1.0
+    return float(ttest_ind(a, b, alternative="larger", usevar="unequal", value=-margin)[1])
+
+
 def _rng(seed: int | None) -> np.random.Generator:
     return np.random.default_rng(SEED if seed is None else seed)
 

@@ -23,7 +23,7 @@ import jinja2
 
 from embedrl.config import UserError
 from embedrl.report import tables
-from embedrl.report.findings import ALPHA
+from embedrl.report.findings import ALPHA, TESTS
 from embedrl.report.pages.steps import Step, run
 
 TEMPLATES = Path(__file__).parent / "templates"
@@ -122,14 +122,18 @@ class Tables:
         return list(dict.fromkeys(r["arena"] for r in self.contrasts))
 
     def tested(self) -> list[dict]:
-        """The contrasts of two sets: each carries two tests of the page's family."""
+        """The contrasts of two sets: each carries two or three tests of the page's family."""
         return [r for r in self.contrasts if r["right"] is not None]
 
     @property
     def tests(self) -> int:
-        """The size of the file's Holm family: its rank and log-rank tests."""
-        return sum((r["p_rank"] is not None) + (r["p_logrank"] is not None)
-                   for r in self.tested())
+        """The size of the file's Holm family: its rank, log-rank and non-inferiority tests."""
+        return sum(r.get(column) is not None for r in self.tested() for column in TESTS)
+
+    @property
+    def margined(self) -> list[dict]:
+        """The contrasts with a non-inferiority test (a margin)."""
+        return [r for r in self.tested() if r.get("p_noninferior") is not None]
 
     def evaluations(self) -> str:
         """``1,001 to 1,008``: the evaluations a run, fewest to most."""
@@ -138,7 +142,8 @@ class Tables:
 
 
 # a verdict as a tally counts it ("3 hold, 1 in speed only")
-TALLIED = {"holds": "hold", "holds in speed only": "in speed only", "not shown": "not shown",
+TALLIED = {"holds": "hold", "holds in speed only": "in speed only",
+           "holds within the margin": "within the margin", "not shown": "not shown",
            "reversed": "reversed", "reversed in speed": "reversed in speed"}
 
 
@@ -204,7 +209,8 @@ def sentence(text) -> str:
 
 
 # a verdict said of several conditions at once ("A and B hold")
-PLURAL = {"holds": "hold", "holds in speed only": "hold in speed only"}
+PLURAL = {"holds": "hold", "holds in speed only": "hold in speed only",
+          "holds within the margin": "hold within the margin"}
 
 
 def plural(verdict: str, count: int) -> str:
