@@ -7,12 +7,26 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows
+from embedrl.report.pages.page import Page, Text, count_of, read_rows
 from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/optimizers"
 FAMILY = (f"{FOLDER}/summary.csv:p_rank_isomap", f"{FOLDER}/summary.csv:p_rank_cma")
 RAW = ("IBP.72", "IBP.24", "IBP.6")
+
+
+def ppo_full(compare: Path) -> list[dict]:
+    """docs/rl's PPO runs at all five goals, by arena: IBP.72's count, the most any input
+    has, the inputs that have it (from ``compare.csv``, at PPO's whole budget)."""
+    out = []
+    at_budget = [r for r in read_rows(compare) if r["axis"] == "robot_steps"]
+    for arena in dict.fromkeys(r["arena"] for r in at_budget):
+        counts = {r["method"]: count_of(r["ppo_full"]) for r in at_budget if r["arena"] == arena}
+        most = max(counts.values())
+        out.append({"arena": arena, "raw": counts["IBP.72"], "most": most,
+                    "runs": int(str(at_budget[0]["ppo_full"]).split("/")[1]),
+                    "best": [m for m, n in counts.items() if n == most]})
+    return out
 
 
 def fields(folder: Path) -> dict:
@@ -36,7 +50,13 @@ def fields(folder: Path) -> dict:
             "holm": holm, "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
             "evaluations": sorted({r["evaluations"] for r in rows}),
             # python -m embedrl.bench optimizers --out docs/optimizers/bench.csv
-            "bench": read_rows(folder / "bench.csv")}
+            "bench": read_rows(folder / "bench.csv"),
+            "jobs_of": lambda runs: sum(str(r["source"]).endswith(runs) for r in rows),
+            "ppo_full": ppo_full(folder.parent / "rl" / "compare.csv"),
+            # the raw-input rows where Isomap.72.2 is shown above, under each optimizer
+            "shown_by_es": {es: sum(r["es"] == es and r["p_isomap"] < ALPHA
+                                    and r["prob_improvement_isomap"] < 0.5
+                                    for r in rows if r["input"] in RAW) for es in optimizers}}
 
 
 PAGE = Page(
