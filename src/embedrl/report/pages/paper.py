@@ -38,6 +38,6 @@ PAGE = Page(
                       "-->",
                 end="<!-- end of the paper's findings -->")),
     fields=fields,
-    family="every rank test and log-rank test of a round's contrasts.csv, Holm-adjusted "
-           "together",
+    family="every rank, log-rank and non-inferiority test (margin 0.05) of a round's "
+           "contrasts.csv, Holm-adjusted together",
 )
