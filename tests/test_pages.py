@@ -201,3 +201,15 @@ def test_a_report_step_spells_its_options():
                           "--methods", "IBP.6,Isomap.72.2", "--arenas", "empty",
                           "--no-embeddings", "--against", "raw", "--expect", "below",
                           "--out", "x"]
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_every_figure_and_file_a_page_links_is_there(name):
+    """The pictures and files each rendered text links (``![...](x.png)``, ``[...](x.csv)``)
+    exist beside it: a report that stopped drawing a figure, or a renamed table, fails here
+    instead of leaving a broken link on the page."""
+    for target, text in render(load(name)).items():
+        for link in re.findall(r"\]\(([^)\s#]+)(?:#[^)]*)?\)", text):
+            if "://" in link:
+                continue
+            assert (target.parent / link).exists(), f"{target.relative_to(ROOT)} links {link}"
