@@ -22,9 +22,10 @@ from embedrl.evolution.optimizers import KINDS, make_optimizer
 from embedrl.paths import code_version
 
 SIZES = {"IBP.72": 365, "IBP.24": 125, "IBP.6": 35, "Isomap.72.2": 15}
-COLUMNS = ["es", "condition", "genome", "popsize", "ask ms / gen", "tell ms / gen",
-           "ask + tell ms / gen"]
-CSV_COLUMNS = ["es", "condition", "genome", "popsize", "ask_ms", "tell_ms", "ask_tell_ms"]
+# the table's columns and their names in the CSV, names a template can read
+CSV_NAMES = {"es": "es", "condition": "condition", "genome": "genome", "popsize": "popsize",
+             "ask ms / gen": "ask_ms", "tell ms / gen": "tell_ms",
+             "ask + tell ms / gen": "ask_tell_ms"}
 
 
 def bench_optimizer(kind: str, n: int, runs: int, generations: int) -> dict:
@@ -59,13 +60,12 @@ def main(argv: list[str]) -> None:
                          "ask + tell ms / gen": row["ask ms / gen"] + row["tell ms / gen"]})
             print(f"{kind} {method}: {rows[-1]['ask + tell ms / gen']:.1f} ms / generation",
                   flush=True)
-    print(table(rows, COLUMNS))
+    print(table(rows, list(CSV_NAMES)))
     if args.out is not None:
-        # the columns as names a template can read (ask_ms: "ask ms / gen")
-        names = dict(zip(COLUMNS, CSV_COLUMNS, strict=True))
-        written = [{**{names[c]: f"{r[c]:.4g}" if isinstance(r[c], float) else r[c]
-                       for c in COLUMNS},
+        written = [{**{name: f"{r[c]:.4g}" if isinstance(r[c], float) else r[c]
+                       for c, name in CSV_NAMES.items()},
                     "runs": args.runs, "generations": args.generations, "commit": commit}
                    for r in rows]
-        args.out.write_text(csv_text(written, [*CSV_COLUMNS, "runs", "generations", "commit"]))
+        args.out.write_text(csv_text(written, [*CSV_NAMES.values(), "runs", "generations",
+                                               "commit"]))
         print(f"wrote {args.out}")

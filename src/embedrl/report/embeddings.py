@@ -42,7 +42,7 @@ from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.curves import SENSOR_COLORS, arena_figure, curve
 from embedrl.report.draw import save
-from embedrl.report.select import comparison_args, first_of_each
+from embedrl.report.select import comparison_args, first_of_each, source_of
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 from embedrl.report.summary import describe, ert_text, finals_of, row_of, success_text, time_to_full
@@ -70,8 +70,7 @@ def chosen(jobs: list[Job], evals: int) -> list[Job]:
     return first_of_each(jobs, condition, evals)
 
 
-def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
-
+def rows_of(jobs: list[Job], folders: list[Path]) -> list[dict]:
     # lazy: embedding.measures loads pandas, sklearn; this module does not
     from embedrl.embedding.measures import measures_for
 
@@ -82,10 +81,9 @@ def rows_of(jobs: list[Job], roots: list[Path]) -> list[dict]:
         emb, readings = spec.fitted_embedding(str(j.path))
         measures = measures_for(emb, readings, collect=spec.collect, physics=spec.sim,
                                 sensors=spec.sensors)
-        root = next((r for r in roots if r.resolve() in j.path.resolve().parents), j.path)
         row.update(family=j.family, sensors=j.sensors,
                    projection=j.config.get("embedding", {}).get("projection", "line"),
-                   source=str(root), **measures)
+                   source=source_of(j, folders), **measures)
         rows.append(row)
     return rows
 
@@ -97,16 +95,18 @@ NATIVE_COLUMNS = ["arena", "method", "runs_line", "runs_native", "evaluations",
                   "line_runs_full_success", "native_runs_full_success"]
 
 
+def is_native(job: Job) -> bool:
+    """A job of the autoencoder's own map (``+native``), paired with its line job."""
+    return "native" in MethodId.parse(job.method).variants
+
+
 def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:
     """(line job, native job) of each ``+native`` job whose ``line`` job is there too."""
-    def native(j: Job) -> bool:
-        return "native" in MethodId.parse(j.method).variants
-
     def its_line(j: Job) -> tuple[str, str]:
         return j.arena, str(MethodId.parse(j.method).without("native"))
 
-    line = {(j.arena, j.method): j for j in jobs if not native(j)}
-    pairs = [(line[its_line(j)], j) for j in jobs if native(j) and its_line(j) in line]
+    line = {(j.arena, j.method): j for j in jobs if not is_native(j)}
+    pairs = [(line[its_line(j)], j) for j in jobs if is_native(j) and its_line(j) in line]
     return sorted(pairs, key=lambda p: (p[0].arena, -p[0].sensors, p[0].method))
 
 
@@ -279,7 +279,7 @@ def main(argv: list[str]) -> None:
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     pairs = native_pairs(jobs)
-    jobs = [j for j in jobs if not j.method.endswith("+native")]
+    jobs = [j for j in jobs if not is_native(j)]
     rows = rows_of(jobs, list(args.folders))
     (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
     table = to_markdown(rows)

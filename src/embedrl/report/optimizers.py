@@ -30,7 +30,7 @@ from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.curves import curve
 from embedrl.report.draw import save
-from embedrl.report.select import comparison_args, first_of_each
+from embedrl.report.select import comparison_args, first_of_each, source_of
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 from embedrl.report.summary import ert_text, finals_of, row_of, success_text
@@ -71,11 +71,10 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
     return [(*input_and_es(j), j) for j in first_of_each(jobs, condition, evals)]
 
 
-def rows_of(picked, roots: list[Path]) -> list[dict]:
+def rows_of(picked, folders: list[Path]) -> list[dict]:
     rows, finals = [], {}
     for inp, es, j in picked:
-        root = next((r for r in roots if r.resolve() in j.path.resolve().parents), j.path)
-        rows.append({**row_of(j), "input": inp, "es": es, "source": str(root)})
+        rows.append({**row_of(j), "input": inp, "es": es, "source": source_of(j, folders)})
         finals[(j.arena, inp, es)] = finals_of(j)
     for r in rows:
         mine = finals[(r["arena"], r["input"], r["es"])]

@@ -17,6 +17,13 @@ from embedrl.config import UserError
 from embedrl.runs import Job
 
 
+def source_of(job: Job, folders: list[Path]) -> str:
+    """The folder of ``folders``, as the command named it (``results/paper``: no machine's
+    own path in a table), that holds ``job``; the job's own folder where none does."""
+    parents = job.path.resolve().parents
+    return str(next((f for f in folders if f.resolve() in parents), job.path))
+
+
 def cut(job: Job, evals: int) -> Job:
     """``job`` with each run's rows up to the first generation reaching ``evals``; it is
     "finished" where every run got there."""

@@ -5,10 +5,11 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, read_rows, with_page_p
+from embedrl.report.pages.page import Page, Text, jobs_from, read_rows, with_page_p
 from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/embeddings"
@@ -41,8 +42,7 @@ def fields(folder: Path) -> dict:
                          for family, rows in fits.items()},
             "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
             "evaluations": sorted({r["evaluations"] for r in summary}),
-            # the jobs a results/ folder gave (summary.csv's source: that folder's path)
-            "jobs_of": lambda runs: sum(str(r["source"]).endswith(runs) for r in summary)}
+            "jobs_of": partial(jobs_from, summary)}
 
 
 PAGE = Page(

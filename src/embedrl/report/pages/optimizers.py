@@ -4,10 +4,11 @@ two comparisons), the page's tests one Holm family (``holm.csv``)."""
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, count_of, read_rows
+from embedrl.report.pages.page import Page, Text, count_of, jobs_from, read_rows
 from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/optimizers"
@@ -51,7 +52,7 @@ def fields(folder: Path) -> dict:
             "evaluations": sorted({r["evaluations"] for r in rows}),
             # python -m embedrl.bench optimizers --out docs/optimizers/bench.csv
             "bench": read_rows(folder / "bench.csv"),
-            "jobs_of": lambda runs: sum(str(r["source"]).endswith(runs) for r in rows),
+            "jobs_of": partial(jobs_from, rows),
             "ppo_full": ppo_full(folder.parent / "rl" / "compare.csv"),
             # the raw-input rows where Isomap.72.2 is shown above, under each optimizer
             "shown_by_es": {es: sum(r["es"] == es and r["p_isomap"] < ALPHA

@@ -82,6 +82,12 @@ def read_rows(path: Path) -> list[dict]:
         return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
+def jobs_from(rows: list[dict], runs: str) -> int:
+    """The rows of a summary.csv whose ``source`` is the results folder ``runs``
+    (``results/paper``): the jobs that folder gave the page."""
+    return sum(str(r["source"]).endswith(runs) for r in rows)
+
+
 def one(rows, **keys) -> dict:
     """The one row of ``rows`` whose columns equal ``keys``; a UserError naming how many
     there were otherwise (the page's text and its data disagree)."""
