@@ -39,12 +39,20 @@ def _shifted(text: str) -> str:
                               for line in lines[1:])
 
 
+def _copy_or_touch(source, target):
+    if str(source).endswith(".png"):
+        Path(target).touch()
+    else:
+        shutil.copy2(source, target)
+
+
 @pytest.mark.parametrize("name", sorted(PAGES))
 def test_a_changed_csv_makes_the_page_stale(name, tmp_path):
     page = load(name)
-    # the docs' tables and texts (a page may read another's: tune reads the paper's round)
-    shutil.copytree(ROOT / "docs", tmp_path / "docs",
-                    ignore=shutil.ignore_patterns("*.png", "*.gif", "__pycache__"))
+    # the docs' tables and texts (a page may read another's: tune reads the paper's round),
+    # and the pictures as empty files: a page lists the figures it finds
+    shutil.copytree(ROOT / "docs", tmp_path / "docs", copy_function=_copy_or_touch,
+                    ignore=shutil.ignore_patterns("*.gif", "__pycache__"))
     shutil.copy(ROOT / "README.md", tmp_path / "README.md")
     assert stale(page, tmp_path) == []
     noticed = {}
@@ -213,3 +221,34 @@ def test_every_figure_and_file_a_page_links_is_there(name):
             if "://" in link:
                 continue
             assert (target.parent / link).exists(), f"{target.relative_to(ROOT)} links {link}"
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_every_picture_of_a_page_is_a_declared_figure_and_the_page_shows_it(name):
+    """A page's spec names the figures its builds draw (``Page.figures``): every picture in
+    its folder is one of them, each of them finds a picture, and some markdown file of the
+    folder links each picture (one drawn but never shown on the page fails here)."""
+    page = load(name)
+    folder = ROOT / page.folder
+    pictures = {p.relative_to(folder).as_posix() for p in folder.rglob("*.png")}
+    declared: set[str] = set()
+    for figure in page.figures:
+        found = figure.found(folder)
+        assert found, f"{name}: the figure {figure.files!r} finds no picture in {page.folder}"
+        declared.update(found)
+    assert sorted(pictures - declared) == [], f"{name}: pictures no figure of the spec names"
+    shown = {(md.parent / link).resolve()
+             for md in folder.rglob("*.md")
+             for link in re.findall(r"\]\(([^)\s#]+\.png)\)", md.read_text())}
+    unshown = sorted(p for p in pictures if (folder / p).resolve() not in shown)
+    assert unshown == [], f"{name}: pictures no page of {page.folder} links"
+
+
+def test_a_figure_finds_its_pictures_by_glob(tmp_path):
+    from embedrl.report.pages.page import Figure, under
+    (tmp_path / "trajectories").mkdir()
+    for name in ("curves_empty.png", "curves_two.png", "gap.png", "trajectories/a.png"):
+        (tmp_path / name).write_bytes(b"")
+    assert Figure("curves_*.png", "").found(tmp_path) == ["curves_empty.png", "curves_two.png"]
+    assert Figure("trajectories/*.png", "").found(tmp_path) == ["trajectories/a.png"]
+    assert [f.files for f in under("rounds/*", Figure("km_*.png", "x"))] == ["rounds/*/km_*.png"]

@@ -9,7 +9,15 @@ from functools import partial
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, jobs_from, read_rows, with_page_p
+from embedrl.report.pages.page import (
+    EMBEDDINGS,
+    Figure,
+    Page,
+    Text,
+    jobs_from,
+    read_rows,
+    with_page_p,
+)
 from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/embeddings"
@@ -58,4 +66,11 @@ PAGE = Page(
     fields=fields,
     family="families.csv's rank tests, native.csv's and correlation.csv's, Holm-adjusted "
            "together (holm.csv)",
+    figures=(Figure("curves_*.png", "each arena's learning curves, a panel an embedding, a "
+                    "line a condition"),
+             EMBEDDINGS,
+             Figure("fitness_vs_trustworthiness.png", "a point a condition: its final "
+                    "fitness against its fit's trustworthiness"),
+             Figure("native_vs_line.png", "the autoencoder's own map against the "
+                    "translation, a point a condition")),
 )

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.page import Page, Tables, Text
+from embedrl.report.pages.page import CURVES, Page, Tables, Text, under
 from embedrl.report.pages.steps import Report
 
 ARENAS = ("one_obstacle", "two_obstacles")
@@ -34,4 +34,5 @@ PAGE = Page(
     fields=fields,
     family="each experiment's against.csv: its rank and log-rank tests, Holm-adjusted "
            "together",
+    figures=(*under("online", CURVES), *under("allocation", CURVES)),
 )

@@ -8,7 +8,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, one, read_rows, with_page_p
+from embedrl.report.pages.page import (
+    CURVES,
+    TRAJECTORIES,
+    Figure,
+    Page,
+    Text,
+    one,
+    read_rows,
+    with_page_p,
+)
 from embedrl.report.pages.steps import Copy, Evaluate, Holm, Report, Study, Transfer
 
 FOLDER = "docs/generalization"
@@ -115,4 +124,8 @@ PAGE = Page(
     fields=fields,
     family="holm.csv: the grid's transfer contrasts, the experiment's, the collections' "
            "Kruskal-Wallis tests and the Friedman test, Holm-adjusted together",
+    figures=(CURVES, TRAJECTORIES,
+             Figure("worlds.png", "the generated worlds"),
+             Figure("transfer.png", "the paper's grid in held-out worlds"),
+             Figure("experiment_transfer.png", "the experiment in held-out worlds")),
 )

@@ -8,7 +8,7 @@ from functools import partial
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, count_of, jobs_from, read_rows
+from embedrl.report.pages.page import Figure, Page, Text, count_of, jobs_from, read_rows
 from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/optimizers"
@@ -70,4 +70,7 @@ PAGE = Page(
     fields=fields,
     family="summary.csv's rank tests against Isomap.72.2 and against cma, Holm-adjusted "
            "together (holm.csv)",
+    figures=(Figure("curves_*.png", "each arena's learning curves, a panel an input, a line "
+                    "an optimizer"),
+             Figure("gap.png", "final fitness per optimizer, a point an input")),
 )

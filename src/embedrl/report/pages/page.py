@@ -44,18 +44,53 @@ class Text:
 
 
 @dataclass(frozen=True)
+class Figure:
+    """A kind of picture the page shows: ``files``, a glob in the page's folder
+    (``trajectories/*.png``) that its builds draw; ``shows``, what a reader sees in them.
+    Every picture of the folder is one of its page's figures, and the page links each
+    (tests/test_pages.py): a figure drawn but never shown, or shown but no longer drawn,
+    fails there."""
+    files: str
+    shows: str
+
+    def found(self, folder: Path) -> list[str]:
+        """The files of ``folder`` (a page's) this figure names, sorted, from the folder."""
+        return sorted(p.relative_to(folder).as_posix() for p in folder.glob(self.files))
+
+
+# the pictures a folder's report draws (``python -m embedrl.report FOLDER``: report/folder.py)
+CURVES = Figure("curves_*.png", "each arena's learning curves: best so far against "
+                "evaluations, the mean of a condition's runs with its bootstrap band")
+KM = Figure("km_*.png", "each arena's Kaplan-Meier curves: the share of runs not yet at "
+            "5 of 5 against evaluations")
+PROFILES = Figure("profiles_*.png", "each arena's performance profiles: the share of runs "
+                  "at or above each fitness")
+TRAJECTORIES = Figure("trajectories/*.png", "each condition's best policy driven from every "
+                      "start pose")
+EMBEDDINGS = Figure("embeddings/*.png", "each embedding's map of its training readings, "
+                    "coloured by the direction and the distance of the nearest obstacle")
+
+
+def under(folder: str, *figures: Figure) -> tuple[Figure, ...]:
+    """``figures`` as a report into the page's subfolder ``folder`` draws them."""
+    return tuple(Figure(f"{folder}/{f.files}", f.shows) for f in figures)
+
+
+@dataclass(frozen=True)
 class Page:
     """``name`` (``python -m embedrl.report NAME``); ``folder`` (from the repository's
     root) that its ``builds`` write from ``results/`` (``steps.py``: each report over
     which runs, which conditions, which contrasts); ``texts`` rendered with the fields
-    that ``fields(folder)`` computes from the folder's CSVs; ``family``: the tests that
-    share the page's one error rate."""
+    that ``fields(folder)`` computes from the folder's CSVs (and ``figures``: each of
+    ``figures``' globs to the files it finds); ``family``: the tests that share the page's
+    one error rate; ``figures``: the pictures its builds draw."""
     name: str
     folder: str
     builds: tuple[Step, ...]
     texts: tuple[Text, ...]
     fields: Callable[[Path], dict]
     family: str = ""
+    figures: tuple[Figure, ...] = ()
 
 
 # --- reading a page's data ---------------------------------------------------------------
@@ -236,7 +271,9 @@ ENVIRONMENT.tests["startingwith"] = lambda value, prefix: str(value).startswith(
 
 def render(page: Page, root: Path = ROOT) -> dict[Path, str]:
     """Each target of ``page`` as it reads once rendered from the CSVs under ``root``."""
-    fields = page.fields(root / page.folder)
+    folder = root / page.folder
+    fields = {"figures": {f.files: f.found(folder) for f in page.figures},
+              **page.fields(folder)}
     out: dict[Path, str] = {}
     for text in page.texts:
         # markdown's paragraphs: at most one blank line, whatever the template's loops leave

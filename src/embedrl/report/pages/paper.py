@@ -6,7 +6,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.page import Page, Tables, Text
+from embedrl.report.pages.page import (
+    CURVES,
+    EMBEDDINGS,
+    KM,
+    PROFILES,
+    TRAJECTORIES,
+    Page,
+    Tables,
+    Text,
+    under,
+)
 from embedrl.report.pages.steps import Report
 
 ROUNDS = (100, 250, 500)          # the earlier rounds, each a folder rounds/N
@@ -40,4 +50,6 @@ PAGE = Page(
     fields=fields,
     family="every rank, log-rank and non-inferiority test (margin 0.05) of a round's "
            "contrasts.csv, Holm-adjusted together",
+    figures=(CURVES, KM, PROFILES, EMBEDDINGS, TRAJECTORIES,
+             *under("rounds/*", CURVES, KM, PROFILES)),
 )

@@ -11,7 +11,7 @@ import yaml
 
 from embedrl.config import UserError
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import ROOT, Page, Text, one, read_rows, with_page_p
+from embedrl.report.pages.page import ROOT, Figure, Page, Text, one, read_rows, with_page_p
 from embedrl.report.pages.steps import Holm, Study
 
 FOLDER = "docs/rl"
@@ -68,4 +68,7 @@ PAGE = Page(
     fields=fields,
     family="reductions.csv's and libraries_contrasts.csv's rank tests, Holm-adjusted "
            "together (holm.csv)",
+    figures=(Figure("compare_*.png", "CMA-ES against PPO in each arena, a column an input: "
+                    "best so far against episodes and robot-steps"),
+             Figure("libraries_*.png", "torchrl's PPO against SB3's in each arena")),
 )

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from embedrl.report.findings import ALPHA
-from embedrl.report.pages.page import Page, Text, one, read_rows
+from embedrl.report.pages.page import Figure, Page, Text, one, read_rows
 from embedrl.report.pages.steps import Robustness
 
 FOLDER = "docs/robustness"
@@ -72,4 +72,8 @@ PAGE = Page(
     fields=fields,
     family="evolved_under_noise_contrasts.csv's rank tests, Holm over the file (the grid's "
            "tables are described, not tested)",
+    figures=(Figure("grid_*.png", "the best genomes of the paper's grid under each fault: "
+                    "mean fitness against the fault's level"),
+             Figure("evolved_under_noise.png", "runs evolved under noise, tested with dead "
+                    "sonars")),
 )

@@ -6,7 +6,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.page import Page, Tables, Text, one, read_rows
+from embedrl.report.pages.page import (
+    CURVES,
+    TRAJECTORIES,
+    Figure,
+    Page,
+    Tables,
+    Text,
+    one,
+    read_rows,
+)
 from embedrl.report.pages.steps import Report
 
 
@@ -51,4 +60,7 @@ PAGE = Page(
     fields=fields,
     family="against.csv's rank and log-rank tests and lead.csv's changes, Holm-adjusted "
            "together",
+    figures=(CURVES, TRAJECTORIES,
+             Figure("scale.png", "the cost of a fit and a generation against sonars and "
+                    "readings")),
 )

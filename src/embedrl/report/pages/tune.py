@@ -8,7 +8,17 @@ from pathlib import Path
 
 import yaml
 
-from embedrl.report.pages.page import ROOT, Page, Tables, Text, number
+from embedrl.report.pages.page import (
+    CURVES,
+    ROOT,
+    TRAJECTORIES,
+    Figure,
+    Page,
+    Tables,
+    Text,
+    number,
+    under,
+)
 from embedrl.report.pages.steps import Report
 
 
@@ -50,4 +60,9 @@ PAGE = Page(
                 end="<!-- end of what tuning moves -->"),),
     fields=fields,
     family="evaluation/against.csv's rank and log-rank tests, Holm-adjusted together",
+    figures=(Figure("optimization_history.png", "the study's trials: objective against "
+                    "trial"),
+             Figure("param_importances.png", "the study's parameter importances"),
+             Figure("slice.png", "the objective against each parameter, a point a trial"),
+             *under("evaluation", CURVES, TRAJECTORIES)),
 )
