@@ -32,6 +32,26 @@ def ran(runs: Path = ROOT / "results" / "rl") -> dict[str, dict]:
     return found
 
 
+def outcomes(runs: Path = ROOT / "results" / "rl") -> dict:
+    """torchrl's PPO runs (``PPO.*`` jobs) by the most goals each reached: ``full`` (5),
+    ``none`` (0) and ``between``, each with the span of their final best so far."""
+    ends: dict[str, list[float]] = {"full": [], "none": [], "between": []}
+    goals_between: list[int] = []
+    for path in sorted(runs.glob("*/PPO.*/seed*/metrics.csv")):
+        by_run: dict[int, list[dict]] = {}
+        for row in read_rows(path):
+            by_run.setdefault(row["run"], []).append(row)
+        for rows in by_run.values():
+            goals = max(int(r["successes"]) for r in rows)
+            kind = "full" if goals == 5 else "none" if goals == 0 else "between"
+            ends[kind].append(rows[-1]["best_so_far"])
+            if kind == "between":
+                goals_between.append(goals)
+    return {"runs": sum(map(len, ends.values())), "goals_between": sorted(goals_between),
+            **{kind: (len(v), min(v, default=None), max(v, default=None))
+               for kind, v in ends.items()}}
+
+
 def fields(folder: Path) -> dict:
     holm = read_rows(folder / "holm.csv")
     compare = read_rows(folder / "compare.csv")
@@ -40,7 +60,7 @@ def fields(folder: Path) -> dict:
                         "libraries_contrasts.csv")
     ppo_runs = int(str(compare[0]["ppo_runs"]).split("/")[1])
     settings = ran()
-    return {"ppo": settings["torchrl"], "sb3": settings["sb3"],
+    return {"ppo": settings["torchrl"], "sb3": settings["sb3"], "outcomes": outcomes(),
             "reductions": with_page_p(read_rows(folder / "reductions.csv"), holm, "reductions.csv"),
             "contrasts": contrasts, "holm": holm, "ppo_runs": ppo_runs,
             # the smallest two-sided p of a rank test of n runs against n, no ties: 2 / C(2n, n)
