@@ -6,15 +6,31 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.page import CURVES, Page, Tables, Text, under
+from embedrl.report.pages.page import CURVES, ROOT, Page, Tables, Text, read_rows, under
 from embedrl.report.pages.steps import Report
 
 ARENAS = ("one_obstacle", "two_obstacles")
+ONLINE_EVALS = 100       # the budget the online report cuts every run at
+
+
+def generations_at(evals: int, runs: Path = ROOT / "results" / "online") -> list[int]:
+    """The generations the refitted runs had run when they reached ``evals`` evaluations
+    (the report's cut: the first generation at or past it), each count once."""
+    found: set[int] = set()
+    for path in sorted(runs.glob("*/*/seed*/metrics.csv")):
+        cut: dict[int, int] = {}
+        for row in read_rows(path):
+            if row["evaluations"] >= evals:
+                cut.setdefault(row["run"], row["generation"])
+        found.update(cut.values())
+    return sorted(found)
 
 
 def fields(folder: Path) -> dict:
-    return {"alloc": Tables.read(folder / "allocation", "against.csv"),
-            "online": Tables.read(folder / "online", "against.csv")}
+    online = Tables.read(folder / "online", "against.csv")
+    return {"alloc": Tables.read(folder / "allocation", "against.csv"), "online": online,
+            "online_generations": generations_at(ONLINE_EVALS),
+            "refitted_jobs": sum("+" in r["method"] for r in online.summary)}
 
 
 PAGE = Page(
@@ -26,10 +42,11 @@ PAGE = Page(
                             "Isomap.72.2", "Isomap.24.2"),
                    arenas=ARENAS, against="Isomap.72.2", expect="below",
                    out="docs/future/allocation"),
-            Report(runs=("results/online", "results/paper"), evals=100,
+            Report(runs=("results/online", "results/paper"),
                    methods=("Isomap.72.2", "Isomap.24.2", "Isomap.72.2+align",
                             "Isomap.72.2+raw", "Isomap.24.2+align", "Isomap.24.2+raw"),
-                   arenas=ARENAS, against="base", out="docs/future/online")),
+                   arenas=ARENAS, against="base", out="docs/future/online",
+                   evals=ONLINE_EVALS)),
     texts=(Text("future_readme.md.j2", "docs/future/README.md"),),
     fields=fields,
     family="each experiment's against.csv: its rank and log-rank tests, Holm-adjusted "
