@@ -252,3 +252,20 @@ def test_a_figure_finds_its_pictures_by_glob(tmp_path):
     assert Figure("curves_*.png", "").found(tmp_path) == ["curves_empty.png", "curves_two.png"]
     assert Figure("trajectories/*.png", "").found(tmp_path) == ["trajectories/a.png"]
     assert [f.files for f in under("rounds/*", Figure("km_*.png", "x"))] == ["rounds/*/km_*.png"]
+
+
+def test_evolved_by_reads_each_jobs_provenance(tmp_path):
+    from embedrl.report.pages.page import evolved_by
+    header = "first_generation,last_generation,commit,laps\n"
+    for job, rows in (("a/IBP.6/seed0", ["1,4,aaaaaaa,off", "5,9,bbbbbbb,skip"]),
+                      ("b/IBP.6/seed0", ["1,9,bbbbbbb,skip"]),
+                      ("b/Isomap.72.2+native/seed0", ["1,9,ccccccc,skip"])):
+        (tmp_path / "runs" / job).mkdir(parents=True)
+        (tmp_path / "runs" / job / "provenance.csv").write_text(header + "\n".join(rows) + "\n")
+    assert evolved_by("runs", root=tmp_path) == {
+        "aaaaaaa": ["a/IBP.6/seed0"], "bbbbbbb": ["a/IBP.6/seed0", "b/IBP.6/seed0"],
+        "ccccccc": ["b/Isomap.72.2+native/seed0"]}
+    assert list(evolved_by("runs", lambda job: "native" not in job, root=tmp_path)) == [
+        "aaaaaaa", "bbbbbbb"]
+    with pytest.raises(UserError, match="no job with a provenance.csv"):
+        evolved_by("nothing", root=tmp_path)

@@ -8,6 +8,7 @@ from __future__ import annotations
 from functools import partial
 from pathlib import Path
 
+from embedrl.names import MethodId
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import (
     EMBEDDINGS,
@@ -33,6 +34,11 @@ def _seconds(times: list[float]) -> str:
     return f"{low} s" if low == high else f"{low} to {high} s"
 
 
+def native_job(job: str) -> bool:
+    """A job folder (``arena/method/seedN``) of the autoencoder's own map (``+native``)."""
+    return "native" in MethodId.parse(job.split("/")[1]).variants
+
+
 def fields(folder: Path) -> dict:
     holm = read_rows(folder / "holm.csv")
     families = with_page_p(read_rows(folder / "families.csv"), holm, "families.csv")
@@ -50,7 +56,8 @@ def fields(folder: Path) -> dict:
                          for family, rows in fits.items()},
             "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
             "evaluations": sorted({r["evaluations"] for r in summary}),
-            "jobs_of": partial(jobs_from, summary)}
+            "jobs_of": partial(jobs_from, summary), "native_job": native_job,
+            "line_job": lambda job: not native_job(job)}
 
 
 PAGE = Page(

@@ -117,6 +117,24 @@ def read_rows(path: Path) -> list[dict]:
         return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
+def evolved_by(runs: str, keep: Callable[[str], bool] = lambda job: True,
+               root: Path = ROOT) -> dict[str, list[str]]:
+    """The commits that computed the generations of the jobs under the results folder
+    ``runs`` (each job's ``provenance.csv``), first seen first, each with its jobs
+    (``arena/method/seedN``); ``keep`` chooses the jobs by that name."""
+    found: dict[str, list[str]] = {}
+    for path in sorted((root / runs).glob("**/provenance.csv")):
+        job = path.parent.relative_to(root / runs).as_posix()
+        if keep(job):
+            for row in read_rows(path):
+                jobs = found.setdefault(str(row["commit"]), [])
+                if job not in jobs:
+                    jobs.append(job)
+    if not found:
+        raise UserError(f"{runs}: no job with a provenance.csv (the page names who evolved it)")
+    return found
+
+
 def jobs_from(rows: list[dict], runs: str) -> int:
     """The rows of a summary.csv whose ``source`` is the results folder ``runs``
     (``results/paper``): the jobs that folder gave the page."""
@@ -263,7 +281,8 @@ ENVIRONMENT = jinja2.Environment(
     keep_trailing_newline=True, trim_blocks=True, lstrip_blocks=True, autoescape=False)
 ENVIRONMENT.filters.update(p=p, fixed=fixed, thousands=thousands, words=words, plural=plural,
                            sentence=sentence, count_of=count_of)
-ENVIRONMENT.globals.update(tally=tally, by_verdict=by_verdict, span=span, alpha=ALPHA)
+ENVIRONMENT.globals.update(tally=tally, by_verdict=by_verdict, span=span, alpha=ALPHA,
+                           evolved_by=evolved_by)
 ENVIRONMENT.tests["startingwith"] = lambda value, prefix: str(value).startswith(prefix)
 
 
