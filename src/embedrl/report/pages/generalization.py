@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from embedrl.names import MethodId
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import (
     CURVES,
@@ -88,11 +89,14 @@ def fields(folder: Path) -> dict:
     ranking["p_page"] = next(r["p_holm_page"] for r in holm if r["column"] == "p_friedman")
     kept = [r for r in held.transfer if r["mean"] > 0.5 * r["trained_mean"]]
     survive = [{**r, "text": _named(r)} for r in holm if r["p_holm_page"] < ALPHA]
+    summary = read_rows(folder / "summary.csv")
     return {"held": held, "holm": holm, "kept_half": kept,
             "best_kept": max(held.transfer, key=lambda r: r["mean"] / r["trained_mean"]),
             "collections": read_rows(folder / "collections.csv"),
             "by_collection": by_collection, "ranking": ranking,
-            "summary": read_rows(folder / "summary.csv"),
+            "summary": summary,
+            # the jobs whose embedding is fitted once (no +align: not refitted online)
+            "fixed": [r for r in summary if not MethodId.parse(r["method"]).variants],
             "redraws": read_rows(folder / "redraws.csv"),
             "cost": read_rows(folder / "worlds_cost.csv"),
             "survive": survive}
