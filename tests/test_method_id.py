@@ -64,3 +64,10 @@ def test_every_name_the_configs_make_parses_back_to_itself():
 def test_what_is_not_a_name_is_refused_naming_it(bad):
     with pytest.raises(ValueError, match="is not a condition's name"):
         MethodId.parse(bad)
+
+
+def test_native_is_the_embeddings_own_map_variant():
+    assert MethodId.parse("Autoencoder.72.2+native").native
+    assert MethodId.parse("Autoencoder.72.2+native+align").native
+    assert not MethodId.parse("Autoencoder.72.2").native
+    assert not MethodId.parse("Isomap.72.2+align").native

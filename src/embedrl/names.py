@@ -89,6 +89,12 @@ class MethodId:
         """No variant but those of the readings it was fitted to (``+collect3``, ``+of360``)."""
         return all(v.startswith(DATA_VARIANTS) for v in self.variants)
 
+    @property
+    def native(self) -> bool:
+        """A run of the embedding's own map (``+native``: ``projection=native``), not the
+        paper's translation."""
+        return "native" in self.variants
+
     def at_dim(self, dim: int) -> MethodId:
         """The same method and sonars reduced to ``dim`` dims (``Isomap.72.2`` of
         ``Isomap.72.10``)."""

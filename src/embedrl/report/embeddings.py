@@ -97,7 +97,7 @@ NATIVE_COLUMNS = ["arena", "method", "runs_line", "runs_native", "evaluations",
 
 def is_native(job: Job) -> bool:
     """A job of the autoencoder's own map (``+native``), paired with its line job."""
-    return "native" in MethodId.parse(job.method).variants
+    return MethodId.parse(job.method).native
 
 
 def native_pairs(jobs: list[Job]) -> list[tuple[Job, Job]]:

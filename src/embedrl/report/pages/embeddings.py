@@ -36,7 +36,7 @@ def _seconds(times: list[float]) -> str:
 
 def native_job(job: str) -> bool:
     """A job folder (``arena/method/seedN``) of the autoencoder's own map (``+native``)."""
-    return "native" in MethodId.parse(job.split("/")[1]).variants
+    return MethodId.parse(job.split("/")[1]).native
 
 
 def fields(folder: Path) -> dict:

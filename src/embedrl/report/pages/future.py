@@ -6,8 +6,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from embedrl.report.pages.page import CURVES, ROOT, Page, Tables, Text, read_rows, under
+import numpy as np
+
+from embedrl.names import MethodId
+from embedrl.report.pages.page import CURVES, ROOT, Page, Tables, Text, under
 from embedrl.report.pages.steps import Report
+from embedrl.runs import read_metrics
 
 ARENAS = ("one_obstacle", "two_obstacles")
 ONLINE_EVALS = 100       # the budget the online report cuts every run at
@@ -18,11 +22,10 @@ def generations_at(evals: int, runs: Path = ROOT / "results" / "online") -> list
     (the report's cut: the first generation at or past it), each count once."""
     found: set[int] = set()
     for path in sorted(runs.glob("*/*/seed*/metrics.csv")):
-        cut: dict[int, int] = {}
-        for row in read_rows(path):
-            if row["evaluations"] >= evals:
-                cut.setdefault(row["run"], row["generation"])
-        found.update(cut.values())
+        for cols in read_metrics(path).values():
+            reached = cols["evaluations"] >= evals
+            if reached.any():                   # a run short of the cut is not counted
+                found.add(int(cols["generation"][np.argmax(reached)]))
     return sorted(found)
 
 
@@ -30,7 +33,8 @@ def fields(folder: Path) -> dict:
     online = Tables.read(folder / "online", "against.csv")
     return {"alloc": Tables.read(folder / "allocation", "against.csv"), "online": online,
             "online_generations": generations_at(ONLINE_EVALS),
-            "refitted_jobs": sum("+" in r["method"] for r in online.summary)}
+            "refitted_jobs": sum(bool(MethodId.parse(r["method"]).variants)
+                                 for r in online.summary)}
 
 
 PAGE = Page(

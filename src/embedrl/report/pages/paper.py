@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from embedrl.report.findings import MARGIN
 from embedrl.report.pages.page import (
     CURVES,
     EMBEDDINGS,
@@ -48,7 +49,7 @@ PAGE = Page(
                       "-->",
                 end="<!-- end of the paper's findings -->")),
     fields=fields,
-    family="every rank, log-rank and non-inferiority test (margin 0.05) of a round's "
+    family=f"every rank, log-rank and non-inferiority test (margin {MARGIN}) of a round's "
            "contrasts.csv, Holm-adjusted together",
     figures=(CURVES, KM, PROFILES, EMBEDDINGS, TRAJECTORIES,
              *under("rounds/*", CURVES, KM, PROFILES)),

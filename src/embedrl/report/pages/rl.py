@@ -13,6 +13,7 @@ from embedrl.config import UserError
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import ROOT, Figure, Page, Text, one, read_rows, with_page_p
 from embedrl.report.pages.steps import Holm, Study
+from embedrl.runs import read_metrics
 
 FOLDER = "docs/rl"
 FAMILY = (f"{FOLDER}/reductions.csv", f"{FOLDER}/libraries_contrasts.csv")
@@ -38,13 +39,10 @@ def outcomes(runs: Path = ROOT / "results" / "rl") -> dict:
     ends: dict[str, list[float]] = {"full": [], "none": [], "between": []}
     goals_between: list[int] = []
     for path in sorted(runs.glob("*/PPO.*/seed*/metrics.csv")):
-        by_run: dict[int, list[dict]] = {}
-        for row in read_rows(path):
-            by_run.setdefault(row["run"], []).append(row)
-        for rows in by_run.values():
-            goals = max(int(r["successes"]) for r in rows)
+        for cols in read_metrics(path).values():
+            goals = int(cols["successes"].max())
             kind = "full" if goals == 5 else "none" if goals == 0 else "between"
-            ends[kind].append(rows[-1]["best_so_far"])
+            ends[kind].append(float(cols["best_so_far"][-1]))
             if kind == "between":
                 goals_between.append(goals)
     return {"runs": sum(map(len, ends.values())), "goals_between": sorted(goals_between),
