@@ -182,3 +182,10 @@ def test_libraries_on_hand_worked_folders(tmp_path):
     assert float(contrasts[2]["prob_improvement"]) == pytest.approx(0.875)
     assert all(float(c["p_holm"]) >= float(c["p_rank"]) for c in contrasts)
     assert (tmp_path / "o/libraries_one_obstacle.png").stat().st_size > 10_000
+    # told one contrast, the study makes that one only: Holm over its two rows
+    libraries.main([str(tmp_path / "rl"), str(tmp_path / "es"), "--out", str(tmp_path / "c"),
+                    "--against", "learner=CMA-ES"])
+    told = list(csv.DictReader(open(tmp_path / "c/libraries_contrasts.csv")))
+    assert [(c["learner"], c["against"]) for c in told] == [("SB3 PPO", "CMA-ES"),
+                                                            ("PPO", "CMA-ES")]
+    assert [c["p_rank"] for c in told] == [c["p_rank"] for c in contrasts[1:]]

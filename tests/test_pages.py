@@ -6,6 +6,7 @@ import argparse
 import importlib
 import re
 import shutil
+from functools import partial
 from pathlib import Path
 
 import jinja2
@@ -15,7 +16,7 @@ from embedrl.config import UserError
 from embedrl.report.__main__ import main
 from embedrl.report.pages import PAGES, load
 from embedrl.report.pages.page import ROOT, TEMPLATES, render, stale
-from embedrl.report.pages.steps import Copy, Evaluate, Robustness, Transfer, argv
+from embedrl.report.pages.steps import Copy, Evaluate, Robustness, Study, Transfer, argv
 
 # numbers a findings sentence may type: the grid's sensor counts, dims, runs, rounds and
 # the 5 of 5 goals, and so the method labels built of them (Isomap.72.10); SPEC's findings
@@ -199,6 +200,42 @@ def test_each_step_of_a_page_is_read_by_its_commands_own_parser(name, monkeypatc
         with pytest.raises(_Parsed):
             module.main(step.arguments())
         assert argv(step)[:2] == ["-m", step.module]
+
+
+@pytest.mark.parametrize("name", sorted(PAGES))
+def test_each_study_of_a_page_names_the_contrasts_it_tests(name):
+    """A study that makes contrasts (its module's ``ACCEPTS``) is told them by the page's
+    spec, every one: none is left to the command's default, so the spec is the one place
+    that says what a page tests, and a contrast the module would make that the page does
+    not name is not made (``--against`` given, only those)."""
+    for step in load(name).builds:
+        accepts = getattr(importlib.import_module(getattr(step, "module", "embedrl")),
+                          "ACCEPTS", None)
+        if accepts is None or not isinstance(step, Study | Robustness):
+            continue
+        assert step.against, (step.module, "names no contrast: its module's default is used")
+        assert {a.key for a in step.against} <= set(accepts), step.against
+        assert argv(step).count("--against") == len(step.against)
+
+
+def test_a_study_makes_the_contrasts_it_is_told_and_refuses_others_in_one_line(capsys):
+    from embedrl.report.select import Against, comparison_args, contrasts_of
+    accepts = {"input": ("IBP.72", "Isomap.72.2"), "es": None}
+    default = (Against("input", "Isomap.72.2"),)
+    parse = partial(comparison_args, name="x", doc="", accepts=accepts, default=default)
+    assert contrasts_of(parse([str(ROOT)])) == default
+    told = contrasts_of(parse([str(ROOT), "--against", "es=pgpe", "--against", "input=IBP.72"]))
+    assert told == (Against("es", "pgpe"), Against("input", "IBP.72"))
+    for bad in ("input=IBP.6", "family=Isomap", "es=", "es"):
+        with pytest.raises(SystemExit) as exited:
+            parse([str(ROOT), "--against", bad])
+        assert exited.value.code == 2
+        error = capsys.readouterr().err.strip().splitlines()[-1]
+        assert error.endswith(f"'{bad}': expected KEY=VALUE, one of input=IBP.72|Isomap.72.2; "
+                              "es=VALUE"), error
+    twice = parse([str(ROOT), "--against", "es=pgpe", "--against", "es=cem"])
+    with pytest.raises(UserError, match=r"--against es= given 2 times \(pgpe, cem\)"):
+        contrasts_of(twice)
 
 
 def test_a_report_step_spells_its_options():

@@ -66,6 +66,24 @@ def test_the_gap_is_the_inputs_final_fitness_minus_isomaps_under_the_same_optimi
     gap_figure(list(rows.values()))
 
 
+def test_a_contrast_the_page_names_is_the_one_made():
+    from embedrl.report.optimizers import columns, to_markdown
+    from embedrl.report.select import Against
+    jobs = [_job("one_obstacle", "IBP.72", final=0.2), _job("one_obstacle", "IBP.6", final=0.4),
+            _job("one_obstacle", "Isomap.72.2", final=0.5),
+            _job("one_obstacle", "IBP.6+pgpe", "pgpe", final=0.1)]
+    told = (Against("input", "IBP.72"),)             # against the raw sonars; no es contrast
+    rows = {(r["input"], r["es"]): r for r in rows_of(chosen(jobs, 250), [Path("a")], told)}
+    # by hand, as above: each climbs linearly to its final over 30 generations, cut after 21
+    assert rows[("IBP.6", "cma")]["gap_to_ibp"] == pytest.approx((0.4 - 0.2) * 20 / 29)
+    assert rows[("Isomap.72.2", "cma")]["gap_to_ibp"] == pytest.approx((0.5 - 0.2) * 20 / 29)
+    assert rows[("IBP.72", "cma")]["gap_to_ibp"] is None          # the reference itself
+    assert rows[("IBP.6", "pgpe")]["gap_to_ibp"] is None          # no IBP.72 under pgpe
+    assert "gap_to_isomap" not in rows[("IBP.6", "cma")] and "gap_to_cma" not in columns(told)
+    head = to_markdown(list(rows.values()), told).splitlines()[0]
+    assert "P(> IBP.72, same es)" in head and "cma); rank p" not in head
+
+
 def test_the_gap_interval_is_welchs_on_unequal_runs():
     from embedrl.report.stats import gap_ci
     # a: 3 runs, mean 2, sample variance 1; b: 2 runs, mean 0, sample variance 2

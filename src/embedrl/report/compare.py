@@ -18,8 +18,9 @@ Writes ``compare_<arena>.png`` (a column per input; episodes on top, robot-steps
 budget both reached (PPO's fewest episodes, or robot-steps, over its runs), with intervals,
 the runs that found a policy reaching all five goals and the median spent to get there; and
 for PPO the difference each reduction makes against the raw sonars of the same learner
-(Welch's interval, the rank test with Holm's adjustment over the file, the probability of
-improvement with its interval).
+(``--against input=raw``, the default: the IBP of the most sonars in the arena; or
+``input=METHOD``), with Welch's interval, the rank test with Holm's adjustment over the file,
+the probability of improvement with its interval.
 """
 
 from __future__ import annotations
@@ -36,9 +37,13 @@ from matplotlib.ticker import NullFormatter
 from embedrl.config import UserError, run_cli
 from embedrl.report import stats, tables
 from embedrl.report.draw import save
+from embedrl.report.select import Against, against_option, contrasts_of
 from embedrl.runs import find_jobs, parse_method, read_steps
 
 AXES = ("episodes", "robot_steps")
+# the contrast: PPO with each input against PPO with one input (raw: the most raw sonars)
+ACCEPTS = {"input": None}
+DEFAULT = (Against("input", "raw"),)
 LEARNER_COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red"}
 
 
@@ -158,14 +163,17 @@ def budget_row(es: Runs, ppo: Runs, axis: str) -> dict | None:
     return row
 
 
-def reduction_rows(pairs: list[tuple[Runs, Runs]]) -> list[dict]:
-    """PPO with each input against PPO with the most raw sonars, per arena, at the end of
-    both: the gap with Welch's 95 % interval, the rank test (Holm over the rows), and the
-    probability of improvement with its interval."""
+def reduction_rows(pairs: list[tuple[Runs, Runs]], against: str = "raw") -> list[dict]:
+    """PPO with each input against PPO with the input ``against`` (``raw``: the most raw
+    sonars), per arena, at the end of both: the gap with Welch's 95 % interval, the rank
+    test (Holm over the rows), and the probability of improvement with its interval.  An
+    arena without the reference has no rows."""
     out = []
     for arena in sorted({p.arena for _, p in pairs}):
         ppo = {p.method: p for _, p in pairs if p.arena == arena}
         raw = [m for m in ppo if m.count(".") == 1]
+        if against != "raw":
+            raw = [against] if against in ppo else []
         if not raw:
             continue
         ref = max(raw, key=lambda m: int(m.split(".")[1]))
@@ -265,14 +273,17 @@ def _readable(row: dict) -> dict:
             "PPO best so far": best("ppo"), "PPO all five goals": full("ppo")}
 
 
-def folder_args(prog: str, doc: str, rl_help: str, out_name: str, argv: list[str]):
-    """``RL_FOLDER ES_FOLDER [--out OUT]`` of this command and ``report.libraries``: both
-    folders checked, ``out`` defaulting to ``RL_FOLDER/<out_name>``."""
+def folder_args(prog: str, doc: str, rl_help: str, out_name: str, argv: list[str], *,
+                accepts: dict, default: tuple[Against, ...]):
+    """``RL_FOLDER ES_FOLDER [--out OUT] [--against KEY=VALUE ...]`` of this command and
+    ``report.libraries``: both folders checked, ``out`` defaulting to
+    ``RL_FOLDER/<out_name>``, the contrasts those ``accepts`` takes."""
     ap = argparse.ArgumentParser(prog=prog, description=doc,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("rl_folder", type=Path, help=rl_help)
     ap.add_argument("es_folder", type=Path, help="evolution runs of the same methods")
     ap.add_argument("--out", type=Path, help=f"where to write (default RL_FOLDER/{out_name})")
+    against_option(ap, accepts, default)
     args = ap.parse_args(argv)
     for folder in (args.rl_folder, args.es_folder):
         if not folder.is_dir():
@@ -283,7 +294,9 @@ def folder_args(prog: str, doc: str, rl_help: str, out_name: str, argv: list[str
 
 def main(argv: list[str]) -> None:
     args = folder_args("python -m embedrl.report.compare", __doc__,
-                       "PPO runs (python -m embedrl.rl)", "compare", argv)
+                       "PPO runs (python -m embedrl.rl)", "compare", argv, accepts=ACCEPTS,
+                       default=DEFAULT)
+    (against,) = contrasts_of(args)
     pairs = pair_jobs(args.rl_folder, args.es_folder)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -292,7 +305,7 @@ def main(argv: list[str]) -> None:
         save(figure(arena, pairs), out / f"compare_{arena}.png")
     budgets = [row for es, ppo in pairs for axis in AXES
                if (row := budget_row(es, ppo, axis)) is not None]
-    reductions = reduction_rows(pairs)
+    reductions = reduction_rows(pairs, against.value)
     columns = ["arena", "method", "axis", "budget"] + [
         f"{k}_{c}" for k in ("cmaes", "ppo")
         for c in ("runs", "mean", "low", "high", "full", "to_full_median")]
@@ -310,8 +323,9 @@ def main(argv: list[str]) -> None:
           "spent when it first did (inf: fewer than half did, within what was run or "
           "counted).", "", _table([_readable(r) for r in budgets], READABLE),
           "## What the reduction does for PPO", "",
-          "Final best fitness so far, PPO with each input against PPO with the most raw "
-          "sonars: the difference of the means (Welch 95 % interval), P(input's run > raw "
+          "Final best fitness so far, PPO with each input against PPO with "
+          + ("the most raw sonars" if against.value == "raw" else against.value)
+          + ": the difference of the means (Welch 95 % interval), P(input's run > raw "
           "run) with its bootstrap interval, the rank test's p with Holm's adjustment over "
           "the rows (`reductions.csv`).", "",
           tables.markdown(["arena", "method", "against", "difference (Welch 95%)",

@@ -12,15 +12,16 @@ the experiment's at equal evaluations.  Writes:
   measures of each fit (``embedding/measures.py``: trustworthiness, continuity,
   reconstruction error, fit time, native map against the translation);
 - ``families.csv`` / ``families.md``: each embedding's runs pooled over its conditions (the
-  two arenas, 72 and 24 sonars): the summary's columns, and against Isomap's pooled runs
-  (the paper's) the rank test with Holm's adjustment over the file and the probability of
-  improvement with its interval;
+  two arenas, 72 and 24 sonars): the summary's columns, and against one family's pooled runs
+  (``--against family=Isomap``, the paper's: the default) the rank test with Holm's
+  adjustment over the file and the probability of improvement with its interval;
 - ``fitness_vs_trustworthiness.png`` and ``correlation.csv``: a point per condition, both
   arenas, with Spearman's rank correlation of final fitness and each measure, and its
   p-value, over every condition and over those of each family left out in turn;
 - ``embeddings/``: each embedding's picture (the paper's Figure 7) with its measures;
 - where a folder holds ``+native`` jobs (the embedding's own out-of-sample map instead of
-  the translation): ``native.csv`` / ``native.md``, each beside its ``line`` job: the gap
+  the translation) and the contrast ``projection=line`` is asked for (the default):
+  ``native.csv`` / ``native.md``, each beside its ``line`` job: the gap
   with Welch's interval, the rank test (Holm over the file), the probability that a native
   run ends above a line run with its interval; and ``native_vs_line.png``.  summary.csv
   keeps the ``line`` jobs (the comparison's conditions).
@@ -42,7 +43,7 @@ from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.curves import SENSOR_COLORS, arena_figure, curve
 from embedrl.report.draw import save
-from embedrl.report.select import comparison_args, first_of_each, source_of
+from embedrl.report.select import Against, comparison_args, contrasts_of, first_of_each, source_of
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 from embedrl.report.summary import describe, ert_text, finals_of, row_of, success_text, time_to_full
@@ -133,11 +134,15 @@ FAMILY_COLUMNS = ["family", "conditions", "runs", "final_mean", "boot_low", "boo
                   "runs_full_success", "ert", "ert_low", "ert_high", "against", "gap",
                   "welch_low", "welch_high", "p_rank", "p_holm", "prob_improvement", "pi_low",
                   "pi_high"]
-REFERENCE = "Isomap"
+# the contrasts: each family pooled against one family (any of the jobs'), and each native
+# map against the translation of the same condition
+ACCEPTS = {"family": None, "projection": ("line",)}
+DEFAULT = (Against("family", "Isomap"), Against("projection", "line"))
 
 
-def family_rows(jobs: list[Job]) -> list[dict]:
-    """Each family's runs pooled over its conditions, and against Isomap's pooled runs."""
+def family_rows(jobs: list[Job], reference: str | None = "Isomap") -> list[dict]:
+    """Each family's runs pooled over its conditions, and against ``reference``'s pooled
+    runs (None: no contrast)."""
     pooled = {}
     for family in sorted({j.family for j in jobs}):
         mine = [j for j in jobs if j.family == family]
@@ -149,16 +154,17 @@ def family_rows(jobs: list[Job]) -> list[dict]:
     for family, (n, finals, spent, reached) in pooled.items():
         row = {"family": family, "conditions": n, **describe(finals, spent, reached),
                "runs_full_success": f"{int(reached.sum())}/{reached.size}"}
-        if family != REFERENCE and REFERENCE in pooled:
-            row.update(against=REFERENCE, **stats.two_sets(finals, pooled[REFERENCE][1]))
+        if family != reference and reference in pooled:
+            row.update(against=reference, **stats.two_sets(finals, pooled[reference][1]))
         rows.append(row)
     stats.holm_columns(rows, {"p_rank": "p_holm"})
     return rows
 
 
-def family_markdown(rows: list[dict]) -> str:
+def family_markdown(rows: list[dict], reference: str | None = "Isomap") -> str:
     head = ["family", "conditions", "runs", "final fitness, mean (bootstrap 95%)", "median",
-            "runs at 5/5 (Wilson 95%)", "ERT to 5/5", "P(> Isomap) (95%)", "rank p (Holm)"]
+            "runs at 5/5 (Wilson 95%)", "ERT to 5/5", f"P(> {reference or 'none'}) (95%)",
+            "rank p (Holm)"]
     return tables.markdown(head, [[
         r["family"], str(r["conditions"]), str(r["runs"]),
         tables.interval(r["final_mean"], r["boot_low"], r["boot_high"]),
@@ -270,15 +276,20 @@ def scatter_figure(rows: list[dict]):
 
 
 def main(argv: list[str]) -> None:
-    args = comparison_args(argv, "embeddings", __doc__)
+    args = comparison_args(argv, "embeddings", __doc__, accepts=ACCEPTS, default=DEFAULT)
+    contrasts = {a.key: a.value for a in contrasts_of(args)}
     jobs = chosen([j for f in args.folders for j in find_jobs(f)], args.evals)
     if not jobs:
         raise UserError(f"no job reducing 72 or 24 sonars to 2 dims in {', '.join(ARENAS)} "
                         f"under {' '.join(map(str, args.folders))}")
+    reference, families = contrasts.get("family"), sorted({j.family for j in jobs})
+    if reference is not None and reference not in families:
+        raise UserError(f"--against family={reference}: the jobs' families are "
+                        f"{', '.join(families)}")
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    pairs = native_pairs(jobs)
+    pairs = native_pairs(jobs) if "projection" in contrasts else []
     jobs = [j for j in jobs if not is_native(j)]
     rows = rows_of(jobs, list(args.folders))
     (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
@@ -287,10 +298,10 @@ def main(argv: list[str]) -> None:
     for arena in sorted({j.arena for j in jobs}):
         save(arena_figure(arena, jobs, max_columns=4), out / f"curves_{arena}.png")
     save(scatter_figure(rows), out / "fitness_vs_trustworthiness.png")
-    families = family_rows(jobs)
-    (out / "families.csv").write_text(tables.write_csv(families, FAMILY_COLUMNS, {
+    pooled = family_rows(jobs, reference)
+    (out / "families.csv").write_text(tables.write_csv(pooled, FAMILY_COLUMNS, {
         **SUMMARY_FORMATS, "p_rank": ".4g", "p_holm": ".4g"}))
-    (out / "families.md").write_text(family_markdown(families))
+    (out / "families.md").write_text(family_markdown(pooled, reference))
     (out / "correlation.csv").write_text(tables.write_csv(
         correlation_rows(rows), CORRELATION_COLUMNS, {"p": ".4g"}))
     # lazy: report.embedding_plot loads numba; this module does not

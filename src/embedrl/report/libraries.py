@@ -4,12 +4,13 @@ methods ``PPO.<method>``) and Stable-Baselines3's (``rl=sb3``, methods ``SB3PPO.
 with the same hyper-parameters and budget, against the evolution runs of ``<method>``.
 
 Two comparisons, each learner's best fitness so far (its deterministic policy measured as
-CMA-ES's fitness is):
+CMA-ES's fitness is), each made where ``--against`` names it (the default: both):
 
-- **at equal training frames**, SB3 against torchrl: both ran ``rl.updates`` updates of
-  ``rl.frames_per_batch`` robot-steps, so the final rows are the same spend;
-- **at equal episodes**, each PPO against CMA-ES: at the fewest training episodes any PPO run
-  of the input spent (CMA-ES spends five a fitness evaluation), where CMA-ES's runs got to it.
+- ``learner=PPO``, **at equal training frames**, SB3 against torchrl: both ran ``rl.updates``
+  updates of ``rl.frames_per_batch`` robot-steps, so the final rows are the same spend;
+- ``learner=CMA-ES``, **at equal episodes**, each PPO against CMA-ES: at the fewest training
+  episodes any PPO run of the input spent (CMA-ES spends five a fitness evaluation), where
+  CMA-ES's runs got to it.
 
 Writes ``libraries.csv`` (per arena, input, learner and axis: runs, the mean with its
 percentile bootstrap 95 % interval, the median, the runs at all five goals with Wilson's
@@ -39,9 +40,14 @@ from embedrl.report.compare import (
     value_at,
 )
 from embedrl.report.draw import save
+from embedrl.report.select import Against, contrasts_of
 from embedrl.runs import find_jobs
 
 PREFIXES = {"PPO.": "PPO", "SB3PPO.": "SB3 PPO"}
+# the contrasts: SB3's PPO against torchrl's (equal frames), each PPO against CMA-ES (equal
+# episodes)
+ACCEPTS = {"learner": ("PPO", "CMA-ES")}
+DEFAULT = (Against("learner", "PPO"), Against("learner", "CMA-ES"))
 COLORS = {"CMA-ES": "tab:blue", "PPO": "tab:red", "SB3 PPO": "tab:green"}
 ROW_COLUMNS = ["arena", "method", "learner", "axis", "budget", "runs", "mean", "low", "high",
                "median", "full", "full_low", "full_high"]
@@ -96,7 +102,9 @@ def contrast(a: Runs, b: Runs, axis: str, budget: float, fa, fb) -> dict:
             "pi_high": high}
 
 
-def tables_of(found) -> tuple[list[dict], list[dict]]:
+def tables_of(found, against: tuple[Against, ...] = DEFAULT) -> tuple[list[dict], list[dict]]:
+    """The learners' rows at each budget, and the contrasts ``against`` names."""
+    learners_against = {a.value for a in against}
     rows, contrasts = [], []
     for (_arena, _method), by in sorted(found.items()):
         sb3, ppo, es = by["SB3 PPO"], by.get("PPO"), by.get("CMA-ES")
@@ -105,7 +113,9 @@ def tables_of(found) -> tuple[list[dict], list[dict]]:
         rows.append(summary_row(sb3, "robot_steps", frames, sb3_frames))
         if ppo is not None and (ppo_frames := finals_at(ppo, "robot_steps", frames)) is not None:
             rows.append(summary_row(ppo, "robot_steps", frames, ppo_frames))
-            contrasts.append(contrast(sb3, ppo, "robot_steps", frames, sb3_frames, ppo_frames))
+            if "PPO" in learners_against:
+                contrasts.append(contrast(sb3, ppo, "robot_steps", frames, sb3_frames,
+                                          ppo_frames))
         ppos = [r for r in (sb3, ppo) if r is not None]
         episodes = min(x[-1] for r in ppos for x in r.x["episodes"])
         values = {r.learner: finals_at(r, "episodes", episodes) for r in (*ppos, es)
@@ -113,7 +123,7 @@ def tables_of(found) -> tuple[list[dict], list[dict]]:
         for r in (*ppos, es):
             if r is not None and values[r.learner] is not None:
                 rows.append(summary_row(r, "episodes", episodes, values[r.learner]))
-        if es is not None and values["CMA-ES"] is not None:
+        if es is not None and values["CMA-ES"] is not None and "CMA-ES" in learners_against:
             for r in ppos:
                 contrasts.append(contrast(r, es, "episodes", episodes, values[r.learner],
                                           values["CMA-ES"]))
@@ -172,11 +182,12 @@ def markdown(rows: list[dict], contrasts: list[dict]) -> str:
 def main(argv: list[str]) -> None:
     args = folder_args("python -m embedrl.report.libraries", __doc__,
                        "PPO runs of both libraries (python -m embedrl.rl, rl=sb3)", "libraries",
-                       argv)
+                       argv, accepts=ACCEPTS, default=DEFAULT)
+    against = contrasts_of(args, several=("learner",))
     found = learners(args.rl_folder, args.es_folder)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    rows, contrasts = tables_of(found)
+    rows, contrasts = tables_of(found, against)
     (out / "libraries.csv").write_text(tables.write_csv(rows, ROW_COLUMNS, {"budget": ".0f"}))
     (out / "libraries_contrasts.csv").write_text(tables.write_csv(
         contrasts, CONTRAST_COLUMNS, {"budget": ".0f", "p_rank": ".4g", "p_holm": ".4g"}))

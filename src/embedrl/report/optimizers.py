@@ -7,12 +7,13 @@ budget (``--evals``, default 250: the generation that reaches it).  Writes:
 
 - ``curves_<arena>.png``: best so far against evaluations, a panel per input, a line per
   optimizer (mean of the runs, bootstrap 95 % band);
-- ``summary.csv`` / ``summary.md``: the summary's columns (``report/summary.py``), and two
-  comparisons, each with the gap of the means and Welch's interval, the rank test, the
-  probability of improvement with its interval, and Holm's adjustment over the file's rank
-  tests of that comparison: ``*_isomap``, the input against Isomap.72.2 under the same
-  optimizer (``gap_to_isomap``, ...), and ``*_cma``, the input under the optimizer against
-  the same input under ``cma`` (``gap_to_cma``, ...);
+- ``summary.csv`` / ``summary.md``: the summary's columns (``report/summary.py``), and the
+  contrasts (``--against``; default both), each with the gap of the means and Welch's
+  interval, the rank test, the probability of improvement with its interval, and Holm's
+  adjustment over the file's rank tests of that contrast, its columns named by its reference:
+  ``input=Isomap.72.2`` gives ``*_isomap``, each input against Isomap.72.2 under the same
+  optimizer (``gap_to_isomap``, ...), and ``es=cma`` gives ``*_cma``, the input under each
+  optimizer against the same input under ``cma`` (``gap_to_cma``, ...);
 - ``gap.png``: final fitness per optimizer, a point per input (mean, bootstrap 95 %): does
   any optimizer bring IBP.72 up to Isomap.72.2?
 """
@@ -30,7 +31,7 @@ from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.curves import curve
 from embedrl.report.draw import save
-from embedrl.report.select import comparison_args, first_of_each, source_of
+from embedrl.report.select import Against, comparison_args, contrasts_of, first_of_each, source_of
 from embedrl.report.summary import COLUMNS as SUMMARY_COLUMNS
 from embedrl.report.summary import FORMATS as SUMMARY_FORMATS
 from embedrl.report.summary import ert_text, finals_of, row_of, success_text
@@ -38,14 +39,23 @@ from embedrl.runs import Job, find_jobs
 
 ARENAS = ("one_obstacle", "two_obstacles")
 INPUTS = ("IBP.72", "IBP.24", "IBP.6", "Isomap.72.2")
-REFERENCE = "Isomap.72.2"
-AGAINST = {"isomap": "the input against Isomap.72.2, same optimizer",
-           "cma": "the input under this optimizer against the same input under cma"}
+# the contrasts: each input against one input under the same optimizer, and each optimizer
+# against one optimizer on the same input
+ACCEPTS = {"input": INPUTS, "es": KINDS}
+DEFAULT = (Against("input", "Isomap.72.2"), Against("es", "cma"))
 COMPARED = ("gap_to", "welch_low", "welch_high", "p_rank", "p_holm", "prob_improvement",
             "pi_low", "pi_high")
-COLUMNS = ["arena", "input", "es", *[c for c in SUMMARY_COLUMNS if c not in ("arena", "status")],
-           *[f"{c}_{a}" for a in AGAINST for c in COMPARED], "status", "source"]
-FORMATS = {**SUMMARY_FORMATS, **{f"p_{k}_{a}": ".4g" for a in AGAINST for k in ("rank", "holm")}}
+
+
+def columns(contrasts: tuple[Against, ...]) -> list[str]:
+    return ["arena", "input", "es", *[c for c in SUMMARY_COLUMNS if c not in ("arena", "status")],
+            *[f"{c}_{a.short}" for a in contrasts for c in COMPARED], "status", "source"]
+
+
+def formats(contrasts: tuple[Against, ...]) -> dict:
+    return {**SUMMARY_FORMATS, **{f"p_{k}_{a.short}": ".4g" for a in contrasts
+                                  for k in ("rank", "holm")}}
+
 INPUT_COLORS = {"IBP.72": "tab:blue", "IBP.24": "tab:orange", "IBP.6": "tab:red",
                 "Isomap.72.2": "tab:green"}
 ES_COLORS = {k: f"C{i}" for i, k in enumerate(KINDS)}
@@ -71,44 +81,46 @@ def chosen(jobs: list[Job], evals: int) -> list[tuple[str, str, Job]]:
     return [(*input_and_es(j), j) for j in first_of_each(jobs, condition, evals)]
 
 
-def rows_of(picked, folders: list[Path]) -> list[dict]:
+def rows_of(picked, folders: list[Path], contrasts: tuple[Against, ...] = DEFAULT) -> list[dict]:
+    """A row per (arena, input, es) of ``picked``, with each contrast's columns."""
     rows, finals = [], {}
     for inp, es, j in picked:
         rows.append({**row_of(j), "input": inp, "es": es, "source": source_of(j, folders)})
         finals[(j.arena, inp, es)] = finals_of(j)
     for r in rows:
         mine = finals[(r["arena"], r["input"], r["es"])]
-        for against, ref_key in (("isomap", (r["arena"], REFERENCE, r["es"])),
-                                 ("cma", (r["arena"], r["input"], "cma"))):
+        for against in contrasts:
+            ref_key = (r["arena"], *({**r, against.key: against.value}[k] for k in ACCEPTS))
             ref = finals.get(ref_key)
-            same = ref_key == (r["arena"], r["input"], r["es"])   # itself: nothing to compare
+            same = r[against.key] == against.value          # itself: nothing to compare
             result = {} if ref is None or same else stats.two_sets(mine, ref)
             result["gap_to"] = result.pop("gap", None)
             for c in COMPARED:
-                r[f"{c}_{against}"] = result.get(c)
-    for against in AGAINST:      # a family each; the page's one is holm.csv (pages/)
-        stats.holm_columns(rows, {f"p_rank_{against}": f"p_holm_{against}"})
+                r[f"{c}_{against.short}"] = result.get(c)
+    for against in contrasts:      # a family each; the page's one is holm.csv (pages/)
+        stats.holm_columns(rows, {f"p_rank_{against.short}": f"p_holm_{against.short}"})
     order = {k: i for i, k in enumerate(KINDS)}
     return sorted(rows, key=lambda r: (r["arena"], INPUTS.index(r["input"]), order[r["es"]]))
 
 
-def _gap_text(r: dict, against: str) -> str:
-    if r[f"gap_to_{against}"] is None:
-        return "(the reference)" if (r["input"] == REFERENCE if against == "isomap"
-                                     else r["es"] == "cma") else tables.MISSING_MD
-    pi = [r[f"{c}_{against}"] for c in ("prob_improvement", "pi_low", "pi_high")]
-    return f"{tables.interval(*pi, '.2f')}; p {tables.pvalue(r[f'p_holm_{against}'])}"
+def _gap_text(r: dict, against: Against) -> str:
+    name = against.short
+    if r[f"gap_to_{name}"] is None:
+        return "(the reference)" if r[against.key] == against.value else tables.MISSING_MD
+    pi = [r[f"{c}_{name}"] for c in ("prob_improvement", "pi_low", "pi_high")]
+    return f"{tables.interval(*pi, '.2f')}; p {tables.pvalue(r[f'p_holm_{name}'])}"
 
 
-def to_markdown(rows: list[dict]) -> str:
+def to_markdown(rows: list[dict], contrasts: tuple[Against, ...] = DEFAULT) -> str:
+    heads = {"input": "P(> {}, same es); rank p (Holm)", "es": "P(> same input, {}); rank p (Holm)"}
     head = ["arena", "input", "es", "runs", "evals", "final fitness, mean (bootstrap 95%)",
             "median", "runs at 5/5 (Wilson 95%)", "ERT to 5/5",
-            "P(> Isomap.72.2, same es); rank p (Holm)", "P(> same input, cma); rank p (Holm)"]
+            *[heads[a.key].format(a.value) for a in contrasts]]
     return tables.markdown(head, [[
         r["arena"], r["input"], r["es"], str(r["runs"]), str(r["evaluations"]),
         tables.interval(r["final_mean"], r["boot_low"], r["boot_high"]),
-        tables.num(r["median"]), success_text(r), ert_text(r), _gap_text(r, "isomap"),
-        _gap_text(r, "cma")] for r in rows])
+        tables.num(r["median"]), success_text(r), ert_text(r),
+        *[_gap_text(r, a) for a in contrasts]] for r in rows])
 
 
 def curves_figure(arena: str, picked):
@@ -162,16 +174,18 @@ def gap_figure(rows: list[dict]):
 
 
 def main(argv: list[str]) -> None:
-    args = comparison_args(argv, "optimizers", __doc__)
+    args = comparison_args(argv, "optimizers", __doc__, accepts=ACCEPTS, default=DEFAULT)
+    contrasts = contrasts_of(args)
     picked = chosen([j for f in args.folders for j in find_jobs(f)], args.evals)
     if not picked:
         raise UserError(f"no job of {', '.join(INPUTS)} in {', '.join(ARENAS)} under "
                         f"{' '.join(map(str, args.folders))}")
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    rows = rows_of(picked, list(args.folders))
-    (out / "summary.csv").write_text(tables.write_csv(rows, COLUMNS, FORMATS))
-    (out / "summary.md").write_text(to_markdown(rows))
+    rows = rows_of(picked, list(args.folders), contrasts)
+    (out / "summary.csv").write_text(tables.write_csv(rows, columns(contrasts),
+                                                      formats(contrasts)))
+    (out / "summary.md").write_text(to_markdown(rows, contrasts))
     for arena in sorted({j.arena for _, _, j in picked}):
         save(curves_figure(arena, picked), out / f"curves_{arena}.png")
     save(gap_figure(rows), out / "gap.png")

@@ -6,7 +6,8 @@ Writes, for each fault kind in the rows (or ``--kind``), ``<stem>_<kind>.md`` an
 ``<stem>_<kind>_summary.csv`` (per arena, method and level: the runs' mean fitness with its
 bootstrap 95 % interval, the median, the share kept and the level at which the mean halves),
 ``<stem>_<kind>.png``, and where methods have variants (``Isomap.72.2+noise0.05``),
-``<stem>_<kind>_contrasts.csv`` / ``.md``: each against its base at every level (Welch's
+``<stem>_<kind>_contrasts.csv`` / ``.md``: each against its base at every level
+(``--against method=base``, the one contrast, the default), with Welch's
 interval, the rank test with Holm's adjustment over the file, the probability of
 improvement).  ``--stem`` alone (no kind) where the rows hold one kind.
 """
@@ -24,7 +25,12 @@ from embedrl.config import UserError, run_cli
 from embedrl.names import MethodId
 from embedrl.report import stats, tables
 from embedrl.report.draw import save
+from embedrl.report.select import Against, against_option
 from embedrl.runs import read_robustness_rows
+
+# the contrast: each variant (evolved under faults) against its base, at the same level
+ACCEPTS = {"method": ("base",)}
+DEFAULT = (Against("method", "base"),)
 
 
 def summarise(rows: list[dict]) -> dict[tuple[str, str, float], dict]:
@@ -193,6 +199,7 @@ def main(argv: list[str]) -> None:
     ap.add_argument("--out", type=Path, help="where to write (default: beside the rows)")
     ap.add_argument("--stem", default="robustness", help="the files' names begin with it")
     ap.add_argument("--kind", help="one fault kind of the rows (default: each)")
+    against_option(ap, ACCEPTS, DEFAULT)
     args = ap.parse_args(argv)
     if not args.rows.is_file():
         raise UserError(f"{args.rows} is not a file: give a robustness.csv written by "

@@ -8,7 +8,8 @@ evaluations; where two folders hold one condition, the first folder's job is kep
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Hashable, Iterable
+from collections.abc import Callable, Hashable, Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +68,61 @@ def first_of_each(jobs: Iterable[Job], key: Callable[[Job], Hashable | None],
     return out
 
 
-def comparison_args(argv: list[str], name: str, doc: str) -> argparse.Namespace:
+@dataclass(frozen=True)
+class Against:
+    """One contrast of a study: each condition against the one that differs from it only in
+    ``key``, where ``key`` is ``value`` (``Against("es", "cma")``: each input under each
+    optimizer against the same input under cma).  A page declares its studies' contrasts
+    so (``pages/steps.py``); the command line spells one ``--against es=cma``."""
+    key: str
+    value: str
+
+    def __str__(self) -> str:
+        return f"{self.key}={self.value}"
+
+    @property
+    def short(self) -> str:
+        """Its name in a table's columns: the reference's first word, lowercased
+        (``p_rank_isomap`` for ``input=Isomap.72.2``, ``p_rank_cma`` for ``es=cma``)."""
+        return self.value.split(".")[0].lower()
+
+
+def against_option(ap: argparse.ArgumentParser, accepts: Mapping[str, tuple[str, ...] | None],
+                   default: tuple[Against, ...]) -> None:
+    """``--against KEY=VALUE``, repeated: the contrasts the study makes (``default`` where
+    none is given; given any, only those).  ``accepts``: each key the study pairs on, and the
+    values it takes (None: any); anything else is refused by the parser, naming them."""
+    def parse(text: str) -> Against:
+        key, sep, value = text.partition("=")
+        if not sep or key not in accepts or not value or (
+                accepts[key] is not None and value not in accepts[key]):
+            takes = "; ".join(f"{k}={'|'.join(v) if v else 'VALUE'}" for k, v in accepts.items())
+            raise argparse.ArgumentTypeError(f"{text!r}: expected KEY=VALUE, one of {takes}")
+        return Against(key, value)
+
+    ap.add_argument("--against", action="append", type=parse, metavar="KEY=VALUE",
+                    help="a contrast: each condition against the one where KEY is VALUE "
+                         f"(repeat for more; default: {' '.join(map(str, default))})")
+    ap.set_defaults(against_default=default)
+
+
+def contrasts_of(args: argparse.Namespace, several: tuple[str, ...] = ()) -> tuple[Against, ...]:
+    """The contrasts ``--against`` asked for, or the study's default: one of each key,
+    except the keys in ``several`` (a UserError names a key given twice)."""
+    if not args.against:
+        return args.against_default
+    given = tuple(dict.fromkeys(args.against))
+    for key in {a.key for a in given} - set(several):
+        values = [a.value for a in given if a.key == key]
+        if len(values) > 1:
+            raise UserError(f"--against {key}= given {len(values)} times ({', '.join(values)}): "
+                            f"this study makes one contrast of {key}")
+    return given
+
+
+def comparison_args(argv: list[str], name: str, doc: str, *,
+                    accepts: Mapping[str, tuple[str, ...] | None] | None = None,
+                    default: tuple[Against, ...] = ()) -> argparse.Namespace:
     """The command line of a comparison at one budget (``python -m embedrl.report.<name>
     results/<name> results/paper --out docs/<name> [--evals 250]``), checked."""
     ap = argparse.ArgumentParser(prog=f"python -m embedrl.report.{name}", description=doc,
@@ -76,6 +131,8 @@ def comparison_args(argv: list[str], name: str, doc: str) -> argparse.Namespace:
                     help=f"multirun folders (results/{name} results/paper)")
     ap.add_argument("--out", type=Path, default=Path(f"docs/{name}"))
     ap.add_argument("--evals", type=int, default=250, help="the budget every job is cut at")
+    if accepts:
+        against_option(ap, accepts, default)
     args = ap.parse_args(argv)
     for folder in args.folders:
         if not folder.is_dir():

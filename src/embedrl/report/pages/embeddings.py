@@ -20,6 +20,7 @@ from embedrl.report.pages.page import (
     with_page_p,
 )
 from embedrl.report.pages.steps import Holm, Study
+from embedrl.report.select import Against
 
 FOLDER = "docs/embeddings"
 FAMILY = (f"{FOLDER}/families.csv", f"{FOLDER}/native.csv", f"{FOLDER}/correlation.csv:p")
@@ -64,7 +65,10 @@ PAGE = Page(
     name="embeddings",
     folder=FOLDER,
     builds=(Study("embedrl.report.embeddings", ("results/embeddings", "results/paper"),
-                  out=FOLDER),
+                  out=FOLDER,
+                  # each family pooled against Isomap's runs (families.csv), each native map
+                  # against the translation of its condition (native.csv)
+                  against=(Against("family", "Isomap"), Against("projection", "line"))),
             Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("embeddings_readme.md.j2", f"{FOLDER}/README.md"),
            Text("embeddings_short.md.j2", "README.md",

@@ -10,9 +10,14 @@ from pathlib import Path
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import Figure, Page, Text, count_of, jobs_from, read_rows
 from embedrl.report.pages.steps import Holm, Study
+from embedrl.report.select import Against
 
 FOLDER = "docs/optimizers"
-FAMILY = (f"{FOLDER}/summary.csv:p_rank_isomap", f"{FOLDER}/summary.csv:p_rank_cma")
+# each input against Isomap.72.2 under the same optimizer (summary.csv's *_isomap columns),
+# each optimizer against cma on the same input (*_cma)
+CONTRASTS = (Against("input", "Isomap.72.2"), Against("es", "cma"))
+REFERENCE, BASELINE = CONTRASTS
+FAMILY = tuple(f"{FOLDER}/summary.csv:p_rank_{a.short}" for a in CONTRASTS)
 RAW = ("IBP.72", "IBP.24", "IBP.6")
 
 
@@ -35,8 +40,8 @@ def fields(folder: Path) -> dict:
     rows = read_rows(folder / "summary.csv")
     page = {(r["row"], r["column"]): r["p_holm_page"] for r in holm}
     for i, row in enumerate(rows, start=1):
-        row["p_isomap"] = page.get((i, "p_rank_isomap"))
-        row["p_cma"] = page.get((i, "p_rank_cma"))
+        row["p_isomap"] = page.get((i, f"p_rank_{REFERENCE.short}"))
+        row["p_cma"] = page.get((i, f"p_rank_{BASELINE.short}"))
     arenas = list(dict.fromkeys(r["arena"] for r in rows))
     optimizers = list(dict.fromkeys(r["es"] for r in rows))
     orders = {(a, es): [r["input"] for r in sorted(
@@ -45,9 +50,9 @@ def fields(folder: Path) -> dict:
     return {"rows": rows, "arenas": arenas, "optimizers": optimizers, "orders": orders,
             # the optimizers whose order of the raw inputs in one_obstacle is not cma's
             "differing_orders": [es for es in optimizers if orders[("one_obstacle", es)]
-                                 != orders[("one_obstacle", "cma")]],
+                                 != orders[("one_obstacle", BASELINE.value)]],
             "raw": [r for r in rows if r["input"] in RAW],
-            "isomap": [r for r in rows if r["input"] == "Isomap.72.2"],
+            "isomap": [r for r in rows if r["input"] == REFERENCE.value],
             "holm": holm, "shown": [r for r in holm if r["p_holm_page"] < ALPHA],
             "evaluations": sorted({r["evaluations"] for r in rows}),
             # python -m embedrl.bench optimizers --out docs/optimizers/bench.csv
@@ -56,7 +61,7 @@ def fields(folder: Path) -> dict:
             "ppo_full": ppo_full(folder.parent / "rl" / "compare.csv"),
             # the raw-input rows where Isomap.72.2 is shown above, under each optimizer
             "shown_by_es": {es: sum(r["es"] == es and r["p_isomap"] < ALPHA
-                                    and r["prob_improvement_isomap"] < 0.5
+                                    and r[f"prob_improvement_{REFERENCE.short}"] < 0.5
                                     for r in rows if r["input"] in RAW) for es in optimizers}}
 
 
@@ -64,12 +69,12 @@ PAGE = Page(
     name="optimizers",
     folder=FOLDER,
     builds=(Study("embedrl.report.optimizers", ("results/optimizers", "results/paper"),
-                  out=FOLDER),
+                  out=FOLDER, against=CONTRASTS),
             Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("optimizers_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
-    family="summary.csv's rank tests against Isomap.72.2 and against cma, Holm-adjusted "
-           "together (holm.csv)",
+    family=f"summary.csv's rank tests against {' and against '.join(a.value for a in CONTRASTS)}"
+           ", Holm-adjusted together (holm.csv)",
     figures=(Figure("curves_*.png", "each arena's learning curves, a panel an input, a line "
                     "an optimizer"),
              Figure("gap.png", "final fitness per optimizer, a point an input")),

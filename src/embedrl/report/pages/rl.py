@@ -13,6 +13,7 @@ from embedrl.config import UserError
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import ROOT, Figure, Page, Text, one, read_rows, with_page_p
 from embedrl.report.pages.steps import Holm, Study
+from embedrl.report.select import Against
 from embedrl.runs import read_metrics
 
 FOLDER = "docs/rl"
@@ -79,8 +80,13 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="rl",
     folder=FOLDER,
-    builds=(Study("embedrl.report.compare", ("results/rl", "results/paper"), out=FOLDER),
-            Study("embedrl.report.libraries", ("results/rl", "results/paper"), out=FOLDER),
+    builds=(Study("embedrl.report.compare", ("results/rl", "results/paper"), out=FOLDER,
+                  # PPO with each input against PPO with the raw sonars (reductions.csv)
+                  against=(Against("input", "raw"),)),
+            Study("embedrl.report.libraries", ("results/rl", "results/paper"), out=FOLDER,
+                  # SB3's PPO against torchrl's at equal frames, each PPO against CMA-ES at
+                  # equal episodes (libraries_contrasts.csv)
+                  against=(Against("learner", "PPO"), Against("learner", "CMA-ES"))),
             Holm(FAMILY, out=f"{FOLDER}/holm.csv")),
     texts=(Text("rl_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,

@@ -10,6 +10,7 @@ from pathlib import Path
 from embedrl.report.findings import ALPHA
 from embedrl.report.pages.page import Figure, Page, Text, one, read_rows
 from embedrl.report.pages.steps import Robustness
+from embedrl.report.select import Against
 
 FOLDER = "docs/robustness"
 # the rows of the dead-sonar table: the grid's methods the page discusses
@@ -65,9 +66,11 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="robustness",
     folder=FOLDER,
-    builds=(Robustness(f"{FOLDER}/grid_robustness.csv", out=FOLDER, stem="grid"),
+    # the variants evolved under noise against their base, at each level
+    builds=(Robustness(f"{FOLDER}/grid_robustness.csv", out=FOLDER, stem="grid",
+                       against=(Against("method", "base"),)),
             Robustness(f"{FOLDER}/evolved_under_noise.csv", out=FOLDER,
-                       stem="evolved_under_noise")),
+                       stem="evolved_under_noise", against=(Against("method", "base"),))),
     texts=(Text("robustness_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
     family="evolved_under_noise_contrasts.csv's rank tests, Holm over the file (the grid's "

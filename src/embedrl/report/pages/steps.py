@@ -3,9 +3,11 @@
 run by ``python -m embedrl.report PAGE`` from the repository's root as a user would type it.
 
 A step is data, not a command line: a page says ``Report(runs=("results/paper",),
-evals=250, against="raw")``, and ``argv`` spells it in the command's own options, so that
-the page's spec reads as what the page is about, and a test can parse every step with the
-command's real parser (``tests/test_pages.py``) before anything runs.
+evals=250, against="raw")`` or ``Study("embedrl.report.optimizers", ..., against=(
+Against("input", "Isomap.72.2"), Against("es", "cma")))``, and ``argv`` spells it in the
+command's own options, so that the page's spec reads as what the page is about, and a test
+can parse every step with the command's real parser (``tests/test_pages.py``) before
+anything runs.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from embedrl.config import UserError
+from embedrl.report.select import Against
 
 
 @dataclass(frozen=True)
@@ -54,20 +57,27 @@ class Report:
         return [*out, "--out", self.out]
 
 
+def _against(contrasts: tuple[Against, ...]) -> list[str]:
+    return [word for a in contrasts for word in ("--against", str(a))]
+
+
 @dataclass(frozen=True)
 class Study:
     """A report of its own (``module``: ``embedrl.report.embeddings``, ``.optimizers``,
     ``.compare``, ``.libraries``, ``.collections``) over ``runs``, the first its
     experiment's and the rest the baselines it is compared with, into ``out`` (None: the
-    command's own default), the runs cut at ``evals`` where given."""
+    command's own default), the runs cut at ``evals`` where given, making the contrasts
+    ``against`` (each condition against the one where a key has a value: the module's
+    ``ACCEPTS`` says which keys; a page names every contrast it tests)."""
     module: str
     runs: tuple[str, ...]
     out: str | None = None
     evals: int | None = None
+    against: tuple[Against, ...] = ()
 
     def arguments(self) -> list[str]:
         return [*self.runs, *(("--evals", str(self.evals)) if self.evals else ()),
-                *(("--out", self.out) if self.out else ())]
+                *(("--out", self.out) if self.out else ()), *_against(self.against)]
 
 
 @dataclass(frozen=True)
@@ -111,14 +121,15 @@ class Transfer:
 @dataclass(frozen=True)
 class Robustness:
     """``python -m embedrl.report.robustness``: the faults' rows ``rows`` into their
-    tables and figures, ``out/<stem>_*``."""
+    tables and figures, ``out/<stem>_*``, with the contrasts ``against``."""
     rows: str
     out: str
     stem: str
+    against: tuple[Against, ...] = ()
     module = "embedrl.report.robustness"
 
     def arguments(self) -> list[str]:
-        return [self.rows, "--out", self.out, "--stem", self.stem]
+        return [self.rows, "--out", self.out, "--stem", self.stem, *_against(self.against)]
 
 
 @dataclass(frozen=True)
