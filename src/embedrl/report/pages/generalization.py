@@ -91,6 +91,10 @@ def fields(folder: Path) -> dict:
     survive = [{**r, "text": _named(r)} for r in holm if r["p_holm_page"] < ALPHA]
     summary = read_rows(folder / "summary.csv")
     return {"held": held, "holm": holm, "kept_half": kept,
+            # the experiment's conditions whose held-out mean is below their training's, a
+            # world's share of it (on the worlds a training fitness sums the generation's)
+            "held_less": [r for r in held.experiment
+                          if r["mean"] < r["trained_mean"] / r["trained_worlds"]],
             "best_kept": max(held.transfer, key=lambda r: r["mean"] / r["trained_mean"]),
             "collections": read_rows(folder / "collections.csv"),
             "by_collection": by_collection, "ranking": ranking,
