@@ -21,10 +21,10 @@ import reference
 import torch
 
 from embedrl.config import compose
-from embedrl.evolution.engine import Engine
+from embedrl.evolution.engine import Engine, supports
 from embedrl.evolution.evaluate import evaluate
 from embedrl.evolution.loop import first_population
-from embedrl.evolution.numba_backend.episodes import run_episodes_fast, supports
+from embedrl.evolution.numba_backend.episodes import run_episodes_fast
 from embedrl.evolution.numba_backend.incremental import brute_nearest_two
 from embedrl.evolution.numba_backend.search import IncrementalNearestTwo
 from embedrl.evolution.spec import RunSpec

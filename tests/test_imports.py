@@ -97,6 +97,14 @@ def test_help_and_cfg_load_neither_torch_nor_numba(tmp_path, args):
     (["embedrl", "engine.cached=1"], "engine.cached = 1"),
     (["embedrl", "online=align", "online.every=0"], "online.every = 0"),
     (["embedrl", "-m", "sensors=24,5"], "sensors = 5: expected a divisor of 72"),
+    # what needs the embedding's class: built, its parameters and readings checked, the
+    # loop engine takes chosen, all before torch or numba loads
+    (["embedrl", "embedding=isomap", "collect.n_d=5"], "collect.n_d = 5"),
+    (["embedrl", "embedding=isomap", "embedding.projection=native", "engine.kind=fast"],
+     "engine.kind = fast does not serve Isomap"),
+    (["embedrl", "embedding=identity", "online=align"], "online=align refits an embedding"),
+    (["embedrl", "-m", "embedding=identity,isomap", "embedding.n_neighbors=0"],
+     "n_neighbors"),
     (["embedrl.rl", "rl.lr=-1"], "rl.lr = -1"),
     (["embedrl.report", "no_such_folder"], "no_such_folder is not a folder"),
     (["embedrl.evaluate", "no_such_folder", "faults=dead"], "no_such_folder is not a folder"),
@@ -106,6 +114,21 @@ def test_a_bad_value_is_one_line_without_torch_or_numba(tmp_path, args, message)
     lines = [line for line in r.stderr.splitlines() if not line.startswith("import time:")]
     assert r.returncode == 2 and len(lines) == 1 and message in lines[0], lines
     assert heavy_imports(r.stderr) == [], args
+
+
+def test_a_sweeps_check_of_every_job_loads_neither_torch_nor_numba(tmp_path):
+    """The multirun parent checks each job's values before Hydra launches any (the
+    embedding built, its parameters against the sensors and readings, the loop ``engine``
+    takes): it launches the jobs without waiting for torch or numba, which each job loads."""
+    code = ("import sys\nfrom embedrl.app.main import check_command_line\n"
+            "check_command_line(sys.argv[1:])\n"
+            "print(' '.join(m for m in ('torch', 'numba') if m in sys.modules) or 'neither')")
+    sweep = ["-m", "embedding=identity,isomap,kpca", "sensors=6,24", "dim=2", "runs=2",
+             "engine.kind=fast", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    r = subprocess.run([sys.executable, "-c", code, *sweep], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == ["neither"]
 
 
 def test_config_sits_below_what_it_checks():

@@ -8,7 +8,11 @@ distances, so an answer is wrong only when the true neighbour is missing from th
 from __future__ import annotations
 
 import numpy as np
-import torch
+
+from embedrl import lazy
+
+# lazy: torch on first use; the command line builds this class to check its parameters
+torch = lazy.module("torch")
 
 
 class FaissIndex:

@@ -15,12 +15,15 @@ import time
 from abc import ABC, abstractmethod
 
 import numpy as np
-import torch
 
+from embedrl import lazy
 from embedrl.config import UserError
 from embedrl.embedding.ann import FaissIndex
 from embedrl.embedding.legacy import upgrade_pickled
 from embedrl.embedding.projection import ExactSearch, line_projection
+
+# lazy: torch on first use; the command line builds this class to check its parameters
+torch = lazy.module("torch")
 
 PROJECTIONS = ("line", "native")
 NEIGHBORS = ("exact", "approx")

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
-import torch
 
+from embedrl import lazy
 from embedrl.config import UserError
 from embedrl.embedding.base import Embedding
+
+# lazy: torch on first use; the command line builds this class to check its parameters
+torch = lazy.module("torch")
 
 
 class Identity(Embedding):

@@ -11,7 +11,10 @@ Chunks bound the memory at large B (``chunk * n`` scores at a time).
 
 from __future__ import annotations
 
-import torch
+from embedrl import lazy
+
+# lazy: torch on first use; the command line builds the embeddings to check their parameters
+torch = lazy.module("torch")
 
 _SCORES_PER_CHUNK = 1 << 23   # at most 8M floats = 32 MiB of scores at a time
 _CHUNK_ROWS = 1024            # and at most this many queries: the scores stay cache-friendly

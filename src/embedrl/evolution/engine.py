@@ -15,6 +15,8 @@ from functools import cache
 import yaml
 
 from embedrl.config import UserError, check_integer
+from embedrl.embedding.base import Embedding
+from embedrl.embedding.identity import Identity
 from embedrl.paths import conf_dir
 
 KINDS = ("auto", "fast", "reference")
@@ -81,3 +83,37 @@ class Engine:
             raise UserError(f"engine.lap_fire_margin = {m!r}: expected metres in "
                             f"[0, {max_range:g}) (inside the sonar range, sim.max_range)")
         return m / max_range
+
+
+def reads_raw(embedding: Embedding | None) -> bool:
+    """The policy reads the readings themselves (identity, or None: an allocation's raw
+    readings): no translation, no search."""
+    return embedding is None or isinstance(embedding, Identity)
+
+
+def supports(embedding: Embedding | None, device) -> bool:
+    """Whether the fast loop computes what ``embedding.transform`` would on ``device`` (a
+    torch.device or its name: ``cpu``, ``cuda:0``); decided without torch or numba, so that
+    the command line checks ``engine`` before either loads."""
+    if str(device).split(":")[0] != "cpu":
+        return False
+    if reads_raw(embedding):
+        return True
+    return (type(embedding).transform is Embedding.transform
+            and embedding.projection == "line" and embedding.neighbors == "exact")
+
+
+def choose_loop(engine: Engine, embedding: Embedding | None, device) -> str:
+    """``fast`` or ``reference``: what ``engine.kind`` means for ``embedding`` (None: the raw
+    readings, as an ``Allocation`` policy takes them) on ``device``; a UserError where
+    ``fast`` is asked for and cannot serve."""
+    ok = supports(embedding, device)
+    if engine.kind == "fast" and not ok and embedding is None:
+        raise UserError(f"engine.kind = fast does not run on {device}; use "
+                        "engine.kind=auto or reference")
+    if engine.kind == "fast" and not ok:
+        raise UserError(f"engine.kind = fast does not serve {type(embedding).__name__} "
+                        f"(projection={embedding.projection}, "
+                        f"neighbors={embedding.neighbors}) on {device}; use "
+                        "engine.kind=auto or reference")
+    return "fast" if engine.kind == "fast" or (engine.kind == "auto" and ok) else "reference"

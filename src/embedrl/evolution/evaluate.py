@@ -18,10 +18,9 @@ from dataclasses import dataclass
 
 import torch
 
-from embedrl.config import UserError
 from embedrl.embedding import Embedding
-from embedrl.evolution.engine import Engine
-from embedrl.evolution.numba_backend.episodes import run_episodes_fast, supports
+from embedrl.evolution.engine import Engine, choose_loop
+from embedrl.evolution.numba_backend.episodes import run_episodes_fast
 from embedrl.policy import IBP
 from embedrl.policy.allocation import Allocation
 from embedrl.sim import Arena, Episodes, Physics, run_episodes
@@ -79,22 +78,6 @@ def evaluate(genomes: torch.Tensor, *, arena: Arena, sensors: int,
     fitness = episodes.reward.double().view(G, S).sum(dim=1)
     return Evaluation(fitness.cpu(), episodes.reached.view(G, S).cpu(), episodes, loop,
                       search)
-
-
-def choose_loop(engine: Engine, embedding: Embedding | None, device) -> str:
-    """``fast`` or ``reference``: what ``engine.kind`` means for ``embedding`` (None: the raw
-    readings, as an ``Allocation`` policy takes them) on ``device``; a UserError where
-    ``fast`` is asked for and cannot serve."""
-    ok = supports(embedding, torch.device(device))
-    if engine.kind == "fast" and not ok and embedding is None:
-        raise UserError(f"engine.kind = fast does not run on {device}; use "
-                        "engine.kind=auto or reference")
-    if engine.kind == "fast" and not ok:
-        raise UserError(f"engine.kind = fast does not serve {type(embedding).__name__} "
-                        f"(projection={embedding.projection}, "
-                        f"neighbors={embedding.neighbors}) on {device}; use "
-                        "engine.kind=auto or reference")
-    return "fast" if engine.kind == "fast" or (engine.kind == "auto" and ok) else "reference"
 
 
 def fault_keys(seed: int, generation: int, runs: int, popsize: int, starts: int,

@@ -25,7 +25,8 @@ from embedrl.config import (
     off_as_string,
     plain_config,
 )
-from embedrl.evolution.engine import Engine
+from embedrl.embedding.identity import Identity
+from embedrl.evolution.engine import Engine, choose_loop
 from embedrl.evolution.loggers import check_logger
 from embedrl.evolution.optimizers import make_optimizer
 from embedrl.policy import check_policy
@@ -125,15 +126,14 @@ def check_embedding_groups(cfg: Mapping, embedding: str) -> None:
     engine = Engine.from_config(cfg["engine"]) if "engine" in cfg else None
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
-        # lazy: the embedding's class loads torch (checked after everything plain)
-        from embedrl.embedding.stage import build_embedding
-        emb = build_embedding(cfg["embedding"], f"embedding={embedding}")
+        # lazy: the registry imports the embedding's module, whose backend (scikit-learn,
+        # the autoencoder's torch) may load with it (checked after everything plain)
+        from embedrl.embedding.registry import instantiate
+        emb = instantiate(dict(cfg["embedding"]), f"embedding={embedding}")
         emb._check_params(sensors)
         if "collect" in cfg:
             emb.check_readings(int(cfg["collect"]["n_d"]), "collect.n_d")
     if "online" in cfg and online_mode(cfg) != "off":
-        # lazy: embedding.identity loads torch; this module does not
-        from embedrl.embedding.identity import Identity
         mode = online_mode(cfg)
         if emb is None or isinstance(emb, Identity):
             raise UserError(f"online={mode} refits an embedding: use it with isomap, kpca or "
@@ -142,8 +142,6 @@ def check_embedding_groups(cfg: Mapping, embedding: str) -> None:
             raise UserError(f"online={mode} needs embedding.projection=line (the alignment "
                             "moves the training images that the line projection uses)")
     if engine is not None and (emb is not None or allocation):
-        # lazy: evolution.evaluate loads numba, scipy, torch; this module does not
-        from embedrl.evolution.evaluate import choose_loop
         choose_loop(engine, emb, cfg.get("device", "cpu"))
 
 

@@ -47,8 +47,7 @@ import torch
 
 from embedrl.config import UserError
 from embedrl.embedding import Embedding
-from embedrl.embedding.identity import Identity
-from embedrl.evolution.engine import Engine
+from embedrl.evolution.engine import Engine, reads_raw, supports
 from embedrl.evolution.numba_backend import kernels
 from embedrl.evolution.numba_backend.incremental import AnchorSets, CentredScores, DistinctReadings
 from embedrl.evolution.numba_backend.kernels import (
@@ -81,22 +80,6 @@ from embedrl.sim.world import evaluation
 F32 = np.float32
 
 
-def _reads_raw(embedding: Embedding | None) -> bool:
-    """The policy reads the readings themselves (identity, or None: an allocation's raw
-    readings): no translation, no search."""
-    return embedding is None or isinstance(embedding, Identity)
-
-
-def supports(embedding: Embedding, device: torch.device) -> bool:
-    """Whether the fast loop computes what ``embedding.transform`` would (on ``device``)."""
-    if torch.device(device).type != "cpu":
-        return False
-    if _reads_raw(embedding):
-        return True
-    return (type(embedding).transform is Embedding.transform
-            and embedding.projection == "line" and embedding.neighbors == "exact")
-
-
 @dataclass
 class SearchStats:
     """How the incremental neighbour search fared (sensing robot-steps, and how many of
@@ -124,7 +107,7 @@ def _operands(embedding: Embedding | None, n_sensors: int, cached: int):
     """(X, Y, distinct readings, their scan's operands, their anchor sets) of an embedding,
     built once per fitted embedding and K (the anchor sets are a scan per training reading);
     identity: a one-row placeholder and no scan (None, None)."""
-    if _reads_raw(embedding):
+    if reads_raw(embedding):
         X = np.zeros((1, n_sensors), F32)
         return X, X, DistinctReadings(X), None, None
     key = (embedding.X_, embedding.Y_, cached)    # a refit replaces X_ and Y_
@@ -227,7 +210,7 @@ def _bundles(*, arena, physics, offsets, starts, genomes, owner, policy, embeddi
              faults, fault_keys, laps, fire_margin) -> _Bundles:
     """The kernels' state for the batch (``laps``: skipping asked for; never under faults)."""
     B, n_sensors = starts.shape[0], offsets.shape[1]
-    identity = _reads_raw(embedding)
+    identity = reads_raw(embedding)
     X, Y, distinct, scores, anchors = _operands(embedding, n_sensors, cached)
     if policy.state_dim != Y.shape[1]:
         raise ValueError(f"policy.state_dim = {policy.state_dim} but the embedding gives "
