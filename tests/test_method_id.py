@@ -44,6 +44,13 @@ def test_the_pairing_rules_by_hand():
         "Autoencoder.24.2"
     assert MethodId.parse("Isomap.72.2+collect3+of360").plain
     assert not MethodId.parse("Isomap.72.2+align").plain
+    # the rules every report pairs by: a variant against its base, a reduction against raw
+    assert str(MethodId.parse("Isomap.72.2+noise0.05").against("base")) == "Isomap.72.2"
+    assert MethodId.parse("Isomap.72.2").against("base") is None   # varies nothing
+    assert str(MethodId.parse("Isomap.120.2+of360").against("raw")) == "IBP.120"
+    assert MethodId.parse("IBP.72+noise0.05").against("raw") is None
+    with pytest.raises(ValueError, match="pairing rule 'sideways'"):
+        MethodId.parse("IBP.72").against("sideways")
 
 
 def test_every_name_the_configs_make_parses_back_to_itself():

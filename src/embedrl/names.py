@@ -32,6 +32,10 @@ LEARNER_PREFIXES = ("PPO.", "SB3PPO.")     # python -m embedrl.rl's methods (rl.
 DATA_VARIANTS = ("collect", "of")
 
 
+# how a condition is paired with another for a contrast (MethodId.against)
+PAIRINGS = ("raw", "base")
+
+
 @dataclass(frozen=True)
 class MethodId:
     """A condition's identity, as its folder and every report name it: ``family.count`` (an
@@ -83,6 +87,17 @@ class MethodId:
         if self.dim is None or self.learner:
             return None
         return MethodId("IBP", self.count)
+
+    def against(self, rule: str) -> MethodId | None:
+        """The condition this one is contrasted with under a pairing ``rule`` (``PAIRINGS``),
+        the one place the rules are written: ``raw``, the IBP over the sonars it reduces
+        (``raw``); ``base``, the condition a variant varies (None for one that varies
+        nothing)."""
+        if rule == "raw":
+            return self.raw
+        if rule == "base":
+            return self.base if self.variants else None
+        raise ValueError(f"pairing rule {rule!r}: expected one of {', '.join(PAIRINGS)}")
 
     @property
     def plain(self) -> bool:

@@ -44,6 +44,7 @@ from scipy import stats as scipy_stats
 
 from embedrl.names import (
     LABELS,
+    PAIRINGS,
     PAPER_DIMS,
     PAPER_SENSORS_IBP,
     PAPER_SENSORS_REDUCED,
@@ -134,12 +135,11 @@ def against(jobs: list[Job], label: str, expect: str = "above") -> list[Contrast
     # the pairing rules are MethodId's: raw, the IBP over the sonars it reduces; base, the
     # condition it varies
     have = {(j.arena, j.label) for j in done}
-    if label in ("raw", "base"):
+    if label in PAIRINGS:
         rule = "against the raw sonars" if label == "raw" else "against its base"
         out = []
         for j in done:
-            m = MethodId.parse(j.label)
-            other = m.raw if label == "raw" else (m.base if m.variants else None)
+            other = MethodId.parse(j.label).against(label)
             if other is not None and (j.arena, str(other)) in have:
                 out.append(Contrast(j.arena, rule, (j.label, (j.label,)),
                                     (str(other), (str(other),)), expect=expect))

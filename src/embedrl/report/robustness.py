@@ -97,8 +97,9 @@ def contrast_rows(rows: list[dict], kind: str) -> list[dict]:
     table = summarise(rows)
     out = []
     for (arena, method, level), t in sorted(table.items()):
-        base = str(MethodId.parse(method).base)
-        if base == method or (arena, base, level) not in table:
+        paired = MethodId.parse(method).against("base")
+        base = str(paired) if paired else None
+        if base is None or (arena, base, level) not in table:
             continue
         ref = table[(arena, base, level)]
         out.append({"arena": arena, "method": method, "against": base, "kind": kind,

@@ -98,9 +98,9 @@ def pairs(keys: set[tuple[str, str]], against: str | None = None
                         f"one of {', '.join(sorted({a for a, _ in keys}))}")
     out = []
     for arena, method in sorted(keys):
-        m = MethodId.parse(method)
+        base = MethodId.parse(method).against("base")
         for other, rule in ((ibp_of(method), "against the raw sonars"),
-                            (str(m.base) if m.variants else None, "against its base")):
+                            (str(base) if base else None, "against its base")):
             if other is not None and (arena, other) in keys:
                 out.append(((arena, method), (arena, other), rule))
     if against is not None:
