@@ -92,17 +92,19 @@ def against_option(ap: argparse.ArgumentParser, accepts: Mapping[str, tuple[str,
     """``--against KEY=VALUE``, repeated: the contrasts the study makes (``default`` where
     none is given; given any, only those).  ``accepts``: each key the study pairs on, and the
     values it takes (None: any); anything else is refused by the parser, naming them."""
+    takes = "; ".join(f"{k}={'|'.join(v) if v else 'VALUE'}" for k, v in accepts.items())
+
     def parse(text: str) -> Against:
         key, sep, value = text.partition("=")
         if not sep or key not in accepts or not value or (
                 accepts[key] is not None and value not in accepts[key]):
-            takes = "; ".join(f"{k}={'|'.join(v) if v else 'VALUE'}" for k, v in accepts.items())
             raise argparse.ArgumentTypeError(f"{text!r}: expected KEY=VALUE, one of {takes}")
         return Against(key, value)
 
     ap.add_argument("--against", action="append", type=parse, metavar="KEY=VALUE",
-                    help="a contrast: each condition against the one where KEY is VALUE "
-                         f"(repeat for more; default: {' '.join(map(str, default))})")
+                    help=f"a contrast: each condition against the one where KEY is VALUE "
+                         f"({takes}); repeat for more; default: "
+                         f"{' '.join(map(str, default))}")
     ap.set_defaults(against_default=default)
 
 
