@@ -26,6 +26,7 @@ from embedrl.config import (
     plain_config,
 )
 from embedrl.embedding.identity import Identity
+from embedrl.embedding.registry import instantiate
 from embedrl.evolution.engine import Engine, choose_loop
 from embedrl.evolution.loggers import check_logger
 from embedrl.evolution.optimizers import make_optimizer
@@ -126,9 +127,8 @@ def check_embedding_groups(cfg: Mapping, embedding: str) -> None:
     engine = Engine.from_config(cfg["engine"]) if "engine" in cfg else None
     emb = None
     if "embedding" in cfg and not allocation:     # an allocation reads raw readings
-        # lazy: the registry imports the embedding's module, whose backend (scikit-learn,
-        # the autoencoder's torch) may load with it (checked after everything plain)
-        from embedrl.embedding.registry import instantiate
+        # the embedding's module, and its backend with it (scikit-learn, the autoencoder's
+        # torch), loads here: after everything plain is checked
         emb = instantiate(dict(cfg["embedding"]), f"embedding={embedding}")
         emb._check_params(sensors)
         if "collect" in cfg:
