@@ -124,6 +124,9 @@ def test_compare_on_hand_worked_folders(tmp_path):
     md = (tmp_path / "out/compare.md").read_text()
     assert ("| one_obstacle | IBP.6 | 60 episodes | 0.150 (0.100 to 0.200) | 0/2, median inf | "
             "0.300 (0.200 to 0.400) | 1/2, median inf |") in md
+    with pytest.raises(UserError, match=r"--against input=IBP\.72: PPO ran none; its inputs "
+                                        r"here are IBP\.6 \(or raw"):
+        compare.main([str(tmp_path / "rl"), str(tmp_path / "es"), "--against", "input=IBP.72"])
 
 
 def test_the_reduction_difference_by_hand():
@@ -140,6 +143,11 @@ def test_the_reduction_difference_by_hand():
     # equal spreads 0.1, n 3 each: Welch's df is 4, half width t(0.975, 4) * sqrt(2 * 0.01 / 3)
     half = 2.7764451051977987 * math.sqrt(2 * 0.01 / 3)
     assert (iso["welch_low"], iso["welch_high"]) == pytest.approx((0.3 - half, 0.3 + half))
+    # told another reference, each input is contrasted with that one
+    told = {r["method"]: r for r in compare.reduction_rows(pairs, "IBP.6")}
+    assert set(told) == {"PPO.Isomap.72.2", "PPO.IBP.72"}
+    assert told["PPO.IBP.72"]["minus"] == "PPO.IBP.6"
+    assert told["PPO.IBP.72"]["gap"] == pytest.approx(0.2 - 0.3)
 
 
 def test_libraries_on_hand_worked_folders(tmp_path):

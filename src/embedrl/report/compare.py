@@ -298,6 +298,10 @@ def main(argv: list[str]) -> None:
                        default=DEFAULT)
     (against,) = contrasts_of(args)
     pairs = pair_jobs(args.rl_folder, args.es_folder)
+    inputs = sorted({ppo.method for _, ppo in pairs})
+    if against.value not in ("raw", *inputs):
+        raise UserError(f"--against input={against.value}: PPO ran none; its inputs here are "
+                        f"{', '.join(inputs)} (or raw: the most raw sonars)")
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     arenas = sorted({es.arena for es, _ in pairs})
