@@ -171,12 +171,13 @@ def reduction_rows(pairs: list[tuple[Runs, Runs]], against: str = "raw") -> list
     out = []
     for arena in sorted({p.arena for _, p in pairs}):
         ppo = {p.method: p for _, p in pairs if p.arena == arena}
-        raw = [m for m in ppo if m.count(".") == 1]
-        if against != "raw":
-            raw = [against] if against in ppo else []
-        if not raw:
+        if against == "raw":
+            raw = [m for m in ppo if m.count(".") == 1]
+            ref = max(raw, key=lambda m: int(m.split(".")[1])) if raw else None
+        else:
+            ref = against if against in ppo else None
+        if ref is None:
             continue
-        ref = max(raw, key=lambda m: int(m.split(".")[1]))
         base = np.array([y[-1] for y in ppo[ref].best["episodes"]])
         for m, runs in ppo.items():
             if m == ref:

@@ -90,8 +90,8 @@ def rows_of(picked, folders: list[Path], contrasts: tuple[Against, ...] = DEFAUL
     for r in rows:
         mine = finals[(r["arena"], r["input"], r["es"])]
         for against in contrasts:
-            ref_key = (r["arena"], *({**r, against.key: against.value}[k] for k in ACCEPTS))
-            ref = finals.get(ref_key)
+            other = {**r, against.key: against.value}       # the same but in against.key
+            ref = finals.get((r["arena"], other["input"], other["es"]))
             same = r[against.key] == against.value          # itself: nothing to compare
             result = {} if ref is None or same else stats.two_sets(mine, ref)
             result["gap_to"] = result.pop("gap", None)

@@ -98,8 +98,8 @@ def contrast_rows(rows: list[dict], kind: str) -> list[dict]:
     out = []
     for (arena, method, level), t in sorted(table.items()):
         paired = MethodId.parse(method).against("base")
-        base = str(paired) if paired else None
-        if base is None or (arena, base, level) not in table:
+        base = str(paired)
+        if paired is None or (arena, base, level) not in table:
             continue
         ref = table[(arena, base, level)]
         out.append({"arena": arena, "method": method, "against": base, "kind": kind,

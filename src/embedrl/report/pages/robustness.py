@@ -18,6 +18,8 @@ SHOWN = {"one_obstacle": ("Isomap.72.2", "Isomap.24.2", "KernelPCA.72.2", "Isoma
                           "Isomap.6.2", "IBP.6", "IBP.72"),
          "two_obstacles": ("Isomap.72.2", "Isomap.24.2", "KernelPCA.72.2", "KernelPCA.6.2",
                            "Isomap.6.2", "IBP.6", "IBP.72")}
+# the variants evolved under noise against their base, at each level
+AGAINST_BASE = (Against("method", "base"),)
 
 
 class Grid:
@@ -66,11 +68,10 @@ def fields(folder: Path) -> dict:
 PAGE = Page(
     name="robustness",
     folder=FOLDER,
-    # the variants evolved under noise against their base, at each level
     builds=(Robustness(f"{FOLDER}/grid_robustness.csv", out=FOLDER, stem="grid",
-                       against=(Against("method", "base"),)),
+                       against=AGAINST_BASE),
             Robustness(f"{FOLDER}/evolved_under_noise.csv", out=FOLDER,
-                       stem="evolved_under_noise", against=(Against("method", "base"),))),
+                       stem="evolved_under_noise", against=AGAINST_BASE)),
     texts=(Text("robustness_readme.md.j2", f"{FOLDER}/README.md"),),
     fields=fields,
     family="evolved_under_noise_contrasts.csv's rank tests, Holm over the file (the grid's "
