@@ -62,9 +62,6 @@ def _import_every_local_module() -> None:
             importlib.import_module(path.stem)
 
 
-_import_every_local_module()
-
-
 def _freeze_hypothesis_constants() -> None:
     """Hypothesis adds the constants of every local module imported later, which tests do
     at run time (plugins written to temporary folders, on whichever worker runs them): a
@@ -82,8 +79,6 @@ def _freeze_hypothesis_constants() -> None:
         providers._get_local_constants = lambda: frozen
 
 
-_freeze_hypothesis_constants()
-
 _TALLY: collections.Counter = collections.Counter()
 
 
@@ -100,10 +95,15 @@ def tally():
 
 
 def pytest_configure(config):
+    # a process that runs tests (an xdist worker, or pytest alone): every local module
+    # imported and hypothesis's constants frozen before the test files are collected; make
+    # test's controller runs none, and skips the 6 s that takes before its workers start
+    if XDIST or not getattr(config.option, "numprocesses", None):
+        _import_every_local_module()
+        _freeze_hypothesis_constants()
+        return
     # make test's controller, before its workers start: the kernels compiled once into
     # numba's cache (tests/warm_kernels.py), not once per worker and per early subprocess
-    if XDIST or not getattr(config.option, "numprocesses", None):
-        return
     import subprocess
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     warm = subprocess.run([sys.executable, str(Path(__file__).parent / "warm_kernels.py")],

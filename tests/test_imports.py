@@ -131,6 +131,34 @@ def test_a_sweeps_check_of_every_job_loads_neither_torch_nor_numba(tmp_path):
     assert r.stdout.split() == ["neither"]
 
 
+def test_a_finished_run_started_again_loads_neither_torch_nor_numba_and_says_the_same(
+        tmp_path, caplog):
+    """A run found done (its done.json) is answered without torch, numba or cma: the same
+    summary line as the whole look at its checkpoint gives, and every file as it was."""
+    from embedrl.app.main import run_experiment
+    from embedrl.config import compose
+    out = tmp_path / "run"
+    job = ["arena=one_obstacle", "embedding=identity", "sensors=3", "runs=2", "max_evals=8",
+           "sim.max_steps=200", "collect.pool=3000", "collect.n_d=300", "es.popsize=4"]
+    run_experiment(compose(job), out)
+    kept = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    assert "done.json" in kept and "checkpoint.pkl" in kept
+
+    quick = run_importtime(["embedrl", *job, f"hydra.run.dir={out}"], tmp_path)
+    assert quick.returncode == 0, quick.stderr[-2000:]
+    assert heavy_imports(quick.stderr) == []
+    assert not re.search(r"^import time:.*\|\s+cma$", quick.stderr, re.MULTILINE)
+    assert {p.name: p.read_bytes() for p in out.iterdir()
+            if p.is_file() and p.name != "embedrl.log"} == kept      # Hydra's log: new
+    said = [line.split(" - ", 1)[1] for line in (quick.stdout + quick.stderr).splitlines()
+            if "best fitness" in line]
+    (out / "done.json").unlink()            # the whole look: the checkpoint loaded
+    with caplog.at_level("INFO", logger="embedrl"):
+        run_experiment(compose(job), out)
+    assert said == [r.getMessage() for r in caplog.records if "best fitness" in r.getMessage()]
+    assert (out / "done.json").read_bytes() == kept["done.json"]   # written again, the same
+
+
 def test_config_sits_below_what_it_checks():
     # every layer reports its user's errors through config.UserError: config imports only
     # where the configs live

@@ -22,7 +22,8 @@ from omegaconf import DictConfig, OmegaConf
 from embedrl.app.help import print_help
 from embedrl.app.objective import check_objective, objective
 from embedrl.config import UserError, compose, embedding_name, plain_config, run_cli
-from embedrl.evolution.checkpoint import config_difference
+from embedrl.evolution.checkpoint import Finished, RunFolder, config_difference
+from embedrl.evolution.spec import RunSpec
 from embedrl.evolution.validate import check_embedding_groups, check_without_torch
 from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
@@ -37,11 +38,6 @@ _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "-
 def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None:
     """Evolve, then draw; returns the run's ``objective`` (what an optimizing sweeper
     maximises: ``objective.py``), None for a job outside the paper's grid."""
-    # lazy: the run loads torch and numba, its pictures matplotlib: --help, --cfg and a bad
-    # value's line come without them
-    from embedrl.evolution import evolve
-    from embedrl.report.run_plots import write_run_pictures
-
     name = embedding_name(cfg)
     reason = _skip_reason(cfg, name, _in_sweep())
     out_dir = Path(out_dir or HydraConfig.get().runtime.output_dir)
@@ -50,16 +46,43 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None
         if name != "identity":  # identity's skipped dims share the folder of its real job
             _remove_empty_job_folder(out_dir)
         return None
-    result = evolve(cfg, out_dir)
+    spec = RunSpec.from_config(cfg)
     pictures = [out_dir / "learning_curve.png", out_dir / "trajectories.png"]
-    if result.generations_run or not all(p.is_file() for p in pictures):
-        write_run_pictures(cfg, result)     # a run found done keeps the pictures it has
-    value = objective(str(cfg.get("objective", "mean_best")), result.folder.metrics)
+    done = _found_finished(spec, RunFolder(out_dir)) \
+        if all(p.is_file() for p in pictures) else None
+    if done is None:
+        # lazy: the run loads torch and numba, its pictures matplotlib: --help, --cfg, a bad
+        # value's line and a run found done come without them
+        import torch
+
+        from embedrl.evolution import evolve
+        from embedrl.report.run_plots import write_run_pictures
+        torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
+        done = evolve(spec, out_dir)
+        if done.generations_run or not all(p.is_file() for p in pictures):
+            write_run_pictures(cfg, done)   # a run found done keeps the pictures it has
+    value = objective(str(cfg.get("objective", "mean_best")), out_dir / "metrics.csv")
     log.info("%s in %s: best fitness %.4f over %d runs after %d evaluations each, %s %.4f; "
-             "results in %s", cfg.method, cfg.arena.name, max(result.best_so_far),
-             len(result.best_so_far), result.evaluations, cfg.get("objective", "mean_best"),
+             "results in %s", cfg.method, cfg.arena.name, max(done.best_so_far),
+             len(done.best_so_far), done.evaluations, cfg.get("objective", "mean_best"),
              value, out_dir)
     return value
+
+
+def _found_finished(spec: RunSpec, folder: RunFolder) -> Finished | None:
+    """A run its folder's ``done.json`` says is finished, checked as ``evolve`` checks a
+    folder it resumes (its config, its portable mode), under the folder's lock; None where
+    ``evolve`` must look (no such note, or a folder that is no longer the one it names).
+    Without torch, the checkpoint's objects or the embedding: a sweep started again (after a
+    kill, or to add jobs) answers its finished jobs at the cost of a config check."""
+    if not folder.done.is_file():
+        return None
+    with folder.locked():
+        folder.prepare(spec.config)
+        done = folder.finished(spec.max_evals)
+        if done is not None:
+            folder.check_portable(done.provenance, spec.portable)
+    return done
 
 
 def _remove_empty_job_folder(folder: Path) -> None:
@@ -105,9 +128,6 @@ def app(cfg: DictConfig):
     multirun = _in_sweep()
     failed = Path(HydraConfig.get().runtime.output_dir) / "FAILED"
     try:
-        # lazy: torch, here: --help, --cfg and a bad value's line come without it
-        import torch
-        torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
         result = run_experiment(cfg)
         failed.unlink(missing_ok=True)  # an earlier attempt's marker: this one got through
         return result

@@ -13,6 +13,12 @@ replaying it: ask, tell the recorded fitness, no simulation (``loop.replay``).  
 what a committed round keeps (``results/``): metrics.csv, best_genomes.csv, config.yaml,
 fitness.npy and provenance.csv, 3 to 160 KB a job.
 
+``done.json``, written last once a run has its ``max_evals``, says so without the checkpoint:
+its evaluations, each run's best, the provenance rows and the checkpoint's SHA-256.  A run
+found done is answered from it (``RunFolder.finished``) without loading torch or the
+optimizer's library; where the checkpoint or metrics.csv is not the one it names (a
+continuation killed part way), the run is looked at whole, as before.
+
 ``provenance.csv`` says which code evaluated which generations (first, last, commit, lap
 skipping): a run may be continued by a later commit, and a replay keeps every recorded
 generation as it was.  Generations recorded before it existed read ``unrecorded``.
@@ -22,10 +28,12 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import io
 import json
 import os
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +53,7 @@ COLUMNS = ["run", "generation", "evaluations", "best", "mean", "worst", "best_so
            "successes"]
 PROVENANCE_COLUMNS = ["first_generation", "last_generation", "commit", "laps", "portable"]
 CHECKPOINT_VERSION = 1
+FINISHED_VERSION = 1
 # keys that may change between a run and its resumption (a larger budget continues it)
 # objective (what the run returns) and logger (where its numbers also go): not what it is
 # portable: checked on its own (RunFolder.check_portable: a portable run stays portable)
@@ -74,6 +83,17 @@ def _without_engine_speed(config: dict) -> dict:
                                  if k not in RESUMABLE_ENGINE_KEYS}}
 
 
+@dataclass(frozen=True)
+class Finished:
+    """A finished run as its folder's ``done.json`` holds it: what ``evolve`` would return
+    of it (the counts, each run's best fitness) and its provenance rows."""
+
+    evaluations: int
+    generation: int
+    best_so_far: list[float]
+    provenance: list[dict]
+
+
 class RunFolder:
     """metrics.csv, checkpoint.pkl, best_genomes.csv and config.yaml of one experiment."""
 
@@ -85,6 +105,7 @@ class RunFolder:
         self.config = self.path / "config.yaml"
         self.fitness = self.path / "fitness.npy"
         self.provenance = self.path / "provenance.csv"
+        self.done = self.path / "done.json"
 
     def prepare(self, config: Mapping) -> None:
         """Create the folder (or check it can be written), check a resumed folder's config
@@ -144,6 +165,38 @@ class RunFolder:
         with open(self.metrics, "r+b") as f:
             f.truncate(size)
         return upgrade_state(saved, self.read_provenance)
+
+    def mark_finished(self, state: RunState) -> None:
+        """Write ``done.json`` for ``state``, the run's last checkpointed state (after the
+        checkpoint: a kill between them leaves a folder looked at whole next time)."""
+        if not self.checkpoint.is_file():      # a replay that ran nothing: no checkpoint
+            return
+        mark = {"version": FINISHED_VERSION, "evaluations": state.evaluations,
+                "generation": state.generation, "csv_bytes": state.csv_bytes,
+                "best_so_far": [float(x) for x in state.best_so_far],
+                "provenance": state.provenance,
+                "checkpoint_sha256": _sha256(self.checkpoint)}
+        atomic_write_bytes(self.done, (json.dumps(mark, sort_keys=True) + "\n").encode())
+
+    def finished(self, max_evals: int) -> Finished | None:
+        """The run, where ``done.json`` says it has ``max_evals`` evaluations and the folder
+        is still the one it describes (the checkpoint its SHA-256 names, metrics.csv of the
+        length it records); None otherwise, and the loop then loads the checkpoint.  Reads
+        neither the checkpoint's objects nor torch: a sweep run again answers its finished
+        jobs at the cost of a config check."""
+        try:
+            mark = json.loads(self.done.read_text())
+            if mark.get("version") != FINISHED_VERSION or mark["evaluations"] < max_evals:
+                return None
+            if self.metrics.stat().st_size != mark["csv_bytes"] \
+                    or _sha256(self.checkpoint) != mark["checkpoint_sha256"]:
+                return None
+            return Finished(evaluations=int(mark["evaluations"]),
+                            generation=int(mark["generation"]),
+                            best_so_far=[float(x) for x in mark["best_so_far"]],
+                            provenance=list(mark["provenance"]))
+        except (OSError, ValueError, KeyError, TypeError):   # absent or cut short: look whole
+            return None
 
     def forget_metrics(self) -> None:
         """metrics.csv rows without a checkpoint or a fitness record: the first generation
@@ -255,6 +308,10 @@ class RunFolder:
                 ",".join(fmt(row[c]) if isinstance(row[c], float) else str(row[c])
                          for c in ONLINE_COLUMNS) for row in state.online_rows]
             atomic_write_bytes(self.path / "online.csv", ("\n".join(rows) + "\n").encode())
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def fmt(x: float) -> str:

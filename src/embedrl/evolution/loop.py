@@ -169,6 +169,7 @@ def run_generations(spec: RunSpec, folder: RunFolder, condition: Condition,
 
     progress.close()
     close_logger(logger)
+    folder.mark_finished(state)           # the next start answers from it (app.main)
     return Result(folder=folder, best_so_far=state.best_so_far,
                   best_genome=state.best_genome, generations=state.generation,
                   evaluations=state.evaluations, condition=condition,
