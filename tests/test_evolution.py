@@ -229,31 +229,30 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, sig, uninterrupted, tal
 
 
 def test_a_finished_folder_is_answered_only_while_it_is_the_one_its_note_names(tmp_path):
-    """done.json stands for the checkpoint it names: a larger budget, a checkpoint moved on
-    (a continuation killed before it wrote its note), rows past the checkpoint or a note cut
-    short send the run back to the whole look."""
+    """done.json stands for the checkpoint it names: a checkpoint moved on (a continuation
+    killed before it wrote its note), rows past the checkpoint or a note cut short send the
+    run back to the whole look."""
     from embedrl.evolution.checkpoint import RunFolder
     out = tmp_path / "run"
     evolve(compose(QUICK), out, show_progress=False)
     folder = RunFolder(out)
-    done = folder.finished(42)
+    done = folder.finished()
     state = folder.load()                 # what the whole look reads
     assert (done.evaluations, done.generation) == (state.evaluations, state.generation) == (42, 3)
     assert done.best_so_far == state.best_so_far
     assert done.provenance == state.provenance
-    assert folder.finished(41) == done and folder.finished(43) is None  # 43 continues it
 
     note = folder.done.read_bytes()
     with open(folder.metrics, "a") as f:    # a continuation's rows, written, not checkpointed
         f.write("0,4,56,0.1,0.1,0.1,0.1,0.3,0\n")
-    assert folder.finished(42) is None
+    assert folder.finished() is None
     folder.load()                          # cut back to the checkpoint, as a resume does
-    assert folder.finished(42) == done
+    assert folder.finished() == done
     folder.done.write_bytes(note[:len(note) // 2])
-    assert folder.finished(42) is None
+    assert folder.finished() is None
     folder.done.write_bytes(note)
 
     evolve(compose(QUICK + ["max_evals=56"]), out, show_progress=False)
-    assert folder.finished(56).evaluations == 56
+    assert folder.finished().evaluations == 56
     folder.done.write_bytes(note)           # as if killed before the new note was written
-    assert folder.finished(42) is None and folder.load().evaluations == 56
+    assert folder.finished() is None and folder.load().evaluations == 56

@@ -158,6 +158,17 @@ def test_a_finished_run_started_again_loads_neither_torch_nor_numba_and_says_the
     assert said == [r.getMessage() for r in caplog.records if "best fitness" in r.getMessage()]
     assert (out / "done.json").read_bytes() == kept["done.json"]   # written again, the same
 
+    # what the checkpoint's objects are not needed to refuse: one line each, before torch
+    refused = run_importtime(["embedrl", *job, "max_evals=16", "portable=false",
+                              f"hydra.run.dir={out}"], tmp_path)
+    (out / "checkpoint.pkl").write_bytes(b"garbage")
+    damaged = run_importtime(["embedrl", *job, f"hydra.run.dir={out}"], tmp_path)
+    for r, message in ((refused, "was run with portable=true"),
+                       (damaged, "checkpoint.pkl is damaged (not an embedrl cache file)")):
+        lines = [line for line in r.stderr.splitlines() if not line.startswith("import time:")]
+        assert r.returncode == 2 and len(lines) == 1 and message in lines[0], lines
+        assert heavy_imports(r.stderr) == []
+
 
 def test_config_sits_below_what_it_checks():
     # every layer reports its user's errors through config.UserError: config imports only

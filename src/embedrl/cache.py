@@ -74,12 +74,18 @@ def dumps(obj: Any) -> bytes:
 def loads(data: bytes, unpickler: type[pickle.Unpickler] = pickle.Unpickler) -> Any:
     """Inverse of ``dumps``; ValueError when the bytes are damaged.  ``unpickler`` finds
     the classes (``evolution.legacy.CheckpointUnpickler``: those that moved)."""
+    return unpickler(io.BytesIO(payload(data))).load()
+
+
+def payload(data: bytes) -> bytes:
+    """The pickle inside ``dumps``'s bytes, its checksum checked (nothing unpickled, no
+    class loaded); ValueError when the bytes are damaged."""
     if not data.startswith(_MAGIC):
         raise ValueError("not an embedrl cache file")
-    digest, _, payload = data[len(_MAGIC):].partition(b"\n")
-    if hashlib.sha256(payload).hexdigest().encode() != digest:
+    digest, _, pickled = data[len(_MAGIC):].partition(b"\n")
+    if hashlib.sha256(pickled).hexdigest().encode() != digest:
         raise ValueError("checksum mismatch")
-    return unpickler(io.BytesIO(payload)).load()
+    return pickled
 
 
 @contextlib.contextmanager

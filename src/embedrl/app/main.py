@@ -70,19 +70,23 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None
 
 
 def _found_finished(spec: RunSpec, folder: RunFolder) -> Finished | None:
-    """A run its folder's ``done.json`` says is finished, checked as ``evolve`` checks a
-    folder it resumes (its config, its portable mode), under the folder's lock; None where
-    ``evolve`` must look (no such note, or a folder that is no longer the one it names).
-    Without torch, the checkpoint's objects or the embedding: a sweep started again (after a
-    kill, or to add jobs) answers its finished jobs at the cost of a config check."""
+    """A run its folder's ``done.json`` says has ``max_evals``, checked as ``evolve`` checks
+    a folder it resumes (its config, its portable mode, its checkpoint's checksum), under the
+    folder's lock; None where ``evolve`` must run or look (no such note, a larger budget, or
+    a folder that is no longer the one it names).  Without torch, the checkpoint's objects or
+    the embedding: a sweep started again (after a kill, or to add jobs) answers its finished
+    jobs at the cost of a config check, and a refused continuation says why at once."""
     if not folder.done.is_file():
         return None
     with folder.locked():
         folder.prepare(spec.config)
-        done = folder.finished(spec.max_evals)
-        if done is not None:
-            folder.check_portable(done.provenance, spec.portable)
-    return done
+        done = folder.finished()
+        if done is None:
+            folder.check_checkpoint()        # a damaged one: load's line, before torch
+            return None
+        folder.check_portable(done.provenance, spec.portable)
+    return done if spec.max_evals is not None and done.evaluations >= spec.max_evals \
+        else None
 
 
 def _remove_empty_job_folder(folder: Path) -> None:

@@ -16,8 +16,9 @@ fitness.npy and provenance.csv, 3 to 160 KB a job.
 ``done.json``, written last once a run has its ``max_evals``, says so without the checkpoint:
 its evaluations, each run's best, the provenance rows and the checkpoint's SHA-256.  A run
 found done is answered from it (``RunFolder.finished``) without loading torch or the
-optimizer's library; where the checkpoint or metrics.csv is not the one it names (a
-continuation killed part way), the run is looked at whole, as before.
+optimizer's library, and so is a continuation refused for its portable mode; where the
+checkpoint or metrics.csv is not the one it names (a continuation killed part way), the run
+is looked at whole, as before.
 
 ``provenance.csv`` says which code evaluated which generations (first, last, commit, lap
 skipping): a run may be continued by a later commit, and a replay keeps every recorded
@@ -39,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from embedrl import portable
-from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads
+from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads, payload
 from embedrl.config import UserError, config_yaml, read_yaml_config
 from embedrl.evolution.legacy import (
     CheckpointUnpickler,
@@ -156,8 +157,7 @@ class RunFolder:
             if saved.get("version") != CHECKPOINT_VERSION:
                 raise ValueError(f"version {saved.get('version')}")
         except Exception as exc:
-            raise UserError(f"checkpoint {self.checkpoint} is damaged ({exc}); delete it to "
-                            "start this run again (metrics.csv is kept)") from None
+            raise self._damaged(exc) from None
         size = saved["csv_bytes"]
         if not self.metrics.is_file() or self.metrics.stat().st_size < size:
             raise UserError(f"{self.metrics} is shorter than its checkpoint records; delete "
@@ -165,6 +165,20 @@ class RunFolder:
         with open(self.metrics, "r+b") as f:
             f.truncate(size)
         return upgrade_state(saved, self.read_provenance)
+
+    def check_checkpoint(self) -> None:
+        """Refuse a damaged checkpoint by its checksum alone (nothing unpickled, so neither
+        torch nor the optimizer's library loads): ``load``'s error, before the run builds
+        anything."""
+        if self.checkpoint.is_file():
+            try:
+                payload(self.checkpoint.read_bytes())
+            except ValueError as exc:
+                raise self._damaged(exc) from None
+
+    def _damaged(self, exc: Exception) -> UserError:
+        return UserError(f"checkpoint {self.checkpoint} is damaged ({exc}); delete it to "
+                         "start this run again (metrics.csv is kept)")
 
     def mark_finished(self, state: RunState) -> None:
         """Write ``done.json`` for ``state``, the run's last checkpointed state (after the
@@ -178,15 +192,14 @@ class RunFolder:
                 "checkpoint_sha256": _sha256(self.checkpoint)}
         atomic_write_bytes(self.done, (json.dumps(mark, sort_keys=True) + "\n").encode())
 
-    def finished(self, max_evals: int) -> Finished | None:
-        """The run, where ``done.json`` says it has ``max_evals`` evaluations and the folder
-        is still the one it describes (the checkpoint its SHA-256 names, metrics.csv of the
-        length it records); None otherwise, and the loop then loads the checkpoint.  Reads
-        neither the checkpoint's objects nor torch: a sweep run again answers its finished
-        jobs at the cost of a config check."""
+    def finished(self) -> Finished | None:
+        """The run as ``done.json`` holds it, where the folder is still the one it describes
+        (the checkpoint its SHA-256 names, metrics.csv of the length it records); None
+        otherwise (absent, cut short, or a continuation went on from it), and the loop then
+        loads the checkpoint.  Reads neither the checkpoint's objects nor torch."""
         try:
             mark = json.loads(self.done.read_text())
-            if mark.get("version") != FINISHED_VERSION or mark["evaluations"] < max_evals:
+            if mark.get("version") != FINISHED_VERSION:
                 return None
             if self.metrics.stat().st_size != mark["csv_bytes"] \
                     or _sha256(self.checkpoint) != mark["checkpoint_sha256"]:
