@@ -103,9 +103,12 @@ def test_a_portable_folder_records_its_machine_and_refuses_an_unpinned_continuat
 
 
 def test_an_unpinned_folder_continued_portable_says_from_where(tmp_path):
-    folder = tmp_path / "run"
-    assert _evolve(folder, 14, "portable=false").returncode == 0
-    went_on = _evolve(folder, 28, "portable=true")
+    # the reference loop: the fast loop's kernels are compiled once for the suite, pinned
+    # (tests/warm_kernels.py), and an unpinned process would compile them all again (15 s
+    # of CPU on a clean clone) for what this test asks of the folder's provenance
+    folder, loop = tmp_path / "run", "engine.kind=reference"
+    assert _evolve(folder, 14, "portable=false", loop).returncode == 0
+    went_on = _evolve(folder, 28, "portable=true", loop)
     assert went_on.returncode == 0
     said = went_on.stdout + went_on.stderr
     assert "generations 1 to 1 were computed unpinned (portable=false); they continue " \
