@@ -88,6 +88,13 @@ def payload(data: bytes) -> bytes:
     return pickled
 
 
+def digest(data: bytes) -> str:
+    """The SHA-256 that ``dumps``'s bytes record of their pickle, checked against it (as
+    ``payload``): one hash names a checkpoint and shows it whole."""
+    payload(data)
+    return data[len(_MAGIC):].partition(b"\n")[0].decode()
+
+
 @contextlib.contextmanager
 def _locked(path: Path):
     path.parent.mkdir(parents=True, exist_ok=True)

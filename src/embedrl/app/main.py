@@ -80,9 +80,8 @@ def _found_finished(spec: RunSpec, folder: RunFolder) -> Finished | None:
         return None
     with folder.locked():
         folder.prepare(spec.config)
-        done = folder.finished()
+        done = folder.finished()            # a damaged checkpoint: load's line, before torch
         if done is None:
-            folder.check_checkpoint()        # a damaged one: load's line, before torch
             return None
         folder.check_portable(done.provenance, spec.portable)
     return done if spec.max_evals is not None and done.evaluations >= spec.max_evals \

@@ -14,7 +14,8 @@ what a committed round keeps (``results/``): metrics.csv, best_genomes.csv, conf
 fitness.npy and provenance.csv, 3 to 160 KB a job.
 
 ``done.json``, written last once a run has its ``max_evals``, says so without the checkpoint:
-its evaluations, each run's best, the provenance rows and the checkpoint's SHA-256.  A run
+its evaluations, each run's best, the provenance rows and the SHA-256 the checkpoint
+records of itself.  A run
 found done is answered from it (``RunFolder.finished``) without loading torch or the
 optimizer's library, and so is a continuation refused for its portable mode; where the
 checkpoint or metrics.csv is not the one it names (a continuation killed part way), the run
@@ -29,7 +30,6 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import hashlib
 import io
 import json
 import os
@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from embedrl import portable
-from embedrl.cache import atomic_write_bytes, csv_text, dumps, loads, payload
+from embedrl.cache import atomic_write_bytes, csv_text, digest, dumps, loads
 from embedrl.config import UserError, config_yaml, read_yaml_config
 from embedrl.evolution.legacy import (
     CheckpointUnpickler,
@@ -166,16 +166,6 @@ class RunFolder:
             f.truncate(size)
         return upgrade_state(saved, self.read_provenance)
 
-    def check_checkpoint(self) -> None:
-        """Refuse a damaged checkpoint by its checksum alone (nothing unpickled, so neither
-        torch nor the optimizer's library loads): ``load``'s error, before the run builds
-        anything."""
-        if self.checkpoint.is_file():
-            try:
-                payload(self.checkpoint.read_bytes())
-            except ValueError as exc:
-                raise self._damaged(exc) from None
-
     def _damaged(self, exc: Exception) -> UserError:
         return UserError(f"checkpoint {self.checkpoint} is damaged ({exc}); delete it to "
                          "start this run again (metrics.csv is kept)")
@@ -189,27 +179,32 @@ class RunFolder:
                 "generation": state.generation, "csv_bytes": state.csv_bytes,
                 "best_so_far": [float(x) for x in state.best_so_far],
                 "provenance": state.provenance,
-                "checkpoint_sha256": _sha256(self.checkpoint)}
+                "checkpoint_sha256": digest(self.checkpoint.read_bytes())}
         atomic_write_bytes(self.done, (json.dumps(mark, sort_keys=True) + "\n").encode())
 
     def finished(self) -> Finished | None:
         """The run as ``done.json`` holds it, where the folder is still the one it describes
         (the checkpoint its SHA-256 names, metrics.csv of the length it records); None
         otherwise (absent, cut short, or a continuation went on from it), and the loop then
-        loads the checkpoint.  Reads neither the checkpoint's objects nor torch."""
+        loads the checkpoint.  A checkpoint that fails its checksum is ``load``'s error
+        here, read once.  Reads neither the checkpoint's objects nor torch."""
         try:
             mark = json.loads(self.done.read_text())
-            if mark.get("version") != FINISHED_VERSION:
-                return None
-            if self.metrics.stat().st_size != mark["csv_bytes"] \
-                    or _sha256(self.checkpoint) != mark["checkpoint_sha256"]:
-                return None
-            return Finished(evaluations=int(mark["evaluations"]),
+            data = self.checkpoint.read_bytes()
+            size = self.metrics.stat().st_size
+            done = Finished(evaluations=int(mark["evaluations"]),
                             generation=int(mark["generation"]),
                             best_so_far=[float(x) for x in mark["best_so_far"]],
                             provenance=list(mark["provenance"]))
+            if mark.get("version") != FINISHED_VERSION or size != mark["csv_bytes"]:
+                return None
         except (OSError, ValueError, KeyError, TypeError):   # absent or cut short: look whole
             return None
+        try:
+            named = digest(data)
+        except ValueError as exc:
+            raise self._damaged(exc) from None
+        return done if named == mark["checkpoint_sha256"] else None
 
     def forget_metrics(self) -> None:
         """metrics.csv rows without a checkpoint or a fitness record: the first generation
@@ -321,10 +316,6 @@ class RunFolder:
                 ",".join(fmt(row[c]) if isinstance(row[c], float) else str(row[c])
                          for c in ONLINE_COLUMNS) for row in state.online_rows]
             atomic_write_bytes(self.path / "online.csv", ("\n".join(rows) + "\n").encode())
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def fmt(x: float) -> str:
