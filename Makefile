@@ -24,10 +24,12 @@ run: $(STAMP)
 
 # three workers of one thread each (tests/conftest.py): with two, a third of the two cores
 # sat idle while tests waited on the processes they start; files in conftest.py's order
-# (the longest first), not xdist's (those of most tests first, which left the soak last)
+# (the longest first), not xdist's (those of most tests first, which left the soak last);
+# bytecode cached even where the environment says not to (PYTHONDONTWRITEBYTECODE): the
+# suite starts some 200 Python processes, and each compiled embedrl's sources anew (0.3 s)
 test: $(STAMP)
 	$(PY) -m ruff check src tests plugins docs/tutorials
-	$(PY) -m pytest -n 3 --dist loadfile --no-loadscope-reorder
+	env -u PYTHONDONTWRITEBYTECODE $(PY) -m pytest -n 3 --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)
 	$(PY) -m embedrl.bench sim

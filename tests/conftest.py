@@ -88,6 +88,38 @@ def _deterministic():
     yield
 
 
+@pytest.fixture
+def hydra_logging_restored():
+    """A Hydra app run in this process, its logging undone after it.  Hydra's logging config
+    (``logging.config.dictConfig``) closes every handler the process has made, and absl's
+    (loaded with the statistics' libraries) closes its stream then: pytest's capture file.
+    So the handlers made before are hidden from it while the test runs, and given back,
+    with each logger's own, after it; the handlers Hydra made are closed."""
+    import logging
+
+    def every_logger():
+        return [logging.getLogger(), *map(logging.getLogger,
+                                          list(logging.Logger.manager.loggerDict))]
+    before = {id(lg): (list(lg.handlers), lg.level, lg.propagate) for lg in every_logger()}
+    hidden, named = logging._handlerList[:], dict(logging._handlers)
+    del logging._handlerList[:]
+    yield
+    kept = {id(ref()) for ref in hidden}
+    for ref in logging._handlerList[:]:
+        handler = ref()
+        if handler is not None and id(handler) not in kept:
+            handler.close()
+    logging._handlerList[:] = hidden
+    logging._handlers.clear()
+    logging._handlers.update(named)
+    for lg in every_logger():
+        handlers, level, propagate = before.get(id(lg), ([], None, None))
+        lg.handlers = list(handlers)
+        if level is not None:
+            lg.setLevel(level)
+            lg.propagate = propagate
+
+
 @pytest.fixture(scope="session")
 def tally():
     """Counts of generated cases and faults survived, printed at the end of the run."""

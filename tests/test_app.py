@@ -18,6 +18,29 @@ def run(args, cwd, timeout=600):
                           text=True, cwd=cwd, timeout=timeout, env=env)
 
 
+@pytest.fixture
+def run_here(monkeypatch, capfd, hydra_logging_restored):
+    """``python -m embedrl ARGS`` run by its own entry point (``embedrl.app.main.cli``) in
+    this process, in ``cwd``: its exit status and what it printed, as ``run`` gives them.
+    The sweeps below check what a command does, not how a process starts (each would spend
+    4 s of its start importing torch, numba and pycma); a process runs a sweep in
+    test_soak.py, test_launchers.py and the tutorials, and a bad command in
+    test_bad_input.py and test_imports.py."""
+    from embedrl.app.main import cli
+
+    def run_in(args, cwd):
+        monkeypatch.chdir(cwd)
+        monkeypatch.setattr(sys, "argv", ["embedrl"])     # cli sets Hydra's argv in it
+        capfd.readouterr()
+        try:
+            status = cli(list(args))
+        except SystemExit as exc:                         # a job's error: exit status 2
+            status = exc.code
+        out = capfd.readouterr()
+        return subprocess.CompletedProcess(args, status, out.out, out.err)
+    return run_in
+
+
 def test_help_and_cfg(tmp_path):
     r = run(["--help"], tmp_path)
     assert r.returncode == 0 and "embedrl" in r.stdout and "embedding" in r.stdout
@@ -108,12 +131,13 @@ def test_unwritable_output_folder(tmp_path, monkeypatch, capsys):
     assert "cannot be created" in err and len(err.strip().splitlines()) == 1
 
 
-def test_damaged_checkpoint_from_the_command_line(tmp_path):
+def test_damaged_checkpoint_from_the_command_line(tmp_path, run_here):
     out = tmp_path / "run"
-    assert run(TINY + [f"hydra.run.dir={out}"], tmp_path).returncode == 0
+    assert run_here(TINY + [f"hydra.run.dir={out}"], tmp_path).returncode == 0
     metrics = (out / "metrics.csv").read_bytes()
     (out / "checkpoint.pkl").write_bytes(b"garbage")
-    r = run(TINY + [f"hydra.run.dir={out}"], tmp_path)
+    (out / "done.json").unlink()     # the whole look (without its note: test_imports.py)
+    r = run_here(TINY + [f"hydra.run.dir={out}"], tmp_path)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "checkpoint" in r.stderr and "damaged" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
@@ -132,23 +156,23 @@ def test_paper_experiment_composes_the_grid():
     assert ("isomap", 6, 10) not in jobs and ("kpca", 4, 2) not in jobs
 
 
-def test_basic_sweep_two_jobs(tmp_path):
-    r = run(["-m", *TINY, "sensors=3,4", "hydra.sweep.dir=multirun/t"], tmp_path)
+def test_basic_sweep_two_jobs(tmp_path, run_here):
+    r = run_here(["-m", *TINY, "sensors=3,4", "hydra.sweep.dir=multirun/t"], tmp_path)
     assert r.returncode == 0, r.stderr
     for method in ("IBP.3", "IBP.4"):
         assert (tmp_path / f"multirun/t/one_obstacle/{method}/seed0/metrics.csv").is_file()
     # a job that failed once (its FAILED marker) and then got through is not failed any more
     stale = tmp_path / "multirun/t/one_obstacle/IBP.3/seed0/FAILED"
     stale.write_text("output folder ... holds a run of another config\n")
-    r = run(["-m", *TINY, "sensors=3,4", "hydra.sweep.dir=multirun/t"], tmp_path)
+    r = run_here(["-m", *TINY, "sensors=3,4", "hydra.sweep.dir=multirun/t"], tmp_path)
     assert r.returncode == 0, r.stderr
     assert not stale.exists()
 
 
-def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):
+def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path, run_here):
     """sensors=3,6 x dim=2,5 holds 3 -> 5 (no condition: skipped), and identity ignores dim:
     its dim=2 and dim=5 jobs share one folder, the second finds the run done."""
-    r = run(["-m", *[a for a in TINY if not a.startswith("embedding")],
+    r = run_here(["-m", *[a for a in TINY if not a.startswith("embedding")],
              "embedding=identity,pca", "sensors=3,6", "dim=2,5",
              "hydra.sweep.dir=multirun/p"], tmp_path)
     assert r.returncode == 0, r.stderr
@@ -162,27 +186,29 @@ def test_sweep_product_with_non_conditions_and_identity_over_dims(tmp_path):
     assert len(rows) == 1 + 2  # one run, two generations: computed once, not twice
 
 
-def test_a_sweep_whose_jobs_would_share_a_folder_is_refused_then_named_apart(tmp_path):
+def test_a_sweep_whose_jobs_would_share_a_folder_is_refused_then_named_apart(tmp_path,
+                                                                             run_here, capfd):
     # es.sigma0 is not in the folder name: both jobs would land in .../IBP.3/seed0 and the
     # second be refused mid-sweep, so the sweep is refused before it starts, with the fix
-    r = run(["-m", *TINY, "es.sigma0=0.2,0.3", "hydra.sweep.dir=multirun/s"], tmp_path)
+    r = run_here(["-m", *TINY, "es.sigma0=0.2,0.3", "hydra.sweep.dir=multirun/s"], tmp_path)
     assert r.returncode == 2
     err = r.stderr.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     assert "es.sigma0=0.2 and es.sigma0=0.3 would write to the same folder" in err
     assert not (tmp_path / "multirun/s").exists()
     subdir = err.split("hydra.sweep.subdir=")[1].strip("'")
-    r = run(["-m", *TINY, "es.sigma0=0.2,0.3", "hydra.sweep.dir=multirun/s",
+    r = run_here(["-m", *TINY, "es.sigma0=0.2,0.3", "hydra.sweep.dir=multirun/s",
              f"hydra.sweep.subdir={subdir}"], tmp_path)
     assert r.returncode == 0, r.stderr
     root = tmp_path / "multirun/s/one_obstacle/IBP.3"
     assert sorted(p.parent.parent.name for p in root.rglob("metrics.csv")) == [
         "es.sigma0_0.2", "es.sigma0_0.3"]
-    report = subprocess.run([sys.executable, "-m", "embedrl.report", "multirun/s",
-                             "--no-embeddings"], capture_output=True, text=True, cwd=tmp_path)
-    assert report.returncode == 0, report.stderr
-    assert "IBP.3 [es.sigma0_0.2/seed0]" in report.stdout
-    assert "IBP.3 [es.sigma0_0.3/seed0]" in report.stdout
+    from embedrl.config import run_cli
+    from embedrl.report.__main__ import main as report
+    assert run_cli(report, ["multirun/s", "--no-embeddings"]) == 0
+    printed = capfd.readouterr().out
+    assert "IBP.3 [es.sigma0_0.2/seed0]" in printed
+    assert "IBP.3 [es.sigma0_0.3/seed0]" in printed
 
 
 def test_sweeps_whose_jobs_share_a_folder_as_one_run_pass_the_check(tmp_path):
@@ -253,8 +279,15 @@ def test_the_generalization_experiment_has_its_13_jobs():
                if j.arena.name.startswith("generated"))
 
 
-def test_help_lists_the_groups_as_hydra_would():
-    # --help is written without Hydra (app/help.py): its groups must be Hydra's own listing
+def test_help_lists_the_groups_as_hydra_would(tmp_path, monkeypatch):
+    # --help is written without Hydra (app/help.py): its groups must be Hydra's own listing,
+    # with a plugin folder in which Python has written its __pycache__ (no group: Hydra's
+    # listing leaves it out)
+    plugin = tmp_path / "mine"
+    (plugin / "embedding").mkdir(parents=True)
+    (plugin / "__pycache__").mkdir()
+    (plugin / "embedding" / "mine.yaml").write_text("_target_: embedrl.embedding.pca.PCA\n")
+    monkeypatch.setenv("EMBEDRL_PLUGIN_PATH", str(plugin))
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
@@ -267,3 +300,4 @@ def test_help_lists_the_groups_as_hydra_would():
                                 for g in groups)
     assert config_groups() == hydra_listing
     assert "embedding: " in hydra_listing and "lle" in hydra_listing   # the plugins' too
+    assert "mine" in hydra_listing and "__pycache__" not in hydra_listing

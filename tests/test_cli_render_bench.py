@@ -1,5 +1,6 @@
-"""The render and bench commands, as a user types them (render's through its entry point
-in this process: a process would spend most of its time importing)."""
+"""The render and bench commands, as a user types them (render's, and the sim and evolve
+benches', through their entry points in this process: a process would spend most of its
+time importing; the scale bench and an empty laps folder run as processes)."""
 
 import csv
 import subprocess
@@ -11,6 +12,15 @@ import pytest
 def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True,
                           cwd=cwd, timeout=300)
+
+
+def bench(capsys, *args: str) -> subprocess.CompletedProcess:
+    """``python -m embedrl.bench ARGS`` in this process: its exit status and what it printed."""
+    from embedrl.bench.__main__ import main
+    capsys.readouterr()
+    status = main(list(args))
+    out = capsys.readouterr()
+    return subprocess.CompletedProcess(args, status, out.out, out.err)
 
 
 def render(*args: str) -> int:
@@ -34,8 +44,8 @@ def test_render_unknown_arena_is_one_line(capsys):
     assert "arena/mars" in err and "two_obstacles" in err
 
 
-def test_bench_sim_prints_table():
-    r = run("embedrl.bench", "sim", "--batches", "16")
+def test_bench_sim_prints_table(capsys):
+    r = bench(capsys, "sim", "--batches", "16")
     assert r.returncode == 0, r.stderr
     assert "| 16 |" in r.stdout and "cast robots/s" in r.stdout
     if "VMAS" in r.stdout:  # the bench extra: our rays agree with VMAS's Lidar
@@ -43,21 +53,19 @@ def test_bench_sim_prints_table():
         assert err < 1e-3
 
 
-def test_bench_evolve_prints_both_loops():
-    r = run("embedrl.bench", "evolve", "--runs", "1", "--generations", "1", "sim.max_steps=150",
-            "collect.pool=3000", "collect.n_d=300")
+def test_bench_evolve_prints_both_loops(capsys):
+    r = bench(capsys, "evolve", "--runs", "1", "--generations", "1", "sim.max_steps=150",
+              "collect.pool=3000", "collect.n_d=300")
     assert r.returncode == 0, r.stderr
     for text in ("IBP.72", "Isomap.72.2", "KernelPCA.24.5", "fast / reference",
                  "neighbour hit rate", "reference us / step", "the three conditions together"):
         assert text in r.stdout, text
 
 
-def test_bench_evolve_after_splits_a_late_generation(tmp_path):
-    import os
-    env = {**os.environ, "EMBEDRL_CACHE": str(tmp_path)}
-    args = [sys.executable, "-m", "embedrl.bench", "evolve", "--after", "14", "--runs", "1",
-            "sim.max_steps=150", "collect.pool=3000", "collect.n_d=300"]
-    r = subprocess.run(args, capture_output=True, text=True, timeout=300, env=env)
+def test_bench_evolve_after_splits_a_late_generation(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("EMBEDRL_CACHE", str(tmp_path))
+    r = bench(capsys, "evolve", "--after", "14", "--runs", "1", "sim.max_steps=150",
+              "collect.pool=3000", "collect.n_d=300")
     assert r.returncode == 0, r.stderr
     for text in ("after 14 evaluations", "Isomap.72.2 one_obstacle",
                  "KernelPCA.24.5 two_obstacles", "in time-outs", "of it sonar us",

@@ -192,11 +192,10 @@ KILLED = [sys.executable, "-m", "embedrl", *QUICK, "max_evals=84"]  # 6 generati
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
-    """The run never stopped, once for every signal."""
+    """The run never stopped, once for every signal: the command's own ``evolve`` in this
+    process (a process of its own would spend most of its time importing)."""
     out = tmp_path_factory.mktemp("uninterrupted")
-    ref = subprocess.run(KILLED + [f"hydra.run.dir={out}"], capture_output=True, text=True,
-                         timeout=600)
-    assert ref.returncode == 0, ref.stderr
+    evolve(compose([*QUICK, "max_evals=84"]), out, show_progress=False)
     return out
 
 

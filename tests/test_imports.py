@@ -70,6 +70,26 @@ def test_importtime_sees_torch_where_it_loads(tmp_path):
     assert heavy_imports(r.stderr) == ["torch", "numba"]
 
 
+def test_pycma_loads_without_scipy_stats_and_still_uses_its_tau(tmp_path):
+    # a run's strategies, and a checkpoint that holds them, import pycma without the
+    # scipy.stats it loads at its top (0.7 s of every IBP.j run's start); pycma's Kendall
+    # tau is still scipy's (its own fallback differs where there are ties), and scipy.stats
+    # the real one when something asks for it afterwards
+    code = ("import sys, embedrl\n"
+            "from embedrl.evolution.optimizers.pycma_es import CMA\n"
+            "CMA({'x0': 0.0, 'sigma0': 0.3, 'popsize': 6}).start(3, seed=0, runs=1)\n"
+            "print('scipy.stats' in sys.modules)\n"
+            "from cma import fitness_models\n"
+            "x, y = [1, 1, 2, 3, 3], [1, 2, 2, 3, 1]\n"
+            "tau = fitness_models.kendall_tau(x, y)\n"
+            "from scipy.stats import kendalltau\n"
+            "print(tau == kendalltau(x, y)[0], tau != fitness_models._kendall_tau(x, y))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == ["False", "True", "True"]
+
+
 @pytest.mark.parametrize("args", [
     ["embedrl", "--help"],
     ["embedrl", "--cfg", "job"],

@@ -19,12 +19,31 @@ def rl(*args, timeout=600, **kw):
                           text=True, timeout=timeout, **kw)
 
 
+@pytest.fixture
+def rl_here(monkeypatch, capfd, hydra_logging_restored):
+    """``python -m embedrl.rl ARGS`` run by its entry point (``embedrl.rl.__main__.cli``) in
+    this process: its exit status and what it printed (a process spends most of its time
+    importing torchrl, and SB3; the killed run below, and tests/test_sb3.py's, are one)."""
+    from embedrl.rl.__main__ import cli
+
+    def run(*args):
+        monkeypatch.setattr(sys, "argv", ["embedrl.rl", *args])   # Hydra reads argv
+        capfd.readouterr()
+        try:
+            status = cli(list(args))
+        except SystemExit as exc:
+            status = exc.code
+        out = capfd.readouterr()
+        return subprocess.CompletedProcess(args, status, out.out, out.err)
+    return run
+
+
 def rows(folder):
     return list(csv.DictReader(open(folder / "metrics.csv")))
 
 
-def test_a_ppo_run_writes_evolution_style_metrics(tmp_path):
-    r = rl(*QUICK, "embedding=isomap", "dim=2", f"hydra.run.dir={tmp_path / 'r'}")
+def test_a_ppo_run_writes_evolution_style_metrics(tmp_path, rl_here):
+    r = rl_here(*QUICK, "embedding=isomap", "dim=2", f"hydra.run.dir={tmp_path / 'r'}")
     assert r.returncode == 0, r.stderr[-2000:]
     table = rows(tmp_path / "r")
     assert list(table[0]) == ["run", "generation", "evaluations", "best", "mean", "worst",
@@ -94,7 +113,7 @@ def test_same_seed_same_numbers(tmp_path, library):
 
 
 @pytest.mark.parametrize("library", [[], ["rl=sb3"]], ids=["torchrl", "sb3"])
-def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path, library):
+def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path, library, rl_here):
     if library:
         pytest.importorskip("stable_baselines3")
     args = [*QUICK, *library, "rl.updates=8", f"hydra.run.dir={tmp_path / 'r'}"]
@@ -109,7 +128,7 @@ def test_a_killed_run_resumes_and_keeps_its_rows(tmp_path, library):
     proc.wait()
     before = rows(tmp_path / "r")
     assert 2 <= len(before) < 8
-    again = rl(*args)
+    again = rl_here(*args)                               # started again in this process
     assert again.returncode == 0, again.stderr[-2000:]
     after = rows(tmp_path / "r")
     assert after[:len(before)] == before and len(after) == 8      # 2 runs x 4 measurements

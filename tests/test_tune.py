@@ -21,10 +21,24 @@ SMALL = ["runs=1", "arena=empty", "embedding=identity", "sensors=6", "sim.max_st
          "collect.pool=3000", "collect.n_d=400"]
 
 
-def sweep(tmp_path, *args, timeout=600):
-    return subprocess.run([sys.executable, "-m", "embedrl", "-m", *args, *SMALL,
-                           f"hydra.sweep.dir={tmp_path}"], capture_output=True, text=True,
-                          timeout=timeout, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+@pytest.fixture
+def sweep_here(monkeypatch, capfd, hydra_logging_restored):
+    """``python -m embedrl -m ARGS`` into ``folder``, run by the command's entry point
+    (``embedrl.app.main.cli``) in this process: its exit status and what it printed (a
+    process would spend most of its time importing; the killed study below is one)."""
+    from embedrl.app.main import cli
+
+    def run(folder, *args):
+        monkeypatch.chdir(folder)
+        monkeypatch.setattr(sys, "argv", ["embedrl"])        # cli sets Hydra's argv in it
+        capfd.readouterr()
+        try:
+            status = cli(["-m", *args, *SMALL, f"hydra.sweep.dir={folder}"])
+        except SystemExit as exc:
+            status = exc.code
+        out = capfd.readouterr()
+        return subprocess.CompletedProcess(args, status, out.out, out.err)
+    return run
 
 
 def trial_folders(tmp_path):
@@ -70,8 +84,8 @@ def test_an_unknown_objective_is_one_line(tmp_path, monkeypatch, capsys):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("space", ["es.sigma0=interval(0.1,0.4)", "es.sigma0=choice(0.1,0.25,0.4)"])
-def test_the_optuna_sweeper_completes_every_trial(tmp_path, space):
-    r = sweep(tmp_path, "hydra/sweeper=optuna", "hydra.sweeper.n_trials=3",
+def test_the_optuna_sweeper_completes_every_trial(tmp_path, space, sweep_here):
+    r = sweep_here(tmp_path, "hydra/sweeper=optuna", "hydra.sweeper.n_trials=3",
               "hydra.sweeper.direction=maximize", space, "max_evals=6")
     assert r.returncode == 0, r.stderr[-2000:]
     result = yaml.safe_load((tmp_path / "optimization_results.yaml").read_text())
@@ -105,7 +119,7 @@ def _last_has_params(db):
 
 
 @pytest.mark.slow
-def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path, tally):
+def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path, tally, sweep_here):
     args = ["hydra/sweeper=optuna_resumable", "hydra.sweeper.n_trials=3",
             "hydra.sweeper.sampler.seed=1", "es.sigma0=interval(0.1,0.4)", "max_evals=28"]
     cmd = [sys.executable, "-m", "embedrl", "-m", *args, *SMALL, f"hydra.sweep.dir={tmp_path}"]
@@ -124,7 +138,7 @@ def test_a_study_killed_mid_trial_keeps_its_finished_trials(tmp_path, tally):
         before = con.execute("select t.number, v.value from trials t join trial_values v "
                              "on t.trial_id = v.trial_id where t.state = 'COMPLETE'").fetchall()
     assert before and _states(db)[-1] == "RUNNING"
-    again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    again = sweep_here(tmp_path, *args)                 # started again in this process
     assert again.returncode == 0, again.stderr[-2000:]
     states = _states(db)
     assert states.count("COMPLETE") == 3 and states.count("RUNNING") == 0
@@ -149,9 +163,10 @@ def test_the_study_report_draws_optunas_figures(tmp_path):
                                 direction="maximize", sampler=optuna.samplers.RandomSampler(0))
     study.optimize(lambda t: -(t.suggest_float("es.sigma0", 0.1, 0.4) - 0.25) ** 2
                    + t.suggest_int("es.popsize", 6, 20) * 1e-3, n_trials=8)
-    r = subprocess.run([sys.executable, "-m", "embedrl.report.study", str(tmp_path), "--out",
-                        str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
+    # the command's entry point, in this process
+    from embedrl.config import run_cli
+    from embedrl.report.study import main
+    assert run_cli(main, [str(tmp_path), "--out", str(tmp_path / "out")]) == 0
     for name in ("optimization_history.png", "param_importances.png", "slice.png"):
         assert (tmp_path / "out" / name).stat().st_size > 10_000, name
     table = (tmp_path / "out/trials.md").read_text().splitlines()

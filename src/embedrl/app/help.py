@@ -17,7 +17,10 @@ def config_groups() -> str:
     groups: dict[str, set[str]] = {}
     for folder in [conf_dir(), *activate()]:
         for group in folder.iterdir():
-            if group.is_dir() and group.name != "hydra" and not group.name.startswith("."):
+            # Hydra's listing leaves out __pycache__ (Python writes one into a plugin's
+            # folder once its module is imported), and hidden folders
+            if group.is_dir() and group.name not in ("hydra", "__pycache__") \
+                    and not group.name.startswith("."):
                 groups.setdefault(group.name, set()).update(
                     p.stem for p in group.glob("*.yaml"))
     return "".join(f"{g}: {', '.join(sorted(groups[g]))}\n" for g in sorted(groups))

@@ -103,4 +103,8 @@ class CheckpointUnpickler(pickle.Unpickler):
     }
 
     def find_class(self, module: str, name: str):
+        if module.split(".")[0] == "cma":     # pycma's strategies, without scipy.stats
+            # lazy: pycma is loaded only by a checkpoint that holds it
+            from embedrl.evolution.optimizers.pycma_es import import_pycma
+            import_pycma()
         return super().find_class(*self.MOVED.get((module, name), (module, name)))

@@ -7,10 +7,41 @@ always held it, so a folder written before optimizers were a group resumes uncha
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
 from embedrl.evolution.optimizers.base import Optimizer, run_seed
+
+
+def import_pycma():
+    """``cma``, imported without the ``scipy.stats`` that pycma loads at its top.
+
+    pycma takes one function from scipy.stats, Kendall's tau, for the surrogate of its
+    ``fmin_lq_surr`` (which embedrl does not call), and scipy.stats parses some 600 docstrings
+    as it loads: 0.7 s of CPU in the start of every run that nothing else loads it for (an
+    IBP.j run's).  Imported with scipy.stats blocked, pycma would fall back on a tau of its
+    own; it gets scipy's instead, imported on its first call, so pycma computes what it
+    always did (``ask`` and ``tell`` never call it).  Where scipy.stats is loaded already
+    (scikit-learn's embeddings load it) or cma is, this is a plain import."""
+    if "cma" not in sys.modules and "scipy.stats" not in sys.modules:
+        sys.modules["scipy.stats"] = None       # a blocked module: its import is an ImportError
+        try:
+            # lazy: pycma (and matplotlib with it), loaded only by the runs that use it
+            import cma.fitness_models
+        finally:
+            del sys.modules["scipy.stats"]      # a later import of scipy.stats is the real one
+        cma.fitness_models._kendalltau = _scipy_kendalltau
+    # lazy: as above
+    import cma
+    return cma
+
+
+def _scipy_kendalltau(x, y):
+    """scipy.stats.kendalltau, imported where pycma's surrogate first asks for it."""
+    # lazy: scipy.stats, loaded only by a call (see import_pycma)
+    from scipy.stats import kendalltau
+    return kendalltau(x, y)
 
 
 class SeededNormal:
@@ -36,9 +67,7 @@ class CMA(Optimizer):
     def strategy(self, n: int, seed: int, run: int):
         """Run ``run``'s ``cma.CMAEvolutionStrategy``."""
         # imported here, not above: checking a command line need not load pycma (2 s)
-        # lazy: cma, loaded only here
-        import cma
-
+        cma = import_pycma()
         stream = run_seed(seed, run)
         # pycma's own ``seed`` (it seeds numpy's global state with it) from the same stream
         opts = {"seed": int(stream.generate_state(1)[0]), "randn": SeededNormal(stream),
