@@ -120,6 +120,30 @@ def hydra_logging_restored():
             lg.propagate = propagate
 
 
+@pytest.fixture
+def command_here(monkeypatch, capfd, hydra_logging_restored):
+    """``run(cli, args, cwd=None)``: a command (``python -m embedrl ARGS``, ``embedrl.rl``,
+    ``embedrl.bench``) run by its entry point ``cli(args)`` in this process, in ``cwd``: its
+    exit status and what it printed, as ``subprocess.run`` gives them.  For tests of what a
+    command does, not of how a process starts (each would spend 4 s of its start importing
+    torch, numba and pycma); processes run sweeps in test_soak.py, test_launchers.py and the
+    tutorials, and bad commands in test_bad_input.py and test_imports.py."""
+    import subprocess
+
+    def run(cli, args, cwd=None):
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        monkeypatch.setattr(sys, "argv", ["embedrl", *args])   # a Hydra app reads argv
+        capfd.readouterr()
+        try:
+            status = cli(list(args))
+        except SystemExit as exc:                             # a job's error: exit status 2
+            status = exc.code
+        out = capfd.readouterr()
+        return subprocess.CompletedProcess(list(args), status, out.out, out.err)
+    return run
+
+
 @pytest.fixture(scope="session")
 def tally():
     """Counts of generated cases and faults survived, printed at the end of the run."""

@@ -19,26 +19,10 @@ def run(args, cwd, timeout=600):
 
 
 @pytest.fixture
-def run_here(monkeypatch, capfd, hydra_logging_restored):
-    """``python -m embedrl ARGS`` run by its own entry point (``embedrl.app.main.cli``) in
-    this process, in ``cwd``: its exit status and what it printed, as ``run`` gives them.
-    The sweeps below check what a command does, not how a process starts (each would spend
-    4 s of its start importing torch, numba and pycma); a process runs a sweep in
-    test_soak.py, test_launchers.py and the tutorials, and a bad command in
-    test_bad_input.py and test_imports.py."""
+def run_here(command_here):
+    """``run`` in this process (conftest.py's ``command_here``)."""
     from embedrl.app.main import cli
-
-    def run_in(args, cwd):
-        monkeypatch.chdir(cwd)
-        monkeypatch.setattr(sys, "argv", ["embedrl"])     # cli sets Hydra's argv in it
-        capfd.readouterr()
-        try:
-            status = cli(list(args))
-        except SystemExit as exc:                         # a job's error: exit status 2
-            status = exc.code
-        out = capfd.readouterr()
-        return subprocess.CompletedProcess(args, status, out.out, out.err)
-    return run_in
+    return lambda args, cwd: command_here(cli, args, cwd)
 
 
 def test_help_and_cfg(tmp_path):

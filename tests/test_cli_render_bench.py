@@ -14,13 +14,11 @@ def run(*args, cwd=None):
                           cwd=cwd, timeout=300)
 
 
-def bench(capsys, *args: str) -> subprocess.CompletedProcess:
-    """``python -m embedrl.bench ARGS`` in this process: its exit status and what it printed."""
+@pytest.fixture
+def bench(command_here):
+    """``python -m embedrl.bench ARGS`` in this process (conftest.py's ``command_here``)."""
     from embedrl.bench.__main__ import main
-    capsys.readouterr()
-    status = main(list(args))
-    out = capsys.readouterr()
-    return subprocess.CompletedProcess(args, status, out.out, out.err)
+    return lambda *args: command_here(main, args)
 
 
 def render(*args: str) -> int:
@@ -44,8 +42,8 @@ def test_render_unknown_arena_is_one_line(capsys):
     assert "arena/mars" in err and "two_obstacles" in err
 
 
-def test_bench_sim_prints_table(capsys):
-    r = bench(capsys, "sim", "--batches", "16")
+def test_bench_sim_prints_table(bench):
+    r = bench("sim", "--batches", "16")
     assert r.returncode == 0, r.stderr
     assert "| 16 |" in r.stdout and "cast robots/s" in r.stdout
     if "VMAS" in r.stdout:  # the bench extra: our rays agree with VMAS's Lidar
@@ -53,8 +51,8 @@ def test_bench_sim_prints_table(capsys):
         assert err < 1e-3
 
 
-def test_bench_evolve_prints_both_loops(capsys):
-    r = bench(capsys, "evolve", "--runs", "1", "--generations", "1", "sim.max_steps=150",
+def test_bench_evolve_prints_both_loops(bench):
+    r = bench("evolve", "--runs", "1", "--generations", "1", "sim.max_steps=150",
               "collect.pool=3000", "collect.n_d=300")
     assert r.returncode == 0, r.stderr
     for text in ("IBP.72", "Isomap.72.2", "KernelPCA.24.5", "fast / reference",
@@ -62,9 +60,9 @@ def test_bench_evolve_prints_both_loops(capsys):
         assert text in r.stdout, text
 
 
-def test_bench_evolve_after_splits_a_late_generation(tmp_path, capsys, monkeypatch):
+def test_bench_evolve_after_splits_a_late_generation(tmp_path, bench, monkeypatch):
     monkeypatch.setenv("EMBEDRL_CACHE", str(tmp_path))
-    r = bench(capsys, "evolve", "--after", "14", "--runs", "1", "sim.max_steps=150",
+    r = bench("evolve", "--after", "14", "--runs", "1", "sim.max_steps=150",
               "collect.pool=3000", "collect.n_d=300")
     assert r.returncode == 0, r.stderr
     for text in ("after 14 evaluations", "Isomap.72.2 one_obstacle",

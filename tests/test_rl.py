@@ -20,22 +20,11 @@ def rl(*args, timeout=600, **kw):
 
 
 @pytest.fixture
-def rl_here(monkeypatch, capfd, hydra_logging_restored):
-    """``python -m embedrl.rl ARGS`` run by its entry point (``embedrl.rl.__main__.cli``) in
-    this process: its exit status and what it printed (a process spends most of its time
-    importing torchrl, and SB3; the killed run below, and tests/test_sb3.py's, are one)."""
+def rl_here(command_here):
+    """``rl`` in this process (conftest.py's ``command_here``; the killed run below, and
+    tests/test_sb3.py's run, are processes)."""
     from embedrl.rl.__main__ import cli
-
-    def run(*args):
-        monkeypatch.setattr(sys, "argv", ["embedrl.rl", *args])   # Hydra reads argv
-        capfd.readouterr()
-        try:
-            status = cli(list(args))
-        except SystemExit as exc:
-            status = exc.code
-        out = capfd.readouterr()
-        return subprocess.CompletedProcess(args, status, out.out, out.err)
-    return run
+    return lambda *args: command_here(cli, args)
 
 
 def rows(folder):

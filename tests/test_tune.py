@@ -22,23 +22,12 @@ SMALL = ["runs=1", "arena=empty", "embedding=identity", "sensors=6", "sim.max_st
 
 
 @pytest.fixture
-def sweep_here(monkeypatch, capfd, hydra_logging_restored):
-    """``python -m embedrl -m ARGS`` into ``folder``, run by the command's entry point
-    (``embedrl.app.main.cli``) in this process: its exit status and what it printed (a
-    process would spend most of its time importing; the killed study below is one)."""
+def sweep_here(command_here):
+    """``python -m embedrl -m ARGS`` into ``folder``, in this process (conftest.py's
+    ``command_here``; the killed study below is a process)."""
     from embedrl.app.main import cli
-
-    def run(folder, *args):
-        monkeypatch.chdir(folder)
-        monkeypatch.setattr(sys, "argv", ["embedrl"])        # cli sets Hydra's argv in it
-        capfd.readouterr()
-        try:
-            status = cli(["-m", *args, *SMALL, f"hydra.sweep.dir={folder}"])
-        except SystemExit as exc:
-            status = exc.code
-        out = capfd.readouterr()
-        return subprocess.CompletedProcess(args, status, out.out, out.err)
-    return run
+    return lambda folder, *args: command_here(
+        cli, ["-m", *args, *SMALL, f"hydra.sweep.dir={folder}"], folder)
 
 
 def trial_folders(tmp_path):
