@@ -289,3 +289,17 @@ def test_a_fit_is_the_same_bytes_whatever_numpy_s_global_generator_holds(name, r
     for path in first:
         if not path.endswith("fit_seconds_"):
             assert first[path].tobytes() == second[path].tobytes(), path
+
+
+def test_the_kernels_umap_compiles_without_a_cache_are_cached():
+    """umap-learn compiles its exact neighbours, ``smooth_knn_dist`` and the membership
+    strengths without ``cache=True``: every process that fitted UMAP compiled them again
+    (some 10 to 15 s of CPU).  embedrl caches them as numba caches the rest."""
+    pytest.importorskip("umap")
+    from numba.core.caching import NullCache
+
+    from embedrl.embedding.umap import _umap
+    umap = _umap()
+    for kernel in (umap.utils.fast_knn_indices, umap.umap_.smooth_knn_dist,
+                   umap.umap_.compute_membership_strengths):
+        assert not isinstance(kernel._cache, NullCache), kernel

@@ -243,3 +243,34 @@ def test_an_unexplained_import_inside_a_function_is_found(tmp_path):
         "def a():\n    # lazy: torch is heavy\n    import torch\n    import numba\n\n"
         "def b():\n    import os\n    return os\n")
     assert lazy_imports_without_a_reason(tmp_path / "pkg") == ["pkg/m.py:7"]
+
+
+def test_the_collector_is_paused_in_the_block_then_on_with_what_survived_frozen():
+    """embedrl.lazy.collector_paused, in a fresh process (this one froze its heap at its
+    start): paused inside; after it, a cycle made inside collected, what lives frozen, the
+    collector on; a second block, or one in a process whose collector is off, as it is."""
+    code = """
+import gc, weakref
+from embedrl.lazy import collector_paused
+class Node:
+    pass
+assert gc.isenabled() and gc.get_freeze_count() == 0
+kept = Node()
+with collector_paused():
+    inside = gc.isenabled()
+    cycle = Node(); cycle.self = cycle; dead = weakref.ref(cycle); del cycle
+after = [gc.isenabled(), dead() is None, gc.get_freeze_count() > 0]
+after.append(any(o is kept for o in gc.get_objects()))     # frozen: not tracked
+with collector_paused():
+    again = gc.isenabled()
+gc.unfreeze()
+gc.disable()
+with collector_paused():
+    off = gc.isenabled()
+print(inside, after, again, off, gc.isenabled(), gc.get_freeze_count())
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "[True,", "True,", "True,", "False]", "True",
+                                  "False", "False", "0"]

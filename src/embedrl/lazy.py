@@ -1,9 +1,12 @@
 """A package's names loaded on first use (PEP 562), not with the package: ``embedrl.sim``,
 ``embedrl.embedding`` and ``embedrl.evolution`` export names whose modules load torch and
-numba, and the command line is checked by their plain-Python modules before either loads."""
+numba, and the command line is checked by their plain-Python modules before either loads;
+and the heavy libraries' first load with Python's garbage collector paused."""
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import importlib
 
 
@@ -43,3 +46,28 @@ class Module:
 def module(name: str) -> Module:
     """``name`` imported when first used (``Module``)."""
     return Module(name)
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """The block (a job's first import of torch, numba and matplotlib) run with Python's
+    cyclic garbage collector paused, then one full collection and ``gc.freeze()``: what
+    survived is left out of every later collection, and the collector runs again as before.
+
+    A collection's full passes walk every object the process holds; while the libraries
+    load, the heap grows by some 400,000 objects and Python walks it six to eight times
+    over: a fifth of the CPU of a small job's process (``python -m embedrl.bench
+    startup``).  Frozen objects are still freed when their last reference goes; only cycles
+    among them are not looked for again.  Once a process has frozen its heap (here before,
+    or by its own code), or runs with the collector off, the block runs as it is: the
+    later loads are small, and what a process froze is its own choice."""
+    if not gc.isenabled() or gc.get_freeze_count():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.collect()
+        gc.freeze()
+        gc.enable()

@@ -25,6 +25,7 @@ from embedrl.config import UserError, compose, embedding_name, plain_config, run
 from embedrl.evolution.checkpoint import Finished, RunFolder, config_difference
 from embedrl.evolution.spec import RunSpec
 from embedrl.evolution.validate import check_embedding_groups, check_without_torch
+from embedrl.lazy import collector_paused
 from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
 
@@ -51,12 +52,13 @@ def run_experiment(cfg: DictConfig, out_dir: Path | None = None) -> float | None
     done = _found_finished(spec, RunFolder(out_dir)) \
         if all(p.is_file() for p in pictures) else None
     if done is None:
-        # lazy: the run loads torch and numba, its pictures matplotlib: --help, --cfg, a bad
-        # value's line and a run found done come without them
-        import torch
+        with collector_paused():      # the first load of the heavy libraries: lazy.py
+            # lazy: the run loads torch and numba, its pictures matplotlib: --help, --cfg, a
+            # bad value's line and a run found done come without them
+            import torch
 
-        from embedrl.evolution import evolve
-        from embedrl.report.run_plots import write_run_pictures
+            from embedrl.evolution import evolve
+            from embedrl.report.run_plots import write_run_pictures
         torch.set_num_threads(torch.get_num_threads())  # keep the count fixed: same numbers
         done = evolve(spec, out_dir)
         if done.generations_run or not all(p.is_file() for p in pictures):

@@ -1,4 +1,4 @@
-"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers,scale} [options]``."""
+"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers,scale,startup} [options]``."""
 
 import importlib
 import sys
@@ -7,7 +7,8 @@ from embedrl.config import UserError
 
 BENCHES = {"sim": "embedrl.bench.sim", "embed": "embedrl.bench.embed",
            "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps",
-           "optimizers": "embedrl.bench.optimizers", "scale": "embedrl.bench.scale"}
+           "optimizers": "embedrl.bench.optimizers", "scale": "embedrl.bench.scale",
+           "startup": "embedrl.bench.startup"}
 
 
 def main(argv=None):

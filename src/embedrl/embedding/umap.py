@@ -88,7 +88,24 @@ def _umap():
     except ImportError:
         raise UserError('embedding=umap needs umap-learn: pip install "embedrl[umap]"') \
             from None
+    _cache_kernels(umap)
     return umap
+
+
+def _cache_kernels(umap) -> None:
+    """umap-learn's kernels that it compiles without ``cache=True`` (the fit of a few
+    thousand readings: its exact neighbours, ``smooth_knn_dist``, the membership strengths)
+    cached like the rest, beside the installed package: each process that fitted UMAP spent
+    some 10 to 15 s of CPU compiling them again (``warm_up`` fills the cache with the
+    install).  ``enable_caching`` is how numba's ``cache=True`` sets up a dispatcher; one
+    compiled already keeps what it has and caches what it compiles next."""
+    # lazy: numba comes with umap-learn; the modules' own imports load it
+    from numba.core.caching import NullCache
+    from numba.core.registry import CPUDispatcher
+    for module in (umap.umap_, umap.layouts, umap.utils, umap.spectral):
+        for kernel in vars(module).values():
+            if isinstance(kernel, CPUDispatcher) and isinstance(kernel._cache, NullCache):
+                kernel.enable_caching()
 
 
 def _legacy_layout(estimator) -> dict:
@@ -101,8 +118,9 @@ def _legacy_layout(estimator) -> dict:
 
 def warm_up() -> None:
     """Compile umap-learn's and pynndescent's numba kernels once for this environment:
-    a small fit and transform of the types a run uses.  They are cached beside the
-    installed packages (``cache=True``), so the first ``embedding=umap`` run (or test)
+    a small fit and transform of the types a run uses, and a fit of a few readings.  They
+    are cached beside the installed packages (``cache=True``, and ``_cache_kernels`` for
+    those umap-learn compiles without it), so the first ``embedding=umap`` run (or test)
     of a new environment does not spend two minutes of one core compiling them;
     ``make setup`` calls it.  Nothing happens without the ``umap`` extra."""
     try:
@@ -111,3 +129,6 @@ def warm_up() -> None:
         return
     readings = torch.rand(600, 24, generator=torch.Generator().manual_seed(0)) * 1.5
     UMAP(dim=2, n_epochs=30, projection="native").fit(readings).transform(readings[:50])
+    with warnings.catch_warnings():      # fewer readings than neighbours: umap truncates
+        warnings.simplefilter("ignore", UserWarning)
+        UMAP(dim=2).fit(readings[:8])   # umap-learn's own epochs: the types of a run's fit

@@ -25,17 +25,19 @@ from omegaconf import DictConfig
 from embedrl.app.help import print_help
 from embedrl.config import UserError, plain_config, run_cli
 from embedrl.evolution.validate import check_embedding_groups, check_without_torch
+from embedrl.lazy import collector_paused
 from embedrl.paths import conf_dir
 from embedrl.rl.validate import validate_rl
 
 
 @hydra.main(config_path=str(conf_dir()), config_name="ppo", version_base="1.3")
 def app(cfg: DictConfig):
-    # lazy: the job's modules load torch and torchrl; --help and a bad value's line come
-    # without them
-    import torch
+    with collector_paused():          # the first load of the heavy libraries: lazy.py
+        # lazy: the job's modules load torch and torchrl; --help and a bad value's line come
+        # without them
+        import torch
 
-    from embedrl.rl.run import train
+        from embedrl.rl.run import train
     try:
         torch.set_num_threads(torch.get_num_threads())
         return train(cfg, Path(HydraConfig.get().runtime.output_dir))
