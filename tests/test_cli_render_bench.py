@@ -75,15 +75,19 @@ def test_bench_evolve_after_splits_a_late_generation(tmp_path, bench, monkeypatc
     assert list(tmp_path.glob("bench/*Isomap.72.2*/fitness.npy"))   # the runs it continued
 
 
-def test_bench_startup_times_a_job_paused_and_its_peer(bench):
+def test_bench_startup_times_a_job_paused_and_its_peer(bench, monkeypatch):
+    # real processes, of a command that prints its config and ends (no job run: three job
+    # starts would cost this test 15 s); the job the bench times is the soak's
+    from embedrl.bench import startup
+    monkeypatch.setattr(startup, "JOB", ["--cfg", "job"])
     r = bench("startup", "--rounds", "1")
     assert r.returncode == 0, r.stderr
     rows = [ln.split("|") for ln in r.stdout.splitlines()
             if ln.startswith(("| paused", "| collector"))]
     assert [row[1].strip() for row in rows] == ["paused (as a job runs)",
                                                 "collector as Python's defaults (peer)"]
-    for row in rows:                    # CPU and wall seconds of a real job's process
-        assert 0.3 < float(row[2]) < 300 and 0.3 < float(row[4]) < 300, row
+    for row in rows:                    # CPU and wall seconds of a real process
+        assert 0.05 < float(row[2]) < 300 and 0.05 < float(row[4]) < 300, row
     refused = bench("startup", "--rounds", "0")
     assert refused.returncode == 2 and refused.stderr.startswith("error: --rounds = 0: ")
 
