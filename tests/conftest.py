@@ -1,6 +1,6 @@
 import atexit
 import collections
-import gc
+import contextlib
 import os
 import shutil
 import sys
@@ -16,14 +16,16 @@ if XDIST:
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ[var] = "1"
 
-# Python's garbage collector paused while the libraries load, then the heap frozen
-# (pytest_configure): as a job's first imports (embedrl.lazy.collector_paused), for the
-# same reason, and the collections of every later test skip the libraries' objects
-gc.disable()
-
 # embedrl first: it sets the pins of portable mode (the default) before numpy, torch and
 # numba load, so that the suite's own process runs as a default run does
 import embedrl  # noqa: E402, F401, I001
+from embedrl.lazy import collector_paused  # noqa: E402
+
+# The libraries loaded as a job's first imports are, with the garbage collector paused and
+# the heap frozen after them (pytest_configure closes it): the collections of every later
+# test skip the libraries' objects
+_LOADING = contextlib.ExitStack()
+_LOADING.enter_context(collector_paused())
 import pytest  # noqa: E402  (after the thread settings above)
 import torch  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402
@@ -163,9 +165,9 @@ def pytest_configure(config):
     if XDIST or not getattr(config.option, "numprocesses", None):
         _import_every_local_module()
         _freeze_hypothesis_constants()
-        _collector_on_with_the_heap_frozen()
+        _LOADING.close()
         return
-    _collector_on_with_the_heap_frozen()
+    _LOADING.close()
     # make test's controller, before its workers start: the kernels compiled once into
     # numba's cache (tests/warm_kernels.py), not once per worker and per early subprocess
     import subprocess
@@ -174,12 +176,6 @@ def pytest_configure(config):
                           env=env, capture_output=True, text=True)
     if warm.returncode:                 # the tests that need the kernels will say why
         print(f"warming numba's cache failed: {warm.stderr.strip().splitlines()[-1:]}")
-
-
-def _collector_on_with_the_heap_frozen() -> None:
-    gc.collect()
-    gc.freeze()
-    gc.enable()
 
 
 # The longest files first, so that on two workers they run beside the rest, not after it.

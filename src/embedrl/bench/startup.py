@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -36,16 +37,16 @@ SIDES = {"paused (as a job runs)": "", "collector as Python's defaults (peer)": 
 
 def one_job(freeze: str, folder: Path, env: dict) -> tuple[float, float]:
     """(CPU seconds, wall seconds) of one job's process, run to its end in ``folder``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-c", START.format(freeze=freeze), *JOB,
-                             f"hydra.run.dir={folder}"], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
-    _, status, usage = os.wait4(proc.pid, 0)
+    done = subprocess.run([sys.executable, "-c", START.format(freeze=freeze), *JOB,
+                           f"hydra.run.dir={folder}"], env=env, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode:
-        raise RuntimeError(f"the job failed: {proc.stderr.read()[-2000:]}")
-    return usage.ru_utime + usage.ru_stime, wall
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode:
+        raise RuntimeError(f"the job failed: {done.stderr[-2000:]}")
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), wall
 
 
 def main(argv=None):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 import warnings
@@ -92,6 +93,7 @@ def _umap():
     return umap
 
 
+@functools.cache                 # once a process: _umap() is called by every check and fit
 def _cache_kernels(umap) -> None:
     """umap-learn's kernels that it compiles without ``cache=True`` (the fit of a few
     thousand readings: its exact neighbours, ``smooth_knn_dist``, the membership strengths)
