@@ -17,6 +17,8 @@ $(STAMP): pyproject.toml constraints.txt
 	# umap-learn's numba kernels compile once per environment (about 2 min of one core) and
 	# are cached beside it: here, with the install, not in the first run or test that fits UMAP
 	NUMBA_NUM_THREADS=1 $(PY) -c "from embedrl.embedding.umap import warm_up; warm_up()"
+	# and the fast loop's (some 35 s of one core; beside the sources, recompiled after an edit)
+	NUMBA_NUM_THREADS=1 $(PY) -m embedrl.evolution.warm
 	touch $(STAMP)
 
 run: $(STAMP)

@@ -168,14 +168,50 @@ def pytest_configure(config):
         _LOADING.close()
         return
     _LOADING.close()
-    # make test's controller, before its workers start: the kernels compiled once into
-    # numba's cache (tests/warm_kernels.py), not once per worker and per early subprocess
+    _start_warming_kernels()
+
+
+# make test's controller, before its workers start: the fast loop's kernels compiled once
+# into numba's cache (tests/warm_kernels.py), not once per worker and per early subprocess.
+# The workers start meanwhile (their imports and collection, some 20 s of CPU on two cores)
+# and wait for it before their first test: on a clean clone the compiling (45 s of one
+# core) no longer runs alone.  The wait is a shared lock on a file the compiling process
+# holds exclusively for its whole life, however it ends.
+WARMING = "EMBEDRL_WARMING_KERNELS"
+_WARM: list = []
+
+
+def _start_warming_kernels() -> None:
+    import fcntl
     import subprocess
+    cache = Path(os.environ["EMBEDRL_CACHE"])
+    lock = os.open(cache / "warming.lock", os.O_CREAT | os.O_RDWR)
+    fcntl.flock(lock, fcntl.LOCK_EX)
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    warm = subprocess.run([sys.executable, str(Path(__file__).parent / "warm_kernels.py")],
-                          env=env, capture_output=True, text=True)
-    if warm.returncode:                 # the tests that need the kernels will say why
-        print(f"warming numba's cache failed: {warm.stderr.strip().splitlines()[-1:]}")
+    with open(cache / "warming.err", "w") as err:
+        _WARM.append(subprocess.Popen(
+            [sys.executable, str(Path(__file__).parent / "warm_kernels.py")], env=env,
+            stdout=subprocess.DEVNULL, stderr=err, pass_fds=(lock,)))
+    os.close(lock)           # the lock is the child's now: released when it exits
+    os.environ[WARMING] = str(cache / "warming.lock")      # the workers inherit it
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtestloop(session):
+    path = os.environ.get(WARMING)
+    if XDIST and path:      # a worker, its tests collected: the kernels compiled first
+        import fcntl
+        with open(path) as lock:
+            fcntl.flock(lock, fcntl.LOCK_SH)
+
+
+def _warming_failed() -> str | None:
+    """The compiling process's last line where it failed (the tests that need the kernels
+    will say why); None where it compiled them, or none was started."""
+    if not _WARM or _WARM[0].wait() == 0:
+        return None
+    lines = (Path(os.environ["EMBEDRL_CACHE"]) / "warming.err").read_text().strip()
+    return lines.splitlines()[-1] if lines else f"exit status {_WARM[0].returncode}"
 
 
 # The longest files first, so that on two workers they run beside the rest, not after it.
@@ -217,6 +253,9 @@ def pytest_testnodedown(node, error):
 
 
 def pytest_terminal_summary(terminalreporter):
+    failed = _warming_failed()
+    if failed:
+        terminalreporter.write_line(f"warming numba's cache failed: {failed}")
     if _TALLY:
         terminalreporter.section("reliability: generated cases and faults survived")
         for key, count in sorted(_TALLY.items()):

@@ -92,6 +92,21 @@ def test_bench_startup_times_a_job_paused_and_its_peer(bench, monkeypatch):
     assert refused.returncode == 2 and refused.stderr.startswith("error: --rounds = 0: ")
 
 
+def test_bench_compose_times_both_loaders_in_turn(bench):
+    from embedrl import hydra_files
+    from embedrl.bench import compose
+    r = bench("compose", "--rounds", "1")
+    assert r.returncode == 0, r.stderr
+    rows = [ln.split("|") for ln in r.stdout.splitlines() if ln.startswith("| every")
+            or ln.startswith("| each")]
+    assert [row[1].strip() for row in rows] == list(compose.SIDES)
+    for row in rows:                           # milliseconds of CPU a compose
+        assert 1 < float(row[2]) < 10_000, row
+    assert "the peer takes" in r.stdout and hydra_files._ORIGINAL    # installed after it
+    refused = bench("compose", "--rounds", "-1")
+    assert refused.returncode == 2 and refused.stderr.startswith("error: --rounds = -1: ")
+
+
 def test_bench_laps_picks_the_generations_after_each_round(tmp_path):
     """The contract's bench: for each job it knows, the generation after 100 and after 250
     evaluations, where the fitness record reaches that far."""

@@ -192,12 +192,13 @@ def test_a_finished_run_started_again_loads_neither_torch_nor_numba_and_says_the
 
 def test_config_sits_below_what_it_checks():
     # every layer reports its user's errors through config.UserError: config imports only
-    # where the configs live
+    # where the configs live, and how Hydra reads their files
     import ast
     tree = ast.parse((PACKAGE / "config.py").read_text())
     names = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
     names |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    assert {n for n in names if n.startswith("embedrl")} <= {"embedrl.paths"}
+    assert {n for n in names if n.startswith("embedrl")} <= {"embedrl.paths",
+                                                             "embedrl.hydra_files"}
 
 
 def lazy_imports_without_a_reason(root: Path) -> list[str]:

@@ -2,8 +2,8 @@
 configs outside the Hydra app (render, report, tests) with Hydra's compose API.
 
 Each config group is checked by the component that defines it (``evolution.validate``
-gathers them); this module imports nothing of embedrl but ``paths``, so every layer may
-use it."""
+gathers them); this module imports nothing of embedrl but ``paths`` and ``hydra_files``, so
+every layer may use it."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
+import embedrl.hydra_files as hydra_files
 from embedrl.paths import conf_dir
 
 
@@ -85,6 +86,7 @@ def compose(overrides: Sequence[str] = (), keep_hydra: bool = False) -> DictConf
     from hydra.core.hydra_config import HydraConfig
     from hydra.errors import HydraException
 
+    hydra_files.install()               # each config file read once a process
     try:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
             cfg = hydra_compose(config_name="config", overrides=list(overrides),

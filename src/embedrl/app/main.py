@@ -19,6 +19,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 
+import embedrl.hydra_files as hydra_files
 from embedrl.app.help import print_help
 from embedrl.app.objective import check_objective, objective
 from embedrl.config import UserError, compose, embedding_name, plain_config, run_cli
@@ -30,6 +31,7 @@ from embedrl.names import in_paper_grid, is_condition
 from embedrl.paths import conf_dir
 
 log = logging.getLogger("embedrl")
+hydra_files.install()   # every compose of this process (a job's, a sweep's) reads each file once
 
 # Hydra flags that print something and run no job: nothing to check first.
 _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--version",

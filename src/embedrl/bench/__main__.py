@@ -1,4 +1,5 @@
-"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers,scale,startup} [options]``."""
+"""``python -m embedrl.bench {sim,embed,evolve,laps,optimizers,scale,startup,compose}
+[options]``."""
 
 import importlib
 import sys
@@ -8,7 +9,7 @@ from embedrl.config import UserError
 BENCHES = {"sim": "embedrl.bench.sim", "embed": "embedrl.bench.embed",
            "evolve": "embedrl.bench.evolve", "laps": "embedrl.bench.laps",
            "optimizers": "embedrl.bench.optimizers", "scale": "embedrl.bench.scale",
-           "startup": "embedrl.bench.startup"}
+           "startup": "embedrl.bench.startup", "compose": "embedrl.bench.compose"}
 
 
 def main(argv=None):

@@ -22,12 +22,15 @@ from hydra.core.hydra_config import HydraConfig as H
 from hydra.errors import HydraException
 from omegaconf import DictConfig
 
+import embedrl.hydra_files as hydra_files
 from embedrl.app.help import print_help
 from embedrl.config import UserError, plain_config, run_cli
 from embedrl.evolution.validate import check_embedding_groups, check_without_torch
 from embedrl.lazy import collector_paused
 from embedrl.paths import conf_dir
 from embedrl.rl.validate import validate_rl
+
+hydra_files.install()   # every compose of this process reads each config file once
 
 
 @hydra.main(config_path=str(conf_dir()), config_name="ppo", version_base="1.3")
