@@ -28,7 +28,7 @@ import os
 import pathlib
 
 _ORIGINAL: dict = {}       # (class, attribute) -> what install() replaced
-_LOADED: dict = {}         # (source, config file, size, mtime) -> (its ConfigResult, config)
+_LOADED: dict = {}         # (source, config file, size, mtime) -> its ConfigResult, never lent
 _HELD_OFF: list = []       # inside read_each_time(): install() does nothing
 
 
@@ -101,11 +101,10 @@ def _loaded_once(load_config):
             return load_config(self, config_path)
         key = (type(self), self.provider, self.path, str(path), stat.st_size, stat.st_mtime_ns)
         if key not in _LOADED:
-            result = load_config(self, config_path)
-            _LOADED[key] = (result, copy.deepcopy(result.config))
-        result, config = _LOADED[key]
-        fresh = copy.copy(result)
-        fresh.config, fresh.header = copy.deepcopy(config), dict(result.header)
+            _LOADED[key] = load_config(self, config_path)
+        kept = _LOADED[key]
+        fresh = copy.copy(kept)
+        fresh.config, fresh.header = copy.deepcopy(kept.config), dict(kept.header)
         return fresh
     load.__wrapped__ = load_config
     return load

@@ -11,13 +11,12 @@ and the peer's median over this side's.
 
 from __future__ import annotations
 
-import argparse
 import statistics
-import sys
 import time
 
 import embedrl.hydra_files as hydra_files
-from embedrl.config import check_integer, compose
+from embedrl.bench import rounds_from
+from embedrl.config import compose
 
 CONFIGS = [
     ["arena=one_obstacle", "embedding=identity", "sensors=3", "runs=2", "max_evals=60",
@@ -37,11 +36,8 @@ def compose_ms(configs: list[list[str]]) -> float:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m embedrl.bench compose", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--rounds", type=int, default=20, help="composes of each config and side")
-    args = ap.parse_args(argv)
-    rounds = check_integer("--rounds", args.rounds)
+    rounds = rounds_from(argv, prog="python -m embedrl.bench compose", doc=__doc__,
+                         default=20, what="composes of each config and side")
     # lazy: bench.timing loads torch, which a compose does not need
     from embedrl.bench.timing import table
     hydra_files.install()
@@ -56,4 +52,4 @@ def main(argv=None):
     print(table(rows, ["compose", "cpu_ms", "cpu_range"]))
     ratio = rows[1]["cpu_ms"] / rows[0]["cpu_ms"]
     print(f"medians of {rounds} rounds of {len(CONFIGS)} configs, in turn; the peer takes "
-          f"{ratio:.2f}x the CPU", file=sys.stdout)
+          f"{ratio:.2f}x the CPU")

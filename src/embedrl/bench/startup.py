@@ -14,7 +14,6 @@ process and what it waited for) and the wall seconds of each side, median and ra
 
 from __future__ import annotations
 
-import argparse
 import os
 import resource
 import statistics
@@ -24,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from embedrl.config import check_integer
+from embedrl.bench import rounds_from
 
 JOB = ["arena=one_obstacle", "embedding=identity", "sensors=3", "runs=2", "max_evals=12",
        "sim.max_steps=300", "collect.pool=3000", "collect.n_d=300", "es.popsize=6"]
@@ -50,11 +49,8 @@ def one_job(freeze: str, folder: Path, env: dict) -> tuple[float, float]:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m embedrl.bench startup", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--rounds", type=int, default=5, help="processes of each side")
-    args = ap.parse_args(argv)
-    rounds = check_integer("--rounds", args.rounds)
+    rounds = rounds_from(argv, prog="python -m embedrl.bench startup", doc=__doc__,
+                         default=5, what="processes of each side")
     # lazy: bench.timing loads torch; the processes measured load their own
     from embedrl.bench.timing import table
     with tempfile.TemporaryDirectory(prefix="embedrl-bench-startup-") as work:
